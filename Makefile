@@ -1,0 +1,76 @@
+# cpgmlp developer commands. `make help` lists them.
+#
+# The project venv (.venv) is built from environment.lock, then cpgmlp itself goes in editable with
+# --no-deps. The stamp file .venv/.installed makes that happen only when the lock or pyproject.toml
+# changed since the last install.
+
+SHELL := bash
+.SHELLFLAGS := -euo pipefail -c
+.DEFAULT_GOAL := help
+
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+LOCK := environment.lock
+# torch is always installed first and by exact version: left free, pip would pick a multi-GB CUDA build.
+TORCH := torch==2.13.0
+
+.PHONY: help venv test lint lock smoke clean
+
+help:
+	@echo "make test   build .venv from $(LOCK) if needed, then ruff and pytest"
+	@echo "make lint   ruff check src tests bench"
+	@echo "make smoke  the embedded default reproduction (smoke profile) through snakemake"
+	@echo "make lock   re-resolve every dependency into $(LOCK) in a throw-away venv"
+	@echo "make clean  remove build artefacts (never .venv, data/ or report/)"
+
+venv: $(STAMP)
+
+$(STAMP): $(LOCK) pyproject.toml
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install -r $(LOCK)
+	$(BIN)/python -m pip install --no-deps -e .
+	touch $@
+
+lint: $(STAMP)
+	$(BIN)/ruff check src tests bench
+
+test: $(STAMP)
+	$(BIN)/ruff check src tests bench
+	$(BIN)/python -m pytest
+
+# Placeholder: runs once the Snakefile, config/smoke.yaml and profiles/default/ exist.
+smoke: $(STAMP)
+	$(BIN)/snakemake --profile profiles/default --configfile config/smoke.yaml
+
+# Resolve the newest versions allowed by pyproject.toml in a throw-away venv and pin them all.
+# The project is built from a copy, so no build/ or egg-info is left in the tree.
+# pip freeze --all keeps setuptools (torch needs it at run time); pip itself and cpgmlp are dropped;
+# torch's local label (+cpu) is stripped so that `torch==2.13.0` matches the CPU wheel on this
+# machine and PyPI's wheel elsewhere (PEP 440: ==2.13.0 matches 2.13.0+cpu).
+lock:
+	tmp=$$(mktemp -d); trap 'rm -rf "$$tmp"' EXIT; \
+	$(PYTHON) -m venv "$$tmp/venv"; \
+	py="$$tmp/venv/bin/python"; \
+	"$$py" -m pip install -q $(TORCH); \
+	mkdir "$$tmp/src"; cp -r pyproject.toml README.md LICENSE src "$$tmp/src/"; \
+	"$$py" -m pip install -q "$$tmp/src[dev]"; \
+	{ \
+	  echo "# environment.lock: every package of cpgmlp (with the dev extra), pinned exactly."; \
+	  echo "# Made by \`make lock\` on $$(date -u +%Y-%m-%d), $$("$$py" -c 'import platform; print("Python", platform.python_version(), "on", platform.system(), platform.machine())'), $$("$$py" -m pip --version | cut -d' ' -f1-2):"; \
+	  echo "# a fresh venv, pip install $(TORCH), pip install '.[dev]', pip freeze --all --exclude-editable,"; \
+	  echo "# minus pip and cpgmlp, torch's +cpu label stripped. Install: pip install -r environment.lock"; \
+	  "$$py" -m pip freeze --all --exclude-editable \
+	    | grep -v -E '^(pip|cpgmlp)([ =@]|$$)' \
+	    | sed -E 's/^(torch==[^+]+)\+.*$$/\1/'; \
+	} > "$$tmp/lock"; \
+	if grep -v '^#' "$$tmp/lock" | grep -v -E '^[A-Za-z0-9._-]+==[^ ]+$$'; then \
+	  echo "make lock: lines above are not name==version" >&2; exit 1; \
+	fi; \
+	mv "$$tmp/lock" $(LOCK); \
+	echo "$(LOCK): $$(grep -vc '^#' $(LOCK)) packages pinned"
+
+clean:
+	rm -rf build dist src/*.egg-info .pytest_cache .ruff_cache
+	find . -path ./.venv -prune -o -name __pycache__ -type d -prune -exec rm -rf {} +
