@@ -1,0 +1,97 @@
+"""One spider in MuJoCo, stepped once per control step and read exactly as SPEC §2 says.
+
+Reading protocol: at reset, after ``mj_forward``; after each control step's 25th ``mj_step``, with
+no extra ``mj_forward``, call ``mj_rnePostConstraint`` and read the core body's ``xpos``, the foot
+sites and ``cfrc_ext``. These then describe one and the same state, one physics step before the
+control step's end.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from cpgmlp.episode import FEET, NUM_HINGES, SUBSTEPS
+from cpgmlp.robot import DEFAULT_SERVO, build_model, hinge_names
+
+ACTION_SCALE = math.pi / 2
+"""Radians of control per unit of action; also the observation's angle scale."""
+
+
+@dataclass(frozen=True)
+class Sample:
+    """What is read after a reset or a control step."""
+
+    core_pos: np.ndarray
+    feet: np.ndarray
+    contact: float
+
+
+class SpiderSim:
+    """A spider simulation, stepped per control step and read per SPEC §2.
+
+    ``reset`` and ``step`` leave the data ready to read: :meth:`read` writes the core position
+    and foot points into caller arrays (no allocation in the hot loop), :meth:`sample` returns
+    them as a :class:`Sample`.
+    """
+
+    def __init__(self, model: mujoco.MjModel | None = None, servo: str = DEFAULT_SERVO) -> None:
+        self.model = model if model is not None else build_model(servo)
+        self.data = mujoco.MjData(self.model)
+        names = hinge_names()
+        if len(names) != NUM_HINGES or self.model.nu != NUM_HINGES:
+            raise ValueError(f"expected {NUM_HINGES} hinges, got {len(names)}")
+        self.qpos_index = np.array([self.model.joint(n).qposadr[0] for n in names])
+        self.actuators = np.array([self.model.actuator(n).id for n in names])
+        self.feet = np.array([self.model.site(f"foot_{leg}").id for leg in FEET])
+        self.core = self.model.body("core").id
+        # Views into MjData, resolved once.
+        self._ctrl = self.data.ctrl
+        self._qpos = self.data.qpos
+        self._core_xpos = self.data.xpos[self.core]
+        self._site_xpos = self.data.site_xpos
+        self._cfrc_ext = self.data.cfrc_ext
+        self._cfrc_clipped = np.empty_like(self._cfrc_ext)
+        self._action = np.empty(NUM_HINGES)
+
+    def reset(self) -> None:
+        """Return to the spawn state (no noise) and compute it with ``mj_forward``."""
+        mujoco.mj_resetData(self.model, self.data)
+        mujoco.mj_forward(self.model, self.data)
+        mujoco.mj_rnePostConstraint(self.model, self.data)
+
+    def step(self, action: np.ndarray) -> None:
+        """Hold ``clip(action) * pi/2`` for 25 physics steps, then ``mj_rnePostConstraint``."""
+        np.minimum(action, 1.0, out=self._action)
+        np.maximum(self._action, -1.0, out=self._action)
+        self._ctrl[self.actuators] = self._action * ACTION_SCALE
+        mujoco.mj_step(self.model, self.data, nstep=SUBSTEPS)
+        mujoco.mj_rnePostConstraint(self.model, self.data)
+
+    def read(self, core_pos: np.ndarray, feet: np.ndarray) -> float:
+        """Write the core position ``(3,)`` and foot points ``(4, 3)``; return the contact term."""
+        core_pos[:] = self._core_xpos
+        np.take(self._site_xpos, self.feet, axis=0, out=feet)
+        return self.contact()
+
+    def contact(self) -> float:
+        """The contact term F = sum over bodies and components of clip(cfrc_ext, -1, 1)^2."""
+        clipped = self._cfrc_clipped
+        np.minimum(self._cfrc_ext, 1.0, out=clipped)
+        np.maximum(clipped, -1.0, out=clipped)
+        flat = clipped.reshape(-1)
+        return float(flat @ flat)
+
+    def sample(self) -> Sample:
+        """The current reading as a :class:`Sample`."""
+        core_pos, feet = np.empty(3), np.empty((len(FEET), 3))
+        contact = self.read(core_pos, feet)
+        return Sample(core_pos, feet, contact)
+
+    def observation(self) -> np.ndarray:
+        """Hinge angles divided by pi/2, clipped to [-1, 1], float32."""
+        angles = self._qpos[self.qpos_index] / ACTION_SCALE
+        return np.clip(angles, -1.0, 1.0).astype(np.float32)

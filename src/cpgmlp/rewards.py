@@ -1,0 +1,266 @@
+"""The three rewards of SPEC §3 and the reward quirks of SPEC §8.
+
+Every reward is a pure function of an :class:`~cpgmlp.episode.EpisodeRecord`: ``step_terms`` gives
+the weighted terms of the step reward of each control step ``k = 1..n``, ``step_rewards`` their sum,
+``episodic`` the episode's value. Velocities are finite differences of the core position over one
+control period. :class:`StepRewardQuirks` turns the true step reward into the one the environment
+returns under the quirk switches; ``ends_as_terminal`` says how the time limit is reported.
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from types import MappingProxyType
+
+import numpy as np
+
+from cpgmlp.episode import CONTROL_PERIOD, EpisodeRecord
+
+REWARDS = ("speed", "gym", "kernels")
+"""Reward names: R_s, R_g, R_k."""
+QUIRKS = ("gym-reward-stall", "timeout-as-terminal", "reward-lag")
+"""Switches replicating the released code's behaviour (SPEC §8)."""
+
+
+@dataclass(frozen=True)
+class GymConstants:
+    """Weights of R_g = forward·v_x - control·C - contact·F and its non-finite penalty."""
+
+    forward: float = 1.0
+    control: float = 0.5
+    contact: float = 5e-4
+    action_change_scale: float = 0.5
+    """C = Σ_i (action_change_scale · |a_k,i - a_{k-1,i}|)²."""
+    penalty_vx: float = -100.0
+    penalty_control: float = 100.0
+    penalty_contact: float = 100.0
+    """Raw terms (v_x, C, F) substituted when a step is non-finite: step reward -150.05."""
+
+
+GYM = GymConstants()
+
+
+@dataclass(frozen=True)
+class Kernel:
+    """A weighted Gaussian kernel ``weight · exp(-sharpness · (value - target)²)``."""
+
+    weight: float
+    target: float
+    sharpness: float
+
+    def __call__(self, value: np.ndarray | float) -> np.ndarray:
+        """The weighted kernel of ``value`` (elementwise)."""
+        deviation = np.asarray(value, dtype=np.float64) - self.target
+        return self.weight * np.exp(-self.sharpness * deviation**2)
+
+
+KERNELS: Mapping[str, Kernel] = MappingProxyType(
+    {
+        "vx": Kernel(weight=0.625, target=0.5, sharpness=25.0),
+        "vy": Kernel(weight=0.125, target=0.0, sharpness=5.0),
+        "vz": Kernel(weight=0.125, target=0.0, sharpness=5.0),
+        "z": Kernel(weight=0.125, target=0.2, sharpness=2000.0),
+    }
+)
+"""The R_k terms in order; "vy" is applied to |v_y|, "z" to the core height."""
+
+
+def check_reward(name: str) -> str:
+    """Return ``name`` if it is a reward name, else raise ``ValueError``."""
+    if name not in REWARDS:
+        raise ValueError(f"unknown reward {name!r}; valid rewards: {', '.join(REWARDS)}")
+    return name
+
+
+def check_quirks(names: Iterable[str]) -> tuple[str, ...]:
+    """Return ``names`` as a tuple if every one is a quirk name, else raise ``ValueError``."""
+    if isinstance(names, str):
+        raise ValueError(f"quirks must be a collection of names, not the string {names!r}")
+    names = tuple(names)
+    for name in names:
+        if name not in QUIRKS:
+            raise ValueError(f"unknown quirk {name!r}; valid quirks: {', '.join(QUIRKS)}")
+    return names
+
+
+def ends_as_terminal(quirks: Iterable[str]) -> bool:
+    """Whether the episode's time limit is reported as ``terminated`` (``timeout-as-terminal``)."""
+    return "timeout-as-terminal" in check_quirks(quirks)
+
+
+def _velocities(record: EpisodeRecord) -> np.ndarray:
+    """``(n, 3)`` core velocities of steps 1..n."""
+    pos = np.asarray(record.core_pos, dtype=np.float64)
+    return np.diff(pos, axis=0) / CONTROL_PERIOD
+
+
+def _steps_text(indices: np.ndarray, first_step: int) -> str:
+    """Human-readable list of the step numbers at positions ``indices``."""
+    steps = [str(int(i) + first_step) for i in indices]
+    if len(steps) == 1:
+        return f"step {steps[0]}"
+    shown = ", ".join(steps[:5])
+    return f"steps {shown}" + (f", … ({len(steps)} in all)" if len(steps) > 5 else "")
+
+
+def _zero_non_finite(reward: str, terms: dict[str, np.ndarray], first_step: int) -> None:
+    """Set non-finite terms to 0 in place, warning with the affected steps."""
+    bad = np.zeros(len(next(iter(terms.values()))), dtype=bool)
+    for values in terms.values():
+        bad |= ~np.isfinite(values)
+    if bad.any():
+        for values in terms.values():
+            values[~np.isfinite(values)] = 0.0
+        where = _steps_text(np.flatnonzero(bad), first_step)
+        warnings.warn(
+            f"{reward} reward: non-finite term at {where} set to 0", RuntimeWarning, stacklevel=4
+        )
+
+
+def _speed_terms(record: EpisodeRecord, first_step: int) -> dict[str, np.ndarray]:
+    x = np.asarray(record.core_pos, dtype=np.float64)[:, 0]
+    with np.errstate(invalid="ignore", over="ignore"):
+        terms = {"forward": np.diff(x)}
+    _zero_non_finite("speed", terms, first_step)
+    return terms
+
+
+def _gym_terms(record: EpisodeRecord, first_step: int) -> dict[str, np.ndarray]:
+    with np.errstate(invalid="ignore", over="ignore"):
+        vx = _velocities(record)[:, 0]
+        action = np.asarray(record.action, dtype=np.float64)
+        change = np.sum((GYM.action_change_scale * np.abs(np.diff(action, axis=0))) ** 2, axis=1)
+    contact = np.array(record.contact[1:], dtype=np.float64)
+    contact[~np.isfinite(contact)] = 0.0
+    bad = ~(np.isfinite(vx) & np.isfinite(change))
+    if bad.any():
+        vx[bad] = GYM.penalty_vx
+        change[bad] = GYM.penalty_control
+        contact[bad] = GYM.penalty_contact
+        where = _steps_text(np.flatnonzero(bad), first_step)
+        warnings.warn(
+            f"gym reward: non-finite term at {where}; using the penalty step reward",
+            RuntimeWarning,
+            stacklevel=3,
+        )
+    return {
+        "forward": GYM.forward * vx,
+        "control": -GYM.control * change,
+        "contact": -GYM.contact * contact,
+    }
+
+
+def _kernel_inputs(velocity: np.ndarray, z: np.ndarray) -> dict[str, np.ndarray]:
+    """The value each kernel of ``KERNELS`` is applied to."""
+    return {"vx": velocity[..., 0], "vy": np.abs(velocity[..., 1]), "vz": velocity[..., 2], "z": z}
+
+
+def _kernels_terms(record: EpisodeRecord, first_step: int) -> dict[str, np.ndarray]:
+    with np.errstate(invalid="ignore", over="ignore"):
+        z = np.asarray(record.core_pos, dtype=np.float64)[1:, 2]
+        inputs = _kernel_inputs(_velocities(record), z)
+        terms = {name: kernel(inputs[name]) for name, kernel in KERNELS.items()}
+    _zero_non_finite("kernels", terms, first_step)
+    return terms
+
+
+_TERMS = {"speed": _speed_terms, "gym": _gym_terms, "kernels": _kernels_terms}
+
+
+def step_terms(reward: str, record: EpisodeRecord, *, first_step: int = 1) -> dict[str, np.ndarray]:
+    """Weighted terms of the step reward of every step ``k = 1..n``, each of shape ``(n,)``.
+
+    - speed: ``forward`` = x_k - x_{k-1} (m).
+    - gym: ``forward`` = v_x, ``control`` = -0.5·C, ``contact`` = -5e-4·F_k. A non-finite contact
+      term alone is set to 0 silently; a step whose v_x or C is still non-finite gets the raw terms
+      v_x = -100, C = 100, F = 100 (step reward -150.05) and a ``RuntimeWarning``.
+    - kernels: ``vx``, ``vy``, ``vz``, ``z`` per ``KERNELS``.
+
+    SPEC says nothing of non-finite values for speed and kernels: here a non-finite term is set to
+    0 with a ``RuntimeWarning``. Warnings name steps counted from ``first_step`` (the number of the
+    record's first step, for a transition cut from a longer episode). Never raises on bad physics.
+    """
+    return _TERMS[check_reward(reward)](record, first_step)
+
+
+def step_rewards(reward: str, record: EpisodeRecord, *, first_step: int = 1) -> np.ndarray:
+    """Step rewards of steps ``1..n``: the terms of ``step_terms`` added in their order."""
+    terms = iter(step_terms(reward, record, first_step=first_step).values())
+    total = next(terms).copy()
+    for values in terms:
+        total += values
+    return total
+
+
+def episodic(reward: str, record: EpisodeRecord) -> float:
+    """Episodic value: speed (x_n - x_0)/T in m/s, gym Σ step rewards, kernels Σ step rewards / T.
+
+    ``T`` is the record's duration. If speed's displacement is non-finite, the sum of its
+    (zeroed, warned) step rewards over ``T`` is used instead.
+    """
+    check_reward(reward)
+    if record.steps < 1:
+        raise ValueError(f"episodic {reward} reward needs at least one control step, got 0")
+    if reward == "speed":
+        x = np.asarray(record.core_pos, dtype=np.float64)[:, 0]
+        with np.errstate(invalid="ignore", over="ignore"):
+            value = float((x[-1] - x[0]) / record.duration)
+        if np.isfinite(value):
+            return value
+    total = float(np.sum(step_rewards(reward, record)))
+    return total if reward == "gym" else total / record.duration
+
+
+def episodic_all(record: EpisodeRecord) -> dict[str, float]:
+    """Episodic values of all rewards, keyed by reward name."""
+    return {reward: episodic(reward, record) for reward in REWARDS}
+
+
+def rest_reward(reward: str, core_pos0: np.ndarray) -> float:
+    """Step reward at rest (zero velocity, core at ``core_pos0``): 0 for speed and gym."""
+    if check_reward(reward) != "kernels":
+        return 0.0
+    inputs = _kernel_inputs(np.zeros(3), np.float64(core_pos0[2]))
+    return float(sum(float(kernel(inputs[name])) for name, kernel in KERNELS.items()))
+
+
+class StepRewardQuirks:
+    """The step reward an environment returns, given the true one, under the quirks of SPEC §8.
+
+    - ``reward-lag``: step k returns the true reward of step k-1; the first step of an episode
+      returns ``rest_reward``.
+    - ``gym-reward-stall`` (gym only, else no effect): once the first episode of this instance has
+      ended, every later step returns the value returned at that episode's last step, across resets.
+    - No quirks: the true reward passes through. ``timeout-as-terminal`` does not touch rewards.
+
+    Call ``reset`` at every environment reset, then once per step.
+    """
+
+    def __init__(self, reward: str, quirks: Iterable[str] = ()) -> None:
+        self.reward = check_reward(reward)
+        self.quirks = check_quirks(quirks)
+        self._lag = "reward-lag" in self.quirks
+        self._stall = "gym-reward-stall" in self.quirks and reward == "gym"
+        self._previous: float | None = None
+        self._stalled: float | None = None
+
+    def reset(self, core_pos0: np.ndarray) -> None:
+        """Start an episode whose reset state has core position ``core_pos0``."""
+        self._previous = rest_reward(self.reward, core_pos0)
+
+    def __call__(self, true_reward: float, episode_over: bool) -> float:
+        """The reward returned for a step whose true reward is ``true_reward``.
+
+        ``episode_over`` is true on the last step of an episode (terminated or truncated).
+        """
+        if self._previous is None:
+            raise RuntimeError("StepRewardQuirks: call reset() before the first step")
+        if self._stalled is not None:
+            return self._stalled
+        returned = self._previous if self._lag else float(true_reward)
+        self._previous = float(true_reward)
+        if self._stall and episode_over:
+            self._stalled = returned
+        return returned
