@@ -1,0 +1,272 @@
+"""The experimental grid of SPEC §6: conditions (trainer x architecture), runs and Table 1.
+
+A condition is named ``<trainer>-<arch>``: ``cma-cpg-4``, ``cma-mlp-2-8``, ``ppo-mlp-0-0``. Per
+reward the grid holds 35 conditions; a run is a (reward, condition, seed) triple.
+"""
+
+from __future__ import annotations
+
+import numbers
+from collections.abc import Iterable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+from cpgmlp.controllers import CPG, MLP, NEIGHBOURHOODS, architecture, ppo_num_params
+from cpgmlp.rewards import REWARDS, check_reward
+
+if TYPE_CHECKING:
+    import pandas
+
+TRAINERS = ("cma", "ppo")
+"""Trainer names: CMA-ES (pycma) and PPO (stable-baselines3)."""
+WIDTHS = (1, 2, 4, 8, 16, 32, 64, 128)
+"""Hidden-layer widths of the grid's MLPs."""
+CMA_EXCLUDED = frozenset({"mlp-1-128", "mlp-2-64", "mlp-2-128"})
+"""MLP architectures the grid does not train with CMA-ES."""
+
+_CONDITION_FORMS = "cma-cpg-<k>, cma-mlp-<d>-<w>, ppo-mlp-<d>-<w>"
+_GROUP_TRAINER = {"cma": "CMA", "ppo": "PPO"}
+
+
+def paper_label(arch: str) -> str:
+    """The paper's label of an architecture: ``c4``, ``m0_0``, ``m1_8``, ``m2_16``."""
+    controller = architecture(arch)
+    if isinstance(controller, CPG):
+        return f"c{controller.neighbourhood}"
+    return f"m{controller.depth}_{controller.width}"
+
+
+@dataclass(frozen=True)
+class Condition:
+    """One trainer with one architecture, e.g. ``Condition("cma", "cpg-4")``; validated."""
+
+    trainer: str
+    arch: str
+
+    def __post_init__(self) -> None:
+        name = f"{self.trainer}-{self.arch}"
+        if self.trainer not in TRAINERS:
+            raise ValueError(
+                f"unknown trainer {self.trainer!r} in condition {name!r}; "
+                f"valid trainers: {', '.join(TRAINERS)}"
+            )
+        try:
+            controller = architecture(self.arch)
+        except ValueError as error:
+            raise ValueError(f"condition {name!r}: {error}") from None
+        if self.trainer == "ppo" and isinstance(controller, CPG):
+            raise ValueError(
+                f"PPO trains MLPs only, so {name!r} is not a condition; "
+                f"valid forms: {_CONDITION_FORMS}"
+            )
+
+    @property
+    def name(self) -> str:
+        """``<trainer>-<arch>``, e.g. ``cma-cpg-4``."""
+        return f"{self.trainer}-{self.arch}"
+
+    @property
+    def controller(self) -> CPG | MLP:
+        """The architecture's controller object."""
+        return architecture(self.arch)
+
+    @property
+    def kind(self) -> str:
+        """``cpg`` or ``mlp``."""
+        return "cpg" if isinstance(self.controller, CPG) else "mlp"
+
+    @property
+    def depth(self) -> int | None:
+        """MLP depth (0 for the perceptron), None for a CPG."""
+        controller = self.controller
+        return controller.depth if isinstance(controller, MLP) else None
+
+    @property
+    def width(self) -> int | None:
+        """MLP width (0 for the perceptron), None for a CPG."""
+        controller = self.controller
+        return controller.width if isinstance(controller, MLP) else None
+
+    @property
+    def neighbourhood(self) -> int | None:
+        """CPG neighbourhood range k, None for an MLP."""
+        controller = self.controller
+        return controller.neighbourhood if isinstance(controller, CPG) else None
+
+    @property
+    def group(self) -> str:
+        """``CMA/CPG``, ``CMA/MLP`` or ``PPO/MLP``."""
+        return f"{_GROUP_TRAINER[self.trainer]}/{self.kind.upper()}"
+
+    @property
+    def subgroup(self) -> str:
+        """Colour sub-group: ``CC`` for CPGs, else trainer initial, ``M`` and depth (``PM2``)."""
+        if self.kind == "cpg":
+            return "CC"
+        return f"{_GROUP_TRAINER[self.trainer][0]}M{self.depth}"
+
+    @property
+    def num_params(self) -> int:
+        """Trained parameters: the genome length for CMA-ES, the SB3 policy's size for PPO."""
+        if self.trainer == "ppo":
+            return ppo_num_params(self.depth, self.width)
+        return self.controller.num_params
+
+    @property
+    def label(self) -> str:
+        """The paper's architecture label (see :func:`paper_label`)."""
+        return paper_label(self.arch)
+
+
+def parse_condition(name: str) -> Condition:
+    """The condition named ``<trainer>-<arch>``, else a one-line ``ValueError`` naming it."""
+    if not isinstance(name, str) or "-" not in name:
+        raise ValueError(f"malformed condition {name!r}; valid forms: {_CONDITION_FORMS}")
+    trainer, arch = name.split("-", 1)
+    return Condition(trainer, arch)
+
+
+def _mlp_archs() -> list[str]:
+    return ["mlp-0-0", *(f"mlp-{depth}-{width}" for depth in (1, 2) for width in WIDTHS)]
+
+
+GRID: tuple[Condition, ...] = (
+    *(Condition("cma", f"cpg-{k}") for k in NEIGHBOURHOODS),
+    *(Condition("cma", arch) for arch in _mlp_archs() if arch not in CMA_EXCLUDED),
+    *(Condition("ppo", arch) for arch in _mlp_archs()),
+)
+"""The 35 conditions trained per reward: CMA/CPG (4), CMA/MLP (14), PPO/MLP (17)."""
+
+
+def grid() -> tuple[Condition, ...]:
+    """The 35 conditions of :data:`GRID`, in their stable order."""
+    return GRID
+
+
+def check_seeds(seeds: Iterable[Any]) -> tuple[int, ...]:
+    """``seeds`` as a tuple of distinct integers >= 1, else a ``ValueError`` naming the bad one."""
+    if isinstance(seeds, numbers.Number | str):
+        raise ValueError(f"seeds must be a collection of integers, not {seeds!r}")
+    checked: list[int] = []
+    for seed in seeds:
+        if not isinstance(seed, numbers.Integral) or isinstance(seed, bool):
+            raise ValueError(f"seed {seed!r} is not an integer; seeds are integers >= 1")
+        if seed == 0:
+            raise ValueError("seed 0 is invalid: pycma treats seed 0 as time-based; use seeds >= 1")
+        if seed < 0:
+            raise ValueError(f"seed {seed} is invalid; seeds are integers >= 1")
+        if int(seed) in checked:
+            raise ValueError(f"seed {seed} is repeated")
+        checked.append(int(seed))
+    return tuple(checked)
+
+
+def runs(
+    seeds: Iterable[int],
+    *,
+    rewards: Iterable[str] = REWARDS,
+    conditions: Iterable[Condition | str] = GRID,
+) -> list[tuple[str, Condition, int]]:
+    """Every (reward, condition, seed), reward-major then condition then seed."""
+    seeds = check_seeds(seeds)
+    rewards = [check_reward(reward) for reward in rewards]
+    conditions = [c if isinstance(c, Condition) else parse_condition(c) for c in conditions]
+    return [(reward, c, seed) for reward in rewards for c in conditions for seed in seeds]
+
+
+def conditions_json() -> list[dict[str, Any]]:
+    """One JSON-ready dict per grid condition (for ``cpgmlp params --json``)."""
+    return [
+        {
+            "name": c.name,
+            "trainer": c.trainer,
+            "arch": c.arch,
+            "group": c.group,
+            "subgroup": c.subgroup,
+            "label": c.label,
+            "params": c.num_params,
+        }
+        for c in GRID
+    ]
+
+
+# ----------------------------------------------------------------------------------------- Table 1
+
+
+def _table1_rows() -> list[dict[str, Any]]:
+    """Rows of Table 1: CPGs, then MLPs by depth and width; None where not applicable."""
+    trained = {(c.trainer, c.arch): c.num_params for c in GRID}
+    archs = dict.fromkeys(c.arch for c in GRID)
+    rows = []
+    for arch in sorted(archs, key=_table1_order):
+        controller = architecture(arch)
+        is_cpg = isinstance(controller, CPG)
+        rows.append(
+            {
+                "name": paper_label(arch),
+                "family": "CPG" if is_cpg else "MLP",
+                "N": controller.neighbourhood if is_cpg else None,
+                "d": None if is_cpg else controller.depth,
+                "w": None if is_cpg or controller.depth == 0 else controller.width,
+                "CMA-ES": trained.get(("cma", arch)),
+                "PPO": trained.get(("ppo", arch)),
+            }
+        )
+    return rows
+
+
+def _table1_order(arch: str) -> tuple[int, int, int]:
+    controller = architecture(arch)
+    if isinstance(controller, CPG):
+        return (0, controller.neighbourhood, 0)
+    return (1, controller.depth, controller.width)
+
+
+def table1() -> pandas.DataFrame:
+    """The paper's Table 1 computed from the implementations, one row per grid architecture.
+
+    Columns: ``name`` (paper label), ``family`` (CPG/MLP), ``N`` (CPG neighbourhood), ``d``, ``w``
+    (MLP depth and width, ``w`` missing for the perceptron), ``CMA-ES`` and ``PPO`` (parameters
+    trained, missing where the grid does not train that architecture with that trainer).
+    """
+    import pandas
+
+    frame = pandas.DataFrame(_table1_rows())
+    for column in ("N", "d", "w", "CMA-ES", "PPO"):
+        frame[column] = frame[column].astype("Int64")
+    return frame
+
+
+def format_table1() -> str:
+    """Table 1 as plain text, laid out as the paper's two sub-tables."""
+    rows = _table1_rows()
+    cpg = [[r["name"], r["N"], r["CMA-ES"]] for r in rows if r["family"] == "CPG"]
+    mlp = [
+        [r["name"], r["d"], "N/A" if r["w"] is None else r["w"], r["CMA-ES"], r["PPO"]]
+        for r in rows
+        if r["family"] == "MLP"
+    ]
+    return "\n".join(
+        [
+            "Table 1a: CPG parameters",
+            _text_table(["name", "N", "params"], cpg),
+            "",
+            "Table 1b: MLP parameters (PPO counts actor, critic and log-std)",
+            _text_table(["name", "d", "w", "CMA-ES", "PPO"], mlp),
+            "-: not trained with this trainer in the grid (SPEC §6)",
+        ]
+    )
+
+
+def _text_table(header: list[str], rows: list[list[Any]]) -> str:
+    """Columns padded to width: the first left-aligned, the others right-aligned."""
+    cells = [header, *[["-" if cell is None else str(cell) for cell in row] for row in rows]]
+    widths = [max(len(row[i]) for row in cells) for i in range(len(header))]
+    lines = [
+        "  ".join(
+            cell.ljust(width) if i == 0 else cell.rjust(width)
+            for i, (cell, width) in enumerate(zip(row, widths, strict=True))
+        )
+        for row in cells
+    ]
+    return "\n".join(lines)
