@@ -1,0 +1,43 @@
+"""What every trainer takes and returns."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from cpgmlp.episode import EpisodeRecord
+from cpgmlp.profiles import Profile
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One training run: a (reward, trainer, architecture, seed) cell of the grid.
+
+    ``budget`` counts evaluations for CMA-ES and timesteps for PPO; ``workers`` is the number of
+    threads evaluating CMA-ES populations (results do not depend on it).
+    """
+
+    reward: str
+    trainer: str
+    arch: str
+    seed: int
+    budget: int
+    profile: Profile
+    workers: int = 1
+
+
+@dataclass
+class TrainingResult:
+    """A finished run: champion, its final evaluation episode and the learning curve.
+
+    ``champion`` is the CMA-ES genome (``numpy.ndarray``) or the PPO model
+    (``stable_baselines3.PPO``). ``curve`` rows are dicts with at least ``evaluations`` or
+    ``timesteps`` and the champion-so-far metrics. ``used`` counts evaluations or timesteps.
+    """
+
+    champion: Any
+    final_episode: EpisodeRecord
+    curve: list[dict[str, float]]
+    used: int
+    stop_reason: str
+    extra: dict[str, Any] = field(default_factory=dict)

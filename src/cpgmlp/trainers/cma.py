@@ -1,0 +1,171 @@
+"""CMA-ES training of CPG and MLP genomes with pycma (SPEC §5).
+
+x0 = 0.5 for every gene, sigma0 = 0.5, no bounds, ``tolfun = 0`` and ``tolflatfitness = 10``,
+every other option pycma's default (pycma's screen and file output are switched off, which does
+not change the search). pycma minimises, so it is told ``-fitness``. The budget in evaluations
+is checked before each generation; the champion is the best genome ever evaluated. Each
+generation is evaluated as one ``mujoco.batch.Batch`` on ``workers`` threads, which does not
+change any result.
+"""
+
+from __future__ import annotations
+
+import os
+import pickle
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import cma
+import mujoco
+import numpy as np
+from tqdm.auto import tqdm
+
+from cpgmlp.controllers import CPG, MLP, architecture
+from cpgmlp.episode import EpisodeRecord
+from cpgmlp.rewards import episodic
+from cpgmlp.robot import build_model
+from cpgmlp.rollout import rollout_many
+from cpgmlp.trainers.base import RunSpec, TrainingResult
+
+X0 = 0.5
+SIGMA0 = 0.5
+OPTIONS: dict[str, Any] = {"tolfun": 0, "tolflatfitness": 10}
+"""The options SPEC §5 sets; all others are pycma's defaults."""
+QUIET = {"verbose": -9, "verb_disp": 0, "verb_log": 0}
+"""Output-only options: no screen output, no ``outcmaes/`` files."""
+CHECKPOINT = "checkpoint.pkl"
+CHECKPOINT_EVERY = 10
+"""Generations between checkpoints."""
+DEFAULT_BUDGET = 10_000
+"""Evaluations: 2,000,000 control steps / 200 per episode."""
+
+
+def popsize(num_params: int) -> int:
+    """pycma's default population size, 4 + floor(3 ln N)."""
+    return 4 + int(3 * np.log(num_params))
+
+
+def evaluate_genomes(
+    controller: CPG | MLP,
+    genomes: np.ndarray,
+    model: mujoco.MjModel,
+    workers: int = 1,
+    contact: bool = True,
+) -> list[EpisodeRecord]:
+    """One episode per genome (rows of ``genomes``), stepped as one batch."""
+    genomes = np.atleast_2d(np.asarray(genomes, dtype=float))
+    if isinstance(controller, CPG):
+        return rollout_many(controller.actions_batch(genomes), model=model, workers=workers,
+                            contact=contact)
+    layers = controller.layers_batch(genomes)
+    return rollout_many(lambda obs: controller.act_batch(layers, obs), len(genomes), model=model,
+                        workers=workers, contact=contact)
+
+
+@dataclass
+class _State:
+    """Everything needed to continue a run exactly: pickled as the checkpoint."""
+
+    key: dict[str, Any]
+    es: cma.CMAEvolutionStrategy
+    numpy_random: tuple
+    champion: np.ndarray | None = None
+    champion_fitness: float = -np.inf
+    curve: list[dict[str, float]] = field(default_factory=list)
+
+
+def _run_key(spec: RunSpec) -> dict[str, Any]:
+    return {"reward": spec.reward, "arch": spec.arch, "seed": spec.seed,
+            "profile": spec.profile.name, "servo": spec.profile.servo}
+
+
+def _fresh(spec: RunSpec, num_params: int) -> _State:
+    options = {**OPTIONS, **QUIET, "seed": spec.seed}
+    es = cma.CMAEvolutionStrategy(np.full(num_params, X0), SIGMA0, options)
+    return _State(key=_run_key(spec), es=es, numpy_random=np.random.get_state())
+
+
+def _save(state: _State, path: Path) -> None:
+    state.numpy_random = np.random.get_state()
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_bytes(pickle.dumps(state))
+    os.replace(tmp, path)
+
+
+def _load(spec: RunSpec, path: Path) -> _State | None:
+    if not path.is_file():
+        return None
+    state: _State = pickle.loads(path.read_bytes())
+    if state.key != _run_key(spec):
+        raise ValueError(f"checkpoint {str(path)!r} belongs to another run: {state.key}")
+    np.random.set_state(state.numpy_random)
+    return state
+
+
+def _stop_reason(es: cma.CMAEvolutionStrategy) -> str:
+    """The pycma stop criteria that fired, or "budget"."""
+    fired = es.stop()
+    return ", ".join(sorted(fired)) if fired else "budget"
+
+
+def train(
+    spec: RunSpec,
+    workdir: Path,
+    progress: bool = False,
+    checkpoint_every: int = CHECKPOINT_EVERY,
+) -> TrainingResult:
+    """Run (or resume from ``workdir``) one CMA-ES training and return its champion.
+
+    The state is checkpointed to ``workdir`` every ``checkpoint_every`` generations, with
+    numpy's global random state that pycma samples from, so a resumed run ends with the same
+    champion as an uninterrupted one.
+    """
+    if spec.seed < 1:
+        raise ValueError(f"seed must be >= 1, got {spec.seed} (pycma treats 0 as time-based)")
+    controller = architecture(spec.arch)
+    if popsize(controller.num_params) > spec.budget:
+        raise ValueError(
+            f"budget {spec.budget} is below one generation of {popsize(controller.num_params)} "
+            f"evaluations for {spec.arch}"
+        )
+    workdir = Path(workdir)
+    workdir.mkdir(parents=True, exist_ok=True)
+    checkpoint = workdir / CHECKPOINT
+    state = _load(spec, checkpoint) or _fresh(spec, controller.num_params)
+    model = build_model(spec.profile.servo)
+    es = state.es
+    bar = tqdm(total=spec.budget, initial=es.countevals, disable=not progress, unit="eval",
+               desc=f"{spec.reward} cma-{spec.arch} seed {spec.seed}")
+    while es.countevals < spec.budget and not es.stop():
+        genomes = np.array(es.ask())
+        records = evaluate_genomes(controller, genomes, model, spec.workers,
+                                   contact=spec.reward == "gym")
+        fitness = np.array([episodic(spec.reward, record) for record in records])
+        es.tell(list(genomes), list(-fitness))
+        best = int(np.argmax(fitness))
+        if fitness[best] > state.champion_fitness:
+            state.champion, state.champion_fitness = genomes[best].copy(), float(fitness[best])
+        state.curve.append({
+            "generation": es.countiter,
+            "evaluations": es.countevals,
+            "champion": state.champion_fitness,
+            "generation_best": float(fitness[best]),
+            "generation_median": float(np.median(fitness)),
+            "sigma": float(es.sigma),
+        })
+        bar.update(len(genomes))
+        if es.countiter % checkpoint_every == 0:
+            _save(state, checkpoint)
+    bar.close()
+    _save(state, checkpoint)
+    final = evaluate_genomes(controller, state.champion, model)[0]
+    return TrainingResult(
+        champion=state.champion,
+        final_episode=final,
+        curve=state.curve,
+        used=es.countevals,
+        stop_reason=_stop_reason(es),
+        extra={"popsize": es.popsize, "generations": es.countiter,
+               "champion_fitness": state.champion_fitness},
+    )

@@ -1,0 +1,288 @@
+"""PPO (stable-baselines3) on the spider: one run, its learning curve and checkpoints (SPEC §5).
+
+The model trains on 8 ``SpiderEnv`` in a ``DummyVecEnv`` (each in SB3's ``Monitor``, which only
+records episode returns) carrying the reward, quirks and servo set of the run's profile.
+:data:`HYPERPARAMETERS` holds every setting passed to ``PPO``.
+
+Learning curve and checkpoints: at the first rollout boundary at or after each tenth of the
+budget (see :func:`evaluation_points`), the current policy plays one deterministic episode
+(:func:`deterministic_policy`, the Gaussian mean clipped to [-1, 1]) on a separate simulation, a
+row ``{"timesteps", "speed", "gym", "kernels"}`` is appended to the curve, and ``model.zip`` and
+``checkpoint.json`` (run identity, timesteps, curve) are written to the work directory. These
+evaluations draw no random numbers and touch no training environment, so the trained policy is the
+same with or without them.
+
+Resume: :func:`train` continues a work directory's checkpoint of the same run up to the budget.
+This is not bit-identical to an uninterrupted run: SB3 saves neither the environments' states
+nor the random generators, so every environment restarts an episode from spawn (and, under the
+``gym-reward-stall`` quirk, un-stalls for its first episode after the resume), and the random
+generators are reseeded with ``seed + timesteps``.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import os
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from stable_baselines3 import PPO
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList
+from stable_baselines3.common.monitor import Monitor
+from stable_baselines3.common.vec_env import DummyVecEnv
+from tqdm import tqdm
+
+from cpgmlp.controllers import MLP, architecture, ppo_policy_kwargs
+from cpgmlp.env import SpiderEnv
+from cpgmlp.physics import SpiderSim
+from cpgmlp.rewards import episodic_all
+from cpgmlp.rollout import Controller, rollout
+from cpgmlp.trainers.base import RunSpec, TrainingResult
+
+MODEL_FILE = "model.zip"
+"""The checkpointed (finally: champion) model in the work directory."""
+CHECKPOINT_FILE = "checkpoint.json"
+"""Run identity, timesteps and learning curve of the checkpoint in the work directory."""
+CURVE_POINTS = 10
+"""Learning-curve evaluations per run: one per tenth of the budget."""
+
+
+@dataclass(frozen=True)
+class PPOHyperparameters:
+    """The PPO settings of SPEC §5; ``n_envs`` environments step together."""
+
+    n_envs: int = 8
+    n_steps: int = 256
+    batch_size: int = 32
+    n_epochs: int = 10
+    learning_rate: float = 2.5e-4
+    gamma: float = 0.99
+    gae_lambda: float = 0.95
+    clip_range: float = 0.2
+    ent_coef: float = 0.0
+    vf_coef: float = 0.5
+    max_grad_norm: float = 0.5
+    normalize_advantage: bool = True
+    device: str = "cpu"
+
+    @property
+    def rollout_size(self) -> int:
+        """Timesteps collected between two policy updates."""
+        return self.n_envs * self.n_steps
+
+    def ppo_kwargs(self) -> dict[str, Any]:
+        """Keyword arguments of ``stable_baselines3.PPO`` (all fields but ``n_envs``)."""
+        kwargs = asdict(self)
+        del kwargs["n_envs"]
+        return kwargs
+
+
+HYPERPARAMETERS = PPOHyperparameters()
+
+
+def _policy_kwargs(arch: str) -> dict[str, Any]:
+    """``MlpPolicy`` kwargs of the ``mlp-<depth>-<width>`` architecture (SPEC §4)."""
+    controller = architecture(arch)
+    if not isinstance(controller, MLP):
+        raise ValueError(f"PPO trains MLP policies, not the architecture {arch!r}")
+    return ppo_policy_kwargs(controller.depth, controller.width)
+
+
+def make_env(spec: RunSpec) -> DummyVecEnv:
+    """The training environments of ``spec``: ``n_envs`` monitored ``SpiderEnv``."""
+    factory = functools.partial(
+        _monitored_env, spec.reward, spec.profile.quirks, spec.profile.servo
+    )
+    return DummyVecEnv([factory] * HYPERPARAMETERS.n_envs)
+
+
+def _monitored_env(reward: str, quirks: tuple[str, ...], servo: str) -> Monitor:
+    return Monitor(SpiderEnv(reward=reward, quirks=quirks, servo=servo))
+
+
+def make_model(spec: RunSpec) -> PPO:
+    """A fresh PPO model of ``spec`` on :func:`make_env`, seeded with ``spec.seed``."""
+    return PPO(
+        "MlpPolicy",
+        make_env(spec),
+        policy_kwargs=_policy_kwargs(spec.arch),
+        seed=spec.seed,
+        verbose=0,
+        **HYPERPARAMETERS.ppo_kwargs(),
+    )
+
+
+def deterministic_policy(model: PPO) -> Controller:
+    """The controller of ``model`` used for every evaluation: the Gaussian mean, clipped."""
+
+    def act(observation: np.ndarray) -> np.ndarray:
+        action, _ = model.policy.predict(observation, deterministic=True)
+        return action
+
+    return act
+
+
+def load_champion(path: Path | str) -> PPO:
+    """The PPO model saved at ``path`` (a ``model.zip``), on the CPU, without environments."""
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"no PPO model at {str(path)!r}")
+    return PPO.load(path, device="cpu")
+
+
+def evaluation_points(budget: int, rollout_size: int = HYPERPARAMETERS.rollout_size) -> list[int]:
+    """Timesteps of the learning-curve rows of a run of ``budget`` timesteps.
+
+    Each tenth of the budget (rounded up) is evaluated at the first rollout boundary at or after
+    it; tenths falling in the same rollout share one row. The last row is the end of training,
+    ``budget`` rounded up to whole rollouts.
+    """
+    return sorted({-(-t // rollout_size) * rollout_size for t in _thresholds(budget)})
+
+
+def _thresholds(budget: int) -> list[int]:
+    return [-(-j * budget // CURVE_POINTS) for j in range(1, CURVE_POINTS + 1)]
+
+
+def _identity(spec: RunSpec) -> dict[str, Any]:
+    """What a checkpoint must match to be resumed (JSON-normalised)."""
+    identity = {
+        "reward": spec.reward,
+        "trainer": spec.trainer,
+        "arch": spec.arch,
+        "seed": spec.seed,
+        "budget": spec.budget,
+        "profile": asdict(spec.profile),
+    }
+    return json.loads(json.dumps(identity))
+
+
+def _write_atomic(path: Path, write: Callable[[Path], None]) -> None:
+    partial = path.with_name(f"partial-{path.name}")
+    write(partial)
+    os.replace(partial, path)
+
+
+class _CurveCheckpoint(BaseCallback):
+    """Evaluates, records and checkpoints at each pending tenth of the budget."""
+
+    def __init__(self, spec: RunSpec, workdir: Path, curve: list[dict[str, float]]) -> None:
+        super().__init__()
+        self.spec = spec
+        self.workdir = workdir
+        self.curve = curve
+        self.sim = SpiderSim(servo=spec.profile.servo)
+        done = curve[-1]["timesteps"] if curve else 0
+        self.pending = [t for t in _thresholds(spec.budget) if t > done]
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_rollout_start(self) -> None:
+        self._record_if_due()
+
+    def _on_training_end(self) -> None:
+        self._record_if_due()
+
+    def _record_if_due(self) -> None:
+        steps = self.model.num_timesteps
+        if not self.pending or steps < self.pending[0]:
+            return
+        self.pending = [t for t in self.pending if t > steps]
+        record = rollout(deterministic_policy(self.model), self.sim)
+        self.curve.append({"timesteps": steps, **episodic_all(record)})
+        _write_atomic(self.workdir / MODEL_FILE, self.model.save)
+        state = {"run": _identity(self.spec), "timesteps": steps, "curve": self.curve}
+        _write_atomic(
+            self.workdir / CHECKPOINT_FILE, lambda path: path.write_text(json.dumps(state))
+        )
+
+
+class _ProgressBar(BaseCallback):
+    """A tqdm bar of timesteps and mean training-episode return, shown only on a terminal."""
+
+    def __init__(self, total: int) -> None:
+        super().__init__()
+        self.total = total
+        self.bar: tqdm | None = None
+
+    def _on_training_start(self) -> None:
+        self.bar = tqdm(
+            total=self.total,
+            initial=self.model.num_timesteps,
+            unit="step",
+            disable=None,
+            dynamic_ncols=True,
+        )
+
+    def _on_step(self) -> bool:
+        self.bar.update(self.training_env.num_envs)
+        return True
+
+    def _on_rollout_end(self) -> None:
+        returns = [info["r"] for info in self.model.ep_info_buffer]
+        if returns:
+            self.bar.set_postfix(episode_return=f"{np.mean(returns):.3g}", refresh=False)
+
+    def _on_training_end(self) -> None:
+        self.bar.close()
+
+
+def _resume(spec: RunSpec, workdir: Path) -> tuple[PPO, list[dict[str, float]]] | None:
+    """The checkpointed model and curve in ``workdir``, if any; ``ValueError`` if of another run."""
+    model_path, state_path = workdir / MODEL_FILE, workdir / CHECKPOINT_FILE
+    if not (model_path.is_file() and state_path.is_file()):
+        return None
+    state = json.loads(state_path.read_text())
+    if state["run"] != _identity(spec):
+        raise ValueError(
+            f"{str(workdir)!r} holds a checkpoint of another run: {state['run']} "
+            f"instead of {_identity(spec)}"
+        )
+    model = PPO.load(model_path, env=make_env(spec), device="cpu")
+    model.set_random_seed(spec.seed + model.num_timesteps)
+    curve = [row for row in state["curve"] if row["timesteps"] <= model.num_timesteps]
+    return model, curve
+
+
+def train(spec: RunSpec, workdir: Path, progress: bool = False) -> TrainingResult:
+    """Train PPO for ``spec.budget`` timesteps, resuming ``workdir``'s checkpoint of ``spec``.
+
+    The champion is the final model; ``used`` is its timesteps, the budget rounded up to whole
+    rollouts (8 x 256 = 2048 timesteps). Torch runs on one thread: the networks are tiny
+    (intra-op threads cost more than they save), one thread keeps results bit-reproducible, and
+    the cores go to parallel runs. This sets torch's process-wide thread count.
+    """
+    if spec.trainer != "ppo":
+        raise ValueError(f"PPO trainer got a {spec.trainer!r} run")
+    if spec.budget < 1:
+        raise ValueError(f"PPO budget must be at least 1 timestep, got {spec.budget}")
+    torch.set_num_threads(1)
+    workdir = Path(workdir)
+    workdir.mkdir(parents=True, exist_ok=True)
+    resumed = _resume(spec, workdir)
+    model, curve = resumed if resumed is not None else (make_model(spec), [])
+    start = model.num_timesteps
+    recorder = _CurveCheckpoint(spec, workdir, curve)
+    callbacks: list[BaseCallback] = [recorder]
+    if progress:
+        callbacks.append(_ProgressBar(evaluation_points(spec.budget)[-1]))
+    model.learn(
+        total_timesteps=max(spec.budget - start, 0),
+        callback=CallbackList(callbacks),
+        reset_num_timesteps=resumed is None,
+    )
+    final = rollout(deterministic_policy(model), recorder.sim)
+    return TrainingResult(
+        champion=model,
+        final_episode=final,
+        curve=curve,
+        used=model.num_timesteps,
+        stop_reason="budget",
+        extra={"resumed_from": start if resumed is not None else None},
+    )

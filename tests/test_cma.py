@@ -1,0 +1,110 @@
+"""CMA-ES trainer (SPEC §5) on tiny budgets."""
+
+import pickle
+
+import cma as pycma
+import numpy as np
+import pytest
+
+from cpgmlp.controllers import architecture
+from cpgmlp.profiles import profile
+from cpgmlp.rewards import episodic, episodic_all
+from cpgmlp.robot import build_model
+from cpgmlp.trainers import cma
+from cpgmlp.trainers.base import RunSpec
+
+
+def spec(arch="cpg-0", budget=20, seed=1, reward="speed", workers=1):
+    return RunSpec(reward, "cma", arch, seed, budget, profile("paper"), workers)
+
+
+def test_popsize_and_options_follow_spec():
+    assert cma.popsize(8) == 10  # 4 + floor(3 ln 8) = 4 + 6
+    assert cma.popsize(36) == 14  # 4 + floor(10.75)
+    assert cma.popsize(72) == 16
+    assert (cma.X0, cma.SIGMA0) == (0.5, 0.5)
+    assert cma.OPTIONS == {"tolfun": 0, "tolflatfitness": 10}
+    assert cma.DEFAULT_BUDGET == 2_000_000 // 200
+
+
+def test_same_seed_same_champion_and_budget_rule(tmp_path):
+    first = cma.train(spec(budget=25), tmp_path / "a")
+    second = cma.train(spec(budget=25), tmp_path / "b")
+    np.testing.assert_array_equal(first.champion, second.champion)
+    # checked before each generation: 3 generations of 10 reach 30 >= 25 (overshoot <= 9)
+    assert first.used == 30
+    assert [row["evaluations"] for row in first.curve] == [10, 20, 30]
+    assert first.stop_reason == "budget"
+    other = cma.train(spec(budget=25, seed=2), tmp_path / "c")
+    assert not np.array_equal(first.champion, other.champion)
+
+
+def test_champion_is_best_ever_and_replays_exactly(tmp_path):
+    result = cma.train(spec(arch="mlp-0-0", budget=32, reward="gym"), tmp_path)
+    assert result.extra["champion_fitness"] == max(r["generation_best"] for r in result.curve)
+    assert episodic("gym", result.final_episode) == result.extra["champion_fitness"]
+    model = build_model()
+    replay = cma.evaluate_genomes(architecture("mlp-0-0"), result.champion, model)[0]
+    assert episodic_all(replay) == episodic_all(result.final_episode)
+
+
+def test_pycma_sees_spec_x0_sigma_and_seed(tmp_path, monkeypatch):
+    seen = {}
+    original = pycma.CMAEvolutionStrategy
+
+    def spy(x0, sigma0, options):
+        seen.update(x0=np.array(x0), sigma0=sigma0, options=dict(options))
+        return original(x0, sigma0, options)
+
+    monkeypatch.setattr(cma.cma, "CMAEvolutionStrategy", spy)
+    cma.train(spec(arch="cpg-2", budget=13, seed=7), tmp_path)
+    np.testing.assert_array_equal(seen["x0"], np.full(18, 0.5))
+    assert seen["sigma0"] == 0.5
+    assert seen["options"]["seed"] == 7
+    assert seen["options"]["tolfun"] == 0 and seen["options"]["tolflatfitness"] == 10
+    assert "popsize" not in seen["options"] and "bounds" not in seen["options"]
+
+
+@pytest.mark.parametrize("arch", ["cpg-4", "mlp-1-2"])
+def test_worker_count_does_not_change_the_champion(tmp_path, arch):
+    one = cma.train(spec(arch=arch, budget=15, workers=1), tmp_path / "1")
+    two = cma.train(spec(arch=arch, budget=15, workers=2), tmp_path / "2")
+    np.testing.assert_array_equal(one.champion, two.champion)
+    assert one.curve == two.curve
+
+
+def test_resume_after_interruption_gives_the_same_champion(tmp_path, monkeypatch):
+    uninterrupted = cma.train(spec(budget=50), tmp_path / "full", checkpoint_every=2)
+
+    calls = {"n": 0}
+    evaluate = cma.evaluate_genomes
+
+    def dies_in_generation_4(*args, **kwargs):
+        calls["n"] += 1
+        if calls["n"] == 4:
+            raise KeyboardInterrupt
+        return evaluate(*args, **kwargs)
+
+    monkeypatch.setattr(cma, "evaluate_genomes", dies_in_generation_4)
+    with pytest.raises(KeyboardInterrupt):
+        cma.train(spec(budget=50), tmp_path / "killed", checkpoint_every=2)
+    state = pickle.loads((tmp_path / "killed" / cma.CHECKPOINT).read_bytes())
+    assert state.es.countiter == 2  # the last checkpoint before the kill
+    monkeypatch.setattr(cma, "evaluate_genomes", evaluate)
+    np.random.seed(12345)  # a fresh process would not share the killed one's random state
+    resumed = cma.train(spec(budget=50), tmp_path / "killed", checkpoint_every=2)
+    np.testing.assert_array_equal(resumed.champion, uninterrupted.champion)
+    assert resumed.curve == uninterrupted.curve
+
+
+def test_checkpoint_of_another_run_is_refused(tmp_path):
+    cma.train(spec(budget=10), tmp_path)
+    with pytest.raises(ValueError, match="another run"):
+        cma.train(spec(budget=20, seed=2), tmp_path)
+
+
+def test_seed_zero_and_small_budget_refused(tmp_path):
+    with pytest.raises(ValueError, match="seed must be >= 1, got 0"):
+        cma.train(spec(seed=0), tmp_path)
+    with pytest.raises(ValueError, match="budget 9 is below one generation of 10"):
+        cma.train(spec(budget=9), tmp_path)
