@@ -1,0 +1,35 @@
+"""Champion architecture per group: the architecture with the highest median over seeds."""
+
+from __future__ import annotations
+
+import pandas as pd
+
+from cpgmlp.analysis.columns import Column, column_values
+from cpgmlp.analysis.labels import GROUPS, arch_key
+
+
+def champions(runs: pd.DataFrame, column: Column) -> pd.DataFrame:
+    """Per group present, the champion of ``column``: ``group, arch, median, n`` (n = its runs).
+
+    Ties between medians go to the first architecture in the stable order of
+    :func:`~cpgmlp.analysis.labels.arch_key` (CPGs by neighbourhood, then MLPs by depth and width,
+    i.e. the smaller architecture). Groups come in the order of ``GROUPS``.
+    """
+    values = column_values(runs, column)
+    rows = []
+    for group in GROUPS:
+        per_arch = values[values["group"] == group].groupby("arch")["value"]
+        if not len(per_arch):
+            continue
+        medians = per_arch.median()
+        medians = medians.reindex(sorted(medians.index, key=arch_key))
+        arch = medians.idxmax()
+        rows.append({"group": group, "arch": arch, "median": medians[arch],
+                     "n": per_arch.size()[arch]})
+    return pd.DataFrame(rows, columns=["group", "arch", "median", "n"])
+
+
+def champion_runs(runs: pd.DataFrame, column: Column) -> pd.DataFrame:
+    """The runs of each group's champion architecture, their value of ``column`` as ``value``."""
+    champs = champions(runs, column)[["group", "arch"]]
+    return column_values(runs, column).merge(champs, on=["group", "arch"])

@@ -1,0 +1,109 @@
+"""Gait diversity (SPEC §7): a sinusoid fitted to each foot's height, 16 values per run, PCA.
+
+Per foot (front, left, back, right) the z of the foot point at rows k = 1…200 (t = 0.05 k), the
+first int(0.1 n) samples dropped, is fitted with A·sin(ωt + φ) + c by ``curve_fit``'s defaults
+(Levenberg–Marquardt, no bounds) from f0 = the dominant non-zero rfft frequency of the kept samples
+(bin 0 is skipped, so de-meaning would change nothing), A0 = √2·std, φ0 = 0, c0 = mean, ω0 = 2π f0.
+The fit (A, f = ω/2π, φ, c) is kept as fitted (no sign or phase canonicalisation) unless
+``curve_fit`` raises (RuntimeError when it does not converge, ValueError on non-finite samples),
+or |A| ≥ 0.5, |c| ≥ 0.5 or |f| < 0.25 Hz (or a value is not finite): then the foot's four values
+are 0. The OptimizeWarning "covariance could not be estimated" is not a failure (the covariance is
+not used) and is silenced.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from scipy.optimize import OptimizeWarning, curve_fit
+from sklearn.decomposition import PCA
+
+from cpgmlp.episode import FEET, EpisodeRecord
+from cpgmlp.runs import read_episode
+
+FOOT_PARAMETERS = ("A", "f", "phi", "c")
+FEATURES = tuple(f"{foot}_{name}" for foot in FEET for name in FOOT_PARAMETERS)
+"""The 16 values of a run: front A f phi c, left …, back …, right …."""
+TRANSIENT_FRACTION = 0.1
+"""Fraction of the samples dropped at the start of the episode."""
+MAX_AMPLITUDE = 0.5
+MAX_OFFSET = 0.5
+MIN_FREQUENCY = 0.25
+"""Hz; the released code keeps f ≥ 0.25 (the paper's text says < 0.25)."""
+
+
+def sinusoid(t: np.ndarray, amplitude: float, omega: float, phase: float,
+             offset: float) -> np.ndarray:
+    """A·sin(ωt + φ) + c."""
+    return amplitude * np.sin(omega * t + phase) + offset
+
+
+def fit_sinusoid(t: np.ndarray, z: np.ndarray) -> tuple[float, float, float, float] | None:
+    """(A, f, φ, c) of the least-squares sinusoid through uniformly sampled ``z(t)``, or None."""
+    spectrum = np.abs(np.fft.rfft(z))
+    frequencies = np.fft.rfftfreq(len(z), d=t[1] - t[0])
+    f0 = frequencies[1 + np.argmax(spectrum[1:])]
+    guess = (np.sqrt(2) * np.std(z), 2 * np.pi * f0, 0.0, np.mean(z))
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", OptimizeWarning)
+            (amplitude, omega, phase, offset), _ = curve_fit(sinusoid, t, z, p0=guess)
+    except (RuntimeError, ValueError):
+        return None
+    return float(amplitude), float(omega / (2 * np.pi)), float(phase), float(offset)
+
+
+def foot_features(t: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """A foot's (A, f, φ, c) after the transient is dropped, zeroed by the rules of the module."""
+    skip = int(TRANSIENT_FRACTION * len(t))
+    fit = fit_sinusoid(np.asarray(t)[skip:], np.asarray(z)[skip:])
+    if fit is None:
+        return np.zeros(len(FOOT_PARAMETERS))
+    amplitude, frequency, _, offset = fit
+    plausible = abs(amplitude) < MAX_AMPLITUDE and abs(offset) < MAX_OFFSET \
+        and abs(frequency) >= MIN_FREQUENCY and np.isfinite(fit).all()
+    return np.array(fit) if plausible else np.zeros(len(FOOT_PARAMETERS))
+
+
+def gait_features(record: EpisodeRecord) -> np.ndarray:
+    """The 16 values of an episode (rows k = 1…n; row 0, the reset state, is not used)."""
+    time, heights = record.time[1:], record.feet[1:, :, 2]
+    return np.concatenate([foot_features(time, heights[:, foot]) for foot in range(len(FEET))])
+
+
+def gait_table(runs: pd.DataFrame, root: str | Path = ".") -> pd.DataFrame:
+    """The 16 values of every run (``final_episode.csv`` of ``root / run``), indexed as ``runs``."""
+    rows = [gait_features(read_episode(Path(root) / run)) for run in runs["run"]]
+    return pd.DataFrame(rows, index=runs.index, columns=list(FEATURES))
+
+
+@dataclass(frozen=True)
+class GaitPCA:
+    """PCA of the gait table: per-component loadings, explained variance ratios, run coordinates."""
+
+    components: pd.DataFrame
+    explained_variance_ratio: pd.Series
+    coordinates: pd.DataFrame
+
+
+def gait_pca(features: pd.DataFrame, n_components: int = 2) -> GaitPCA:
+    """PCA of the gait table over all its runs (centred, not scaled)."""
+    names = [f"PC{i + 1}" for i in range(n_components)]
+    pca = PCA(n_components=n_components)
+    coordinates = pca.fit_transform(features.to_numpy())
+    return GaitPCA(
+        components=pd.DataFrame(pca.components_, index=names, columns=features.columns),
+        explained_variance_ratio=pd.Series(pca.explained_variance_ratio_, index=names),
+        coordinates=pd.DataFrame(coordinates, index=features.index, columns=names),
+    )
+
+
+def best_runs(runs: pd.DataFrame) -> pd.DataFrame:
+    """Per (group, reward) the run best at the reward it was trained on (the first if tied)."""
+    best = [frame[reward].idxmax()
+            for (reward, _), frame in runs.groupby(["reward", "group"], sort=False)]
+    return runs.loc[best]

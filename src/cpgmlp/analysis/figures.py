@@ -1,0 +1,159 @@
+"""The paper's figures from the run table (SPEC §7), drawn on Agg canvases, saved as PNG and PDF.
+
+Every function takes DataFrames and an output path (its suffix is replaced by ``.png`` and
+``.pdf``), writes both files and returns the figure. No pyplot state is touched.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import pandas as pd
+import seaborn as sns
+from matplotlib.axes import Axes
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from cpgmlp.analysis.champions import champion_runs, champions
+from cpgmlp.analysis.columns import SUMMARY_COLUMNS, Column, column_values
+from cpgmlp.analysis.diversity import GaitPCA, best_runs
+from cpgmlp.analysis.labels import GROUPS, SUBGROUPS, paper_label
+
+GROUP_COLOURS = dict(zip(GROUPS, sns.color_palette("tab10", 3), strict=True))
+"""CPGs blue, CMA-ES MLPs orange, PPO MLPs green, as in the paper."""
+SUBGROUP_COLOURS = {
+    "CC": GROUP_COLOURS["CMA/CPG"],
+    **dict(zip(SUBGROUPS[1:4], sns.color_palette("Oranges_r", 4)[:3], strict=True)),
+    **dict(zip(SUBGROUPS[4:7], sns.color_palette("Greens_r", 4)[:3], strict=True)),
+}
+PERFORMANCE_COLUMNS = SUMMARY_COLUMNS[:3]
+IMPACT_COLUMNS = SUMMARY_COLUMNS[3:]
+KDE_THRESHOLD = 0.05
+"""One contour at the 5 % iso-proportion level of all groups' joint density (levels=1)."""
+
+
+def _figure(width: float, height: float) -> Figure:
+    figure = Figure(figsize=(width, height), layout="constrained")
+    FigureCanvasAgg(figure)
+    return figure
+
+
+def _save(figure: Figure, path: str | Path) -> Figure:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    for suffix in (".png", ".pdf"):
+        figure.savefig(path.with_suffix(suffix), dpi=150)
+    return figure
+
+
+def _math(name: str) -> str:
+    return f"${name}$"
+
+
+def _min_max(values: pd.Series) -> tuple[float, float]:
+    return values.min(), values.max()
+
+
+def _groups(frame: pd.DataFrame) -> list[str]:
+    return [group for group in GROUPS if group in set(frame["group"])]
+
+
+def _versus_params(runs: pd.DataFrame, columns: Sequence[Column], path: str | Path) -> Figure:
+    """One row per column, one panel per group: median over seeds per architecture against the
+    parameter count (log x) per sub-group, min–max band, the champion marked by dotted lines."""
+    groups = _groups(runs)
+    figure = _figure(3.2 * len(groups), 2.4 * len(columns))
+    axes = figure.subplots(len(columns), len(groups), squeeze=False, sharex="col", sharey="row")
+    for row, column in enumerate(columns):
+        values = column_values(runs, column)
+        best = champions(runs, column).set_index("group")
+        for col, group in enumerate(groups):
+            ax, data = axes[row, col], values[values["group"] == group]
+            subgroups = [s for s in SUBGROUPS if s in set(data["subgroup"])]
+            sns.lineplot(data=data, x="params", y="value", hue="subgroup", hue_order=subgroups,
+                         palette=SUBGROUP_COLOURS, estimator="median", errorbar=_min_max,
+                         marker="o", ax=ax, legend=row == 0)
+            if group in best.index:
+                _mark_champion(ax, data, best.loc[group])
+            ax.set(xscale="log", xlabel="parameters", ylabel=_math(column.name))
+            if row == 0:
+                ax.set_title(group)
+    return _save(figure, path)
+
+
+def _mark_champion(ax: Axes, data: pd.DataFrame, champion: pd.Series) -> None:
+    params = data.loc[data["arch"] == champion["arch"], "params"].iloc[0]
+    ax.axvline(params, linestyle=":", color="0.3", linewidth=1)
+    ax.axhline(champion["median"], linestyle=":", color="0.3", linewidth=1)
+    ax.annotate(paper_label(champion["arch"]), (params, champion["median"]),
+                textcoords="offset points", xytext=(3, 3), fontsize=8)
+
+
+def performance_figure(runs: pd.DataFrame, path: str | Path) -> Figure:
+    """Performance R_s, R_g, R_k (runs trained on each) against the parameter count."""
+    return _versus_params(runs, PERFORMANCE_COLUMNS, path)
+
+
+def impact_figure(runs: pd.DataFrame, path: str | Path) -> Figure:
+    """Parameter Impact I_s, I_g, I_k against the parameter count (needs :func:`add_impact`)."""
+    return _versus_params(runs, IMPACT_COLUMNS, path)
+
+
+def violin_figure(runs: pd.DataFrame, tests: pd.DataFrame, path: str | Path,
+                  columns: Sequence[Column] = SUMMARY_COLUMNS) -> Figure:
+    """Violins of each group's champion architecture per column, the tests' stars between groups.
+
+    ``tests`` is :func:`~cpgmlp.analysis.significance.group_tests` of the same runs.
+    """
+    ncols = min(3, len(columns))
+    nrows = -(-len(columns) // ncols)
+    figure = _figure(3.4 * ncols, 3.0 * nrows)
+    axes = figure.subplots(nrows, ncols, squeeze=False).ravel()
+    for ax, column in zip(axes, columns, strict=False):
+        data = champion_runs(runs, column)
+        groups = _groups(data)
+        sns.violinplot(data=data, x="group", y="value", order=groups, hue="group",
+                       hue_order=groups, palette=GROUP_COLOURS, cut=0, inner="point", ax=ax)
+        archs = data.groupby("group")["arch"].first()
+        ax.set_xticks(range(len(groups)),
+                      [f"{group}\n{paper_label(archs[group])}" for group in groups])
+        ax.set(xlabel="", ylabel=_math(column.name))
+        _draw_stars(ax, tests[tests["column"] == column.name], groups, data["value"])
+    for ax in axes[len(columns):]:
+        ax.set_visible(False)
+    return _save(figure, path)
+
+
+def _draw_stars(ax: Axes, tests: pd.DataFrame, groups: list[str], values: pd.Series) -> None:
+    """A bracket per test above the violins, labelled with its stars."""
+    top, span = values.max(), (values.max() - values.min()) or 1.0
+    step = 0.1 * span
+    for level, test in enumerate(tests.itertuples(), start=1):
+        x_a, x_b = groups.index(test.group_a), groups.index(test.group_b)
+        y = top + level * step
+        ax.plot([x_a, x_a, x_b, x_b], [y - step / 4, y, y, y - step / 4], color="0.2", lw=0.8)
+        ax.text((x_a + x_b) / 2, y, test.stars, ha="center", va="bottom", fontsize=8)
+    ax.set_ylim(top=top + (len(tests) + 1) * step)
+
+
+def diversity_figure(runs: pd.DataFrame, pca: GaitPCA, path: str | Path) -> Figure:
+    """The gait PCA: per-group KDE contour, every run as a point, the best run per (group,
+    reward) highlighted (marker per reward); explained variance ratios on the axes."""
+    points = pca.coordinates.join(runs[["group", "reward"]])
+    groups = _groups(points)
+    figure = _figure(6.0, 5.0)
+    ax = figure.subplots()
+    sns.kdeplot(data=points, x="PC1", y="PC2", hue="group", hue_order=groups,
+                palette=GROUP_COLOURS, common_norm=True, levels=1, thresh=KDE_THRESHOLD,
+                warn_singular=False, ax=ax)
+    sns.scatterplot(data=points, x="PC1", y="PC2", hue="group", hue_order=groups,
+                    palette=GROUP_COLOURS, s=10, alpha=0.4, legend=False, ax=ax)
+    best = points.loc[best_runs(runs.loc[points.index]).index]
+    sns.scatterplot(data=best, x="PC1", y="PC2", hue="group", hue_order=groups,
+                    palette=GROUP_COLOURS, style="reward", s=120, edgecolor="black",
+                    linewidth=1.2, ax=ax)
+    ratio = pca.explained_variance_ratio
+    ax.set(xlabel=f"PC1 ({ratio['PC1']:.1%} of variance)",
+           ylabel=f"PC2 ({ratio['PC2']:.1%} of variance)")
+    return _save(figure, path)

@@ -1,0 +1,45 @@
+"""Names used across the analysis: groups, sub-groups, architecture order and paper labels.
+
+Project names (``cpg-4``, ``mlp-2-8``) are the data's; the paper's labels (``c4``, ``m2_8``, the
+spelling of its Table 2) are made here, for presentation only.
+"""
+
+from __future__ import annotations
+
+import re
+
+GROUPS = ("CMA/CPG", "CMA/MLP", "PPO/MLP")
+"""The three trainer/controller groups, in the paper's order."""
+SUBGROUPS = ("CC", "CM0", "CM1", "CM2", "PM0", "PM1", "PM2")
+"""Colour sub-groups: CPGs, then MLPs by trainer and depth."""
+REWARD_SUFFIX = {"speed": "s", "gym": "g", "kernels": "k"}
+"""The paper's subscript of each reward: R_s, R_g, R_k."""
+
+_ARCH = re.compile(r"cpg-(?P<k>\d+)|mlp-(?P<d>\d+)-(?P<w>\d+)")
+
+
+def arch_key(arch: str) -> tuple[int, int, int]:
+    """Sort key of an architecture: CPGs by neighbourhood, then MLPs by depth and width."""
+    match = _ARCH.fullmatch(arch) if isinstance(arch, str) else None
+    if match is None:
+        raise ValueError(f"unknown architecture {arch!r}; valid forms: cpg-<k>, mlp-<d>-<w>")
+    if match["k"] is not None:
+        return (0, int(match["k"]), 0)
+    return (1, int(match["d"]), int(match["w"]))
+
+
+def paper_label(arch: str) -> str:
+    """The paper's label of an architecture: ``cpg-4`` → ``c4``, ``mlp-2-8`` → ``m2_8``."""
+    family, first, second = arch_key(arch)
+    return f"c{first}" if family == 0 else f"m{first}_{second}"
+
+
+def latex_label(arch: str) -> str:
+    """The paper's label typeset as in its Table 2: ``c$_{4}$``, ``m$^{2}_{8}$``."""
+    family, first, second = arch_key(arch)
+    return f"c$_{{{first}}}$" if family == 0 else f"m$^{{{first}}}_{{{second}}}$"
+
+
+def latex_column(name: str) -> str:
+    """A Table 2 column name in math mode: ``R_s`` → ``$R_s$``, ``Rs/Rg`` → ``$R_s/R_g$``."""
+    return "$" + re.sub(r"([RI])_?([sgk])", r"\1_\2", name) + "$"

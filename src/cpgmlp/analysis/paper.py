@@ -1,0 +1,33 @@
+"""The paper's Table 2 (packaged as ``cpgmlp/data/paper_table2.csv``) beside ours, cell by cell."""
+
+from __future__ import annotations
+
+from importlib.resources import files
+
+import pandas as pd
+
+from cpgmlp.analysis.labels import paper_label
+
+KEYS = ["table", "group", "column"]
+
+
+def paper_table2() -> pd.DataFrame:
+    """The paper's Table 2: ``table, group, column, value, arch`` (paper labels), ``bold, star``."""
+    with files("cpgmlp").joinpath("data", "paper_table2.csv").open() as handle:
+        paper = pd.read_csv(handle, dtype={"arch": str})
+    return paper.astype({"bold": bool, "star": bool})
+
+
+def compare_with_paper(ours: pd.DataFrame, paper: pd.DataFrame | None = None) -> pd.DataFrame:
+    """Our :func:`table2` joined to every cell of the paper's, in the paper's order.
+
+    Columns: ``table, group, column``, then ``value, arch, bold, star`` suffixed ``_ours`` and
+    ``_paper`` (our architecture as a paper label), and ``same_arch``. A cell we lack is NaN.
+    """
+    paper = paper_table2() if paper is None else paper
+    ours = ours.assign(arch=ours["arch"].map(paper_label)).drop(columns="n", errors="ignore")
+    joined = paper.merge(ours, on=KEYS, how="left", suffixes=("_paper", "_ours"))
+    joined["same_arch"] = joined["arch_ours"] == joined["arch_paper"]
+    fields = [f"{name}_{side}" for side in ("ours", "paper")
+              for name in ("value", "arch", "bold", "star")]
+    return joined[[*KEYS, *fields, "same_arch"]]

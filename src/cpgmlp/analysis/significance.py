@@ -1,0 +1,47 @@
+"""Mann–Whitney tests between the groups' champion architectures, one tidy row per test (SPEC §7).
+
+For each column, every pair of groups present is tested on the runs of each group's champion
+architecture; the p-values of a column are Bonferroni-corrected over its pairs (the three pairs of
+the full grid).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from itertools import combinations
+
+import pandas as pd
+
+from cpgmlp.analysis.champions import champion_runs
+from cpgmlp.analysis.columns import SUMMARY_COLUMNS, Column
+from cpgmlp.analysis.labels import GROUPS
+from cpgmlp.analysis.stats import bonferroni, mann_whitney, stars, vargha_delaney
+
+TEST_COLUMNS = ("column", "group_a", "group_b", "arch_a", "arch_b", "n_a", "n_b", "u", "p_raw",
+                "p_corrected", "stars", "a12", "method")
+"""One row per test; ``u`` and ``a12`` are those of group A."""
+
+
+def column_tests(runs: pd.DataFrame, column: Column, method: str = "asymptotic") -> pd.DataFrame:
+    """The tests of one column between every pair of groups present."""
+    samples = {group: frame for group, frame in champion_runs(runs, column).groupby("group")}
+    rows = []
+    for group_a, group_b in combinations([g for g in GROUPS if g in samples], 2):
+        a, b = samples[group_a]["value"].to_numpy(), samples[group_b]["value"].to_numpy()
+        u, p = mann_whitney(a, b, method)
+        rows.append({"column": column.name, "group_a": group_a, "group_b": group_b,
+                     "arch_a": samples[group_a]["arch"].iloc[0],
+                     "arch_b": samples[group_b]["arch"].iloc[0], "n_a": len(a), "n_b": len(b),
+                     "u": u, "p_raw": p, "a12": vargha_delaney(a, b), "method": method})
+    tests = pd.DataFrame(rows, columns=list(TEST_COLUMNS))
+    if rows:
+        tests["p_corrected"] = bonferroni(tests["p_raw"].to_numpy())
+        tests["stars"] = tests["p_corrected"].map(stars)
+    return tests
+
+
+def group_tests(runs: pd.DataFrame, columns: Iterable[Column] = SUMMARY_COLUMNS,
+                method: str = "asymptotic") -> pd.DataFrame:
+    """Every test of every column (by default Table 2's left columns), as one tidy table."""
+    return pd.concat([column_tests(runs, column, method) for column in columns],
+                     ignore_index=True)

@@ -1,0 +1,41 @@
+"""Two-sample statistics: Mann–Whitney U, Vargha–Delaney Â12, Bonferroni, significance stars."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from scipy.stats import mannwhitneyu, rankdata
+from statsmodels.stats.multitest import multipletests
+
+METHODS = ("asymptotic", "exact")
+"""Mann–Whitney p-value methods; "asymptotic" (normal approximation with continuity correction)
+is what the paper's tooling used for 10 vs 10 (SPEC §7)."""
+STAR_THRESHOLDS = ((1e-4, "****"), (1e-3, "***"), (1e-2, "**"), (5e-2, "*"))
+"""p ≤ threshold earns the stars; above .05 is "ns"."""
+
+
+def mann_whitney(a: Sequence[float], b: Sequence[float],
+                 method: str = "asymptotic") -> tuple[float, float]:
+    """Two-sided Mann–Whitney U test: (U of ``a``, p)."""
+    if method not in METHODS:
+        raise ValueError(f"unknown Mann–Whitney method {method!r}; valid: {', '.join(METHODS)}")
+    result = mannwhitneyu(a, b, alternative="two-sided", method=method, use_continuity=True)
+    return float(result.statistic), float(result.pvalue)
+
+
+def vargha_delaney(a: Sequence[float], b: Sequence[float]) -> float:
+    """Â12: the probability that a random value of ``a`` beats one of ``b``, ties counting half."""
+    n_a, n_b = len(a), len(b)
+    ranks = rankdata(np.concatenate([a, b]))
+    return float((ranks[:n_a].sum() / n_a - (n_a + 1) / 2) / n_b)
+
+
+def bonferroni(pvalues: Sequence[float]) -> np.ndarray:
+    """Bonferroni-corrected p-values: p × m, capped at 1."""
+    return multipletests(pvalues, method="bonferroni")[1]
+
+
+def stars(p: float) -> str:
+    """ns > .05 ≥ * > .01 ≥ ** > .001 ≥ *** > 1e-4 ≥ ****."""
+    return next((mark for threshold, mark in STAR_THRESHOLDS if p <= threshold), "ns")

@@ -1,0 +1,162 @@
+"""Gait diversity of cpgmlp.analysis.diversity: sinusoid fits, zeroing rules, the 16 values, PCA."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from cpgmlp.analysis import diversity
+from cpgmlp.analysis.diversity import (
+    FEATURES,
+    best_runs,
+    fit_sinusoid,
+    foot_features,
+    gait_features,
+    gait_pca,
+    gait_table,
+)
+from cpgmlp.episode import EpisodeRecord
+from cpgmlp.runs import write_episode
+
+T = 0.05 * np.arange(1, 201)  # rows k = 1…200: 20 Hz for 10 s
+
+
+def wave(amplitude: float, frequency: float, phase: float, offset: float,
+         t: np.ndarray = T) -> np.ndarray:
+    return amplitude * np.sin(2 * np.pi * frequency * t + phase) + offset
+
+
+def record(heights: np.ndarray) -> EpisodeRecord:
+    """An episode whose four feet have heights ``heights`` (201 × 4, row 0 the reset state)."""
+    rows = len(heights)
+    feet = np.zeros((rows, 4, 3))
+    feet[:, :, 2] = heights
+    return EpisodeRecord(time=0.05 * np.arange(rows), core_pos=np.zeros((rows, 3)),
+                         action=np.zeros((rows, 8)), contact=np.zeros(rows), feet=feet)
+
+
+def test_a_known_sinusoid_is_recovered() -> None:
+    values = foot_features(T, wave(0.05, 1.2, 0.3, 0.04))
+    np.testing.assert_allclose(values, [0.05, 1.2, 0.3, 0.04], atol=1e-6)
+
+
+def test_the_first_tenth_of_the_samples_is_dropped() -> None:
+    z = wave(0.05, 1.2, 0.3, 0.04)
+    z[:20] = 0.4  # int(0.1 · 200) = 20 samples of transient: ignored, so the fit stays exact
+    np.testing.assert_allclose(foot_features(T, z), [0.05, 1.2, 0.3, 0.04], atol=1e-6)
+    z[20] = 0.4  # the 21st sample is fitted
+    assert not np.allclose(foot_features(T, z), [0.05, 1.2, 0.3, 0.04], atol=1e-4)
+
+
+def test_the_fit_is_not_canonicalised() -> None:
+    # Started from φ0 = 0, the fit of -0.05·sin(...) keeps its negative amplitude.
+    amplitude, frequency, phase, offset = foot_features(T, wave(-0.05, 0.8, 0.0, 0.02))
+    assert amplitude == pytest.approx(-0.05, abs=1e-6)
+    assert (frequency, phase, offset) == pytest.approx((0.8, 0.0, 0.02), abs=1e-6)
+
+
+@pytest.mark.parametrize(
+    ("amplitude", "frequency", "offset", "rule"),
+    [(0.6, 1.2, 0.0, "|A| >= 0.5"), (0.05, 1.2, 0.7, "|c| >= 0.5"),
+     (0.05, 1.2, -0.7, "|c| >= 0.5"), (0.05, 0.1, 0.0, "|f| < 0.25")],
+)
+def test_implausible_fits_are_zeroed(amplitude: float, frequency: float, offset: float,
+                                     rule: str) -> None:
+    z = wave(amplitude, frequency, 0.0, offset)
+    fit = fit_sinusoid(T[20:], z[20:])
+    assert fit is not None  # the fit itself succeeds: the rule zeroes it
+    assert fit[0] == pytest.approx(amplitude, rel=1e-3)
+    assert fit[1] == pytest.approx(frequency, rel=1e-3)
+    assert fit[3] == pytest.approx(offset, abs=1e-6)
+    assert foot_features(T, z).tolist() == [0.0, 0.0, 0.0, 0.0], rule
+
+
+def test_a_frequency_just_above_the_threshold_is_kept() -> None:
+    assert foot_features(T, wave(0.05, 0.3, 0.0, 0.0))[1] == pytest.approx(0.3, rel=1e-4)
+
+
+def test_a_non_finite_trajectory_makes_curve_fit_raise_and_is_zeroed() -> None:
+    z = wave(0.05, 1.2, 0.3, 0.04)
+    z[100] = np.nan
+    assert fit_sinusoid(T[20:], z[20:]) is None  # curve_fit raised ValueError
+    assert foot_features(T, z).tolist() == [0.0, 0.0, 0.0, 0.0]
+
+
+def test_a_fit_that_does_not_converge_is_zeroed(monkeypatch: pytest.MonkeyPatch) -> None:
+    def no_convergence(*args: object, **kwargs: object) -> None:
+        raise RuntimeError("Optimal parameters not found: maxfev reached")
+
+    monkeypatch.setattr(diversity, "curve_fit", no_convergence)
+    assert fit_sinusoid(T, wave(0.05, 1.2, 0.3, 0.04)) is None
+    assert foot_features(T, wave(0.05, 1.2, 0.3, 0.04)).tolist() == [0.0, 0.0, 0.0, 0.0]
+
+
+def test_a_constant_foot_does_not_make_curve_fit_raise() -> None:
+    # curve_fit only warns (covariance not estimable); the fit is flat at the constant.
+    amplitude, _, _, offset = fit_sinusoid(T, np.full(200, 0.0375))
+    assert amplitude == pytest.approx(0.0, abs=1e-12)
+    assert offset == pytest.approx(0.0375)
+
+
+def test_sixteen_values_in_foot_then_parameter_order() -> None:
+    assert FEATURES[:5] == ("front_A", "front_f", "front_phi", "front_c", "left_A")
+    assert FEATURES[-4:] == ("right_A", "right_f", "right_phi", "right_c")
+    t = 0.05 * np.arange(201)
+    feet = {"front": (0.01, 0.5, 0.1, 0.011), "left": (0.02, 1.0, 0.2, 0.022),
+            "back": (0.03, 1.5, 0.3, 0.033), "right": (0.04, 2.0, 0.4, 0.044)}
+    heights = np.column_stack([wave(*parameters, t=t) for parameters in feet.values()])
+    # Fitted: rows 1…200 less int(0.1 · 200) = 20, so rows 0 (the reset state) to 20 are not.
+    heights[:21] = 5.0
+    fitted = gait_features(record(heights)).reshape(4, 4)
+    expected = np.array(list(feet.values()))
+    np.testing.assert_allclose(fitted[:, [1, 3]], expected[:, [1, 3]], atol=1e-6)  # f, c
+    # A and φ as fitted may be (-A, φ ± π): the same curve, so compare A·sin φ and A·cos φ.
+    for (a, _, phi, _), (a0, _, phi0, _) in zip(fitted, expected, strict=True):
+        assert (a * np.sin(phi), a * np.cos(phi)) == pytest.approx(
+            (a0 * np.sin(phi0), a0 * np.cos(phi0)), abs=1e-6)
+
+
+def test_gait_table_reads_the_run_folders(tmp_path: Path) -> None:
+    t = 0.05 * np.arange(201)
+    for name, frequency in (("a", 1.0), ("b", 2.0)):
+        (tmp_path / name).mkdir()
+        heights = np.column_stack([wave(0.02, frequency, 0.0, 0.04, t=t)] * 4)
+        write_episode(record(heights), tmp_path / name / "final_episode.csv")
+    runs = pd.DataFrame({"run": ["a", "b"]}, index=[7, 9])
+    table = gait_table(runs, root=tmp_path)
+    assert table.index.tolist() == [7, 9]
+    assert list(table.columns) == list(FEATURES)
+    np.testing.assert_allclose(table["left_f"], [1.0, 2.0], atol=1e-6)
+
+
+def test_pca_of_two_clusters() -> None:
+    rng = np.random.default_rng(3)
+    centres = np.repeat([[0.0] * 16, [0.05] * 8 + [1.0] * 8], 5, axis=0)
+    features = pd.DataFrame(centres + rng.normal(0, 0.01, (10, 16)), columns=list(FEATURES),
+                            index=range(100, 110))
+    pca = gait_pca(features)
+    assert pca.coordinates.shape == (10, 2)
+    assert pca.coordinates.index.tolist() == list(range(100, 110))
+    assert pca.components.shape == (2, 16)
+    assert list(pca.components.columns) == list(FEATURES)
+    ratios = pca.explained_variance_ratio
+    assert ratios.sum() <= 1.0
+    assert ratios["PC1"] > 0.9 > ratios["PC2"]
+    first = pca.coordinates["PC1"]
+    assert (np.sign(first[:5]) != np.sign(first.iloc[5])).all()
+    assert (np.sign(first[5:]) == np.sign(first.iloc[5])).all()
+    np.testing.assert_allclose(first.mean(), 0.0, atol=1e-12)  # centred
+
+
+def test_best_run_per_group_and_reward() -> None:
+    runs = pd.DataFrame({
+        "group": ["CMA/CPG", "CMA/CPG", "CMA/MLP", "CMA/CPG", "CMA/CPG", "CMA/MLP"],
+        "reward": ["speed", "speed", "speed", "gym", "gym", "gym"],
+        "speed": [0.1, 0.5, 0.2, 9.0, 9.0, 9.0],
+        "gym": [99.0, 0.0, 99.0, 10.0, 30.0, 20.0],
+    }, index=list("abcdef"))
+    best = best_runs(runs)
+    assert sorted(best.index) == ["b", "c", "e", "f"]

@@ -1,0 +1,76 @@
+"""The figure functions of cpgmlp.analysis.figures on a small synthetic table: files written."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from matplotlib.figure import Figure
+
+from cpgmlp.analysis import (
+    FEATURES,
+    RUN_COLUMNS,
+    add_impact,
+    diversity_figure,
+    gait_pca,
+    group_tests,
+    impact_figure,
+    performance_figure,
+    violin_figure,
+)
+
+ARCHS = {  # group: (trainer, [(arch, subgroup, params)])
+    "CMA/CPG": ("cma", [("cpg-0", "CC", 8), ("cpg-4", "CC", 30)]),
+    "CMA/MLP": ("cma", [("mlp-0-0", "CM0", 72), ("mlp-1-2", "CM1", 42), ("mlp-2-2", "CM2", 48)]),
+    "PPO/MLP": ("ppo", [("mlp-0-0", "PM0", 89), ("mlp-1-4", "PM1", 125)]),
+}
+
+
+@pytest.fixture
+def runs() -> pd.DataFrame:
+    rng = np.random.default_rng(0)
+    rows = [
+        {"reward": reward, "trainer": trainer, "arch": arch, "condition": f"{trainer}-{arch}",
+         "group": group, "subgroup": subgroup, "seed": seed, "params": params,
+         "speed": rng.uniform(0, 1), "gym": rng.uniform(-10, 100), "kernels": rng.uniform(0, 12),
+         "wall_time_s": 1.0, "run": f"{reward}/{trainer}-{arch}/seed-{seed}"}
+        for reward in ("speed", "gym", "kernels")
+        for group, (trainer, archs) in ARCHS.items()
+        for arch, subgroup, params in archs
+        for seed in (1, 2, 3)
+    ]
+    return add_impact(pd.DataFrame(rows, columns=list(RUN_COLUMNS)))
+
+
+def assert_written(figure: Figure, path: Path) -> None:
+    assert isinstance(figure, Figure)
+    for suffix in (".png", ".pdf"):
+        assert path.with_suffix(suffix).stat().st_size > 1000
+
+
+def test_performance_and_impact_figures(runs: pd.DataFrame, tmp_path: Path) -> None:
+    figure = performance_figure(runs, tmp_path / "performance.png")
+    assert_written(figure, tmp_path / "performance")
+    assert len(figure.axes) == 9  # 3 rewards × 3 groups
+    assert figure.axes[0].get_xscale() == "log"
+    assert_written(impact_figure(runs, tmp_path / "sub" / "impact"), tmp_path / "sub" / "impact")
+
+
+def test_violin_figure(runs: pd.DataFrame, tmp_path: Path) -> None:
+    figure = violin_figure(runs, group_tests(runs), tmp_path / "violins")
+    assert_written(figure, tmp_path / "violins")
+    labels = {text.get_text() for ax in figure.axes for text in ax.texts}
+    assert labels <= {"ns", "*", "**", "***", "****"} and labels
+
+
+def test_diversity_figure(runs: pd.DataFrame, tmp_path: Path) -> None:
+    rng = np.random.default_rng(1)
+    shift = runs["group"].map({"CMA/CPG": 0.0, "CMA/MLP": 0.5, "PPO/MLP": 1.0}).to_numpy()
+    features = pd.DataFrame(rng.normal(0, 0.1, (len(runs), 16)) + shift[:, None],
+                            index=runs.index, columns=list(FEATURES))
+    pca = gait_pca(features)
+    figure = diversity_figure(runs, pca, tmp_path / "diversity")
+    assert_written(figure, tmp_path / "diversity")
+    assert "%" in figure.axes[0].get_xlabel()
