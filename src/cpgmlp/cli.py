@@ -1,0 +1,202 @@
+"""The ``cpgmlp`` command: write the robot, count parameters, train and evaluate."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from cpgmlp import rewards
+from cpgmlp.profiles import PROFILES
+from cpgmlp.robot import SERVO_SETS
+
+
+class UsageError(ValueError):
+    """Bad input from the user: reported in one line, exit status 2."""
+
+
+def _robot(args: argparse.Namespace) -> None:
+    from cpgmlp.robot import write_xml
+
+    print(f"wrote {write_xml(args.xml, servo=args.servo or 'legacy')}")
+
+
+def _render(args: argparse.Namespace) -> None:
+    from cpgmlp.render import save_robot_figure
+
+    for path in save_robot_figure(args.out, args.width, args.height):
+        print(f"wrote {path}")
+
+
+def _params(args: argparse.Namespace) -> None:
+    from cpgmlp.conditions import conditions_json, format_table1
+
+    if args.json:
+        print(json.dumps(conditions_json(), indent=1))
+    else:
+        print(format_table1())
+
+
+def _load_npy(path: Path, what: str) -> np.ndarray:
+    try:
+        array = np.load(path, allow_pickle=False)
+    except (OSError, ValueError) as error:
+        raise UsageError(f"cannot read {what} file {str(path)!r}: {error}") from None
+    if not np.issubdtype(array.dtype, np.number):
+        raise UsageError(f"{what} in {str(path)!r} are {array.dtype}, not numbers")
+    array = array.astype(float)
+    if not np.isfinite(array).all():
+        where = tuple(int(i) for i in np.argwhere(~np.isfinite(array))[0])
+        raise UsageError(f"{what} in {str(path)!r} have a non-finite value at index {where}")
+    return array
+
+
+def _load_actions(path: Path) -> np.ndarray:
+    from cpgmlp.episode import EPISODE_STEPS, NUM_HINGES
+
+    actions = _load_npy(path, "actions")
+    expected = (EPISODE_STEPS, NUM_HINGES)
+    if actions.shape != expected:
+        raise UsageError(
+            f"actions in {str(path)!r} have shape {actions.shape}, expected {expected}"
+        )
+    return actions
+
+
+def _replay_run(run: Path, servo: str | None):
+    """The final episode of a finished run's champion, replayed."""
+    from cpgmlp.controllers import architecture
+    from cpgmlp.robot import build_model
+    from cpgmlp.runs import GENOME, MODEL, read_summary
+
+    summary = read_summary(run)
+    model = build_model(servo or summary["servo"])
+    if summary["trainer"] == "cma":
+        from cpgmlp.trainers.cma import evaluate_genomes
+
+        genome = _load_npy(run / GENOME, "genome")
+        return evaluate_genomes(architecture(summary["arch"]), genome, model)[0]
+    from cpgmlp.physics import SpiderSim
+    from cpgmlp.rollout import rollout
+    from cpgmlp.trainers.ppo import deterministic_policy, load_champion
+
+    policy = deterministic_policy(load_champion(run / MODEL))
+    return rollout(policy, SpiderSim(model))
+
+
+def _evaluate(args: argparse.Namespace) -> None:
+    from cpgmlp.robot import build_model
+
+    names = args.reward or list(rewards.REWARDS)
+    for name in names:
+        rewards.check_reward(name)
+    sources = [args.run_dir is not None, args.actions is not None, args.genome is not None]
+    if sum(sources) != 1:
+        raise UsageError("give exactly one of RUN_DIR, --actions FILE or --arch A --genome FILE")
+    if args.run_dir is not None:
+        record = _replay_run(args.run_dir, args.servo)
+    elif args.actions is not None:
+        from cpgmlp.physics import SpiderSim
+        from cpgmlp.rollout import rollout
+
+        record = rollout(_load_actions(args.actions), SpiderSim(servo=args.servo or "legacy"))
+    else:
+        from cpgmlp.controllers import architecture
+        from cpgmlp.trainers.cma import evaluate_genomes
+
+        if args.arch is None:
+            raise UsageError("--genome needs --arch")
+        controller = architecture(args.arch)
+        genome = _load_npy(args.genome, "genome")
+        if genome.shape != (controller.num_params,):
+            raise UsageError(f"genome in {str(args.genome)!r} has shape {genome.shape}, "
+                             f"expected ({controller.num_params},) for {args.arch}")
+        model = build_model(args.servo or "legacy")
+        record = evaluate_genomes(controller, genome, model)[0]
+    metrics = {name: rewards.episodic(name, record) for name in names}
+    if args.json:
+        print(json.dumps(metrics))
+    else:
+        for name, value in metrics.items():
+            print(f"{name:8s} {value: .6f}")
+
+
+def _train(args: argparse.Namespace) -> None:
+    from cpgmlp.runs import ensure_not_finished, make_spec, train_run
+
+    spec = make_spec(args.reward, args.trainer, args.arch, args.seed, args.budget,
+                     profile_name=args.profile, servo=args.servo, workers=args.workers)
+    ensure_not_finished(args.out)
+    progress = sys.stderr.isatty() if args.progress is None else args.progress
+    out = train_run(spec, args.out, progress=progress)
+    print(f"finished {out}")
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="cpgmlp", description=__doc__)
+    commands = parser.add_subparsers(dest="command", required=True)
+    servo = {"choices": sorted(SERVO_SETS), "default": None,
+             "help": "servo constants set (default: the profile's, 'legacy')"}
+
+    robot = commands.add_parser("robot", help="write the spider45 model as MJCF")
+    robot.add_argument("--xml", type=Path, required=True, help="output MJCF path")
+    robot.add_argument("--servo", **servo)
+    robot.set_defaults(run=_robot)
+
+    render = commands.add_parser("render", help="the robot picture (Figure 1), PNG and PDF")
+    render.add_argument("--out", type=Path, required=True, help="output path (.png and .pdf)")
+    render.add_argument("--width", type=int, default=800)
+    render.add_argument("--height", type=int, default=600)
+    render.set_defaults(run=_render)
+
+    params = commands.add_parser("params", help="the paper's Table 1: parameters per condition")
+    params.add_argument("--json", action="store_true", help="every condition with its count")
+    params.set_defaults(run=_params)
+
+    train = commands.add_parser("train", help="train one condition into a run folder")
+    train.add_argument("--reward", required=True, help=", ".join(rewards.REWARDS))
+    train.add_argument("--trainer", required=True, help="cma or ppo")
+    train.add_argument("--arch", required=True, help="cpg-<k> or mlp-<d>-<w>")
+    train.add_argument("--seed", type=int, required=True, help="integer >= 1")
+    train.add_argument("--budget", type=int,
+                       help="evaluations (cma, default 10000) or timesteps (ppo, default 2000000)")
+    train.add_argument("--profile", default="paper", choices=sorted(PROFILES))
+    train.add_argument("--servo", **servo)
+    train.add_argument("--workers", type=int, default=1, help="threads evaluating CMA-ES")
+    train.add_argument("--out", type=Path, required=True, help="the run folder to create")
+    train.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
+                       help="progress bar (default: when stderr is a terminal)")
+    train.set_defaults(run=_train)
+
+    evaluate = commands.add_parser("evaluate", help="episodic rewards of one episode")
+    evaluate.add_argument("run_dir", nargs="?", type=Path, metavar="RUN_DIR",
+                          help="a finished run folder to replay")
+    evaluate.add_argument("--actions", type=Path,
+                          help="a (200, 8) .npy open-loop action sequence (clipped to [-1, 1])")
+    evaluate.add_argument("--arch", help="architecture of --genome, e.g. cpg-4 or mlp-1-8")
+    evaluate.add_argument("--genome", type=Path, help="a CMA-ES genome (.npy)")
+    evaluate.add_argument("--reward", action="append",
+                          help=f"reward to report ({', '.join(rewards.REWARDS)}); repeatable")
+    evaluate.add_argument("--servo", **servo)
+    evaluate.add_argument("--json", action="store_true", help="print one JSON object")
+    evaluate.set_defaults(run=_evaluate)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``cpgmlp`` console script."""
+    args = _parser().parse_args(argv)
+    try:
+        args.run(args)
+    except ValueError as error:
+        print(f"cpgmlp {args.command}: error: {error}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,119 @@
+"""The ``cpgmlp`` command: outputs and one-line errors with exit status 2."""
+
+import json
+import subprocess
+import sys
+
+import mujoco
+import numpy as np
+import pytest
+
+from cpgmlp.cli import main
+from cpgmlp.physics import SpiderSim
+from cpgmlp.rewards import episodic_all
+from cpgmlp.rollout import rollout
+
+
+def run_cli(*args):
+    return subprocess.run([sys.executable, "-m", "cpgmlp.cli", *args],
+                          capture_output=True, text=True, check=False)
+
+
+def one_line_error(capsys, *args, match):
+    assert main(list(args)) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1, err
+    assert match in err, err
+    return err
+
+
+def test_robot_writes_loadable_mjcf(tmp_path, capsys):
+    assert main(["robot", "--xml", str(tmp_path / "spider.xml")]) == 0
+    model = mujoco.MjModel.from_xml_path(str(tmp_path / "spider.xml"))
+    assert model.nbody == 36 and model.nu == 8
+
+
+def test_evaluate_actions_prints_the_three_rewards(tmp_path, capsys):
+    actions = np.sin(np.arange(200)[:, None] * 0.2 + np.arange(8)[None, :])
+    np.save(tmp_path / "a.npy", actions)
+    assert main(["evaluate", "--actions", str(tmp_path / "a.npy"), "--json"]) == 0
+    printed = json.loads(capsys.readouterr().out)
+    assert printed == episodic_all(rollout(actions, SpiderSim()))
+
+
+def test_evaluate_bad_actions(tmp_path, capsys):
+    np.save(tmp_path / "short.npy", np.zeros((10, 8)))
+    one_line_error(capsys, "evaluate", "--actions", str(tmp_path / "short.npy"), "--json",
+                   match="shape (10, 8), expected (200, 8)")
+    bad = np.zeros((200, 8))
+    bad[7, 2] = np.inf
+    np.save(tmp_path / "inf.npy", bad)
+    one_line_error(capsys, "evaluate", "--actions", str(tmp_path / "inf.npy"),
+                   match="non-finite value at index (7, 2)")
+    np.save(tmp_path / "ok.npy", np.zeros((200, 8)))
+    one_line_error(capsys, "evaluate", "--actions", str(tmp_path / "ok.npy"), "--reward", "fast",
+                   match="unknown reward 'fast'")
+    one_line_error(capsys, "evaluate", "--actions", str(tmp_path / "missing.npy"),
+                   match="missing.npy")
+
+
+def test_params_json_lists_every_condition(capsys):
+    assert main(["params", "--json"]) == 0
+    conditions = json.loads(capsys.readouterr().out)
+    assert len(conditions) == 35
+    counts = {c["name"]: c["params"] for c in conditions}
+    assert counts["cma-cpg-6"] == 36
+    assert counts["cma-mlp-2-32"] == 32 * 32 + 18 * 32 + 8
+    assert counts["ppo-mlp-2-128"] == 2 * 128**2 + 29 * 128 + 17
+    assert main(["params"]) == 0
+    assert "c6" in capsys.readouterr().out
+
+
+def test_train_cma_then_evaluate_the_run_folder(tmp_path, capsys):
+    out = tmp_path / "run"
+    args = ["train", "--reward", "kernels", "--trainer", "cma", "--arch", "cpg-2",
+            "--seed", "3", "--budget", "13", "--out", str(out)]
+    assert main(args) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["evaluations"] == 24 and summary["budget"] == 13  # 2 generations of 12
+    assert summary["params"] == 18 and summary["neighbourhood"] == 2
+    assert summary["profile"] == "paper" and summary["servo"] == "legacy"
+    for name in ("curve.csv", "final_episode.csv", "champion.npy"):
+        assert (out / name).is_file()
+    assert not (tmp_path / "run.partial").exists()
+    capsys.readouterr()
+    assert main(["evaluate", str(out), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out) == summary["metrics"]
+
+    genome = out / "champion.npy"
+    assert main(["evaluate", "--arch", "cpg-2", "--genome", str(genome), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out) == summary["metrics"]
+
+    before = (out / "summary.json").read_bytes()
+    one_line_error(capsys, *args, match="already holds a finished run")
+    assert (out / "summary.json").read_bytes() == before
+
+
+@pytest.mark.parametrize(
+    ("change", "match"),
+    [
+        ({"--reward": "fast"}, "unknown reward 'fast'"),
+        ({"--trainer": "sgd"}, "'sgd'"),
+        ({"--arch": "mlp-3-8"}, "'mlp-3-8'"),
+        ({"--trainer": "ppo", "--arch": "cpg-4"}, "PPO"),
+        ({"--seed": "0"}, "seed must be an integer >= 1, got 0"),
+        ({"--budget": "5"}, "budget 5 is below 14"),
+        ({"--budget": "100", "--trainer": "ppo", "--arch": "mlp-1-8"}, "budget 100 is below"),
+    ],
+)
+def test_train_rejects_bad_input_before_any_work(tmp_path, capsys, change, match):
+    options = {"--reward": "speed", "--trainer": "cma", "--arch": "cpg-4", "--seed": "1",
+               "--out": str(tmp_path / "run"), **change}
+    one_line_error(capsys, "train", *[x for kv in options.items() for x in kv], match=match)
+    assert not (tmp_path / "run").exists() and not (tmp_path / "run.partial").exists()
+
+
+def test_console_entry_point_exit_status():
+    result = run_cli("evaluate", "--actions", "/nonexistent.npy")
+    assert result.returncode == 2
+    assert result.stderr.count("\n") == 1
