@@ -2,7 +2,7 @@
 
     python bench/physics.py [--episodes N] [--servo legacy]
 
-Prints physics steps per second for the raw ``mj_step`` loop (zero control and a 1 Hz sinusoidal
+Prints the median physics steps per second (interleaved repeats) for the raw ``mj_step`` loop (zero control and a 1 Hz sinusoidal
 gait written every 25 steps) and for ``cpgmlp.rollout.rollout`` on the same gait, and their ratio.
 """
 
@@ -51,26 +51,30 @@ def rollout_rate(sim: SpiderSim, actions: np.ndarray, episodes: int) -> float:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--episodes", type=int, default=20)
+    parser.add_argument("--episodes", type=int, default=10, help="episodes per measurement")
+    parser.add_argument("--repeats", type=int, default=5, help="interleaved measurements")
     parser.add_argument("--servo", default=DEFAULT_SERVO)
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     args = parser.parse_args()
     model = build_model(args.servo)
     gait = sinusoidal_gait()
-    rollout_rate(SpiderSim(model), gait, 1)  # warm-up
-    results = {
-        "raw_zero_control": raw_rate(model, None, args.episodes),
-        "raw_gait": raw_rate(model, gait, args.episodes),
-        "rollout_gait": rollout_rate(SpiderSim(model), gait, args.episodes),
-    }
-    results["ratio_rollout_over_raw"] = results["rollout_gait"] / results["raw_gait"]
+    sim = SpiderSim(model)
+    rollout_rate(sim, gait, 1)  # warm-up
+    samples: dict[str, list[float]] = {"raw_zero_control": [], "raw_gait": [], "rollout_gait": []}
+    for _ in range(args.repeats):  # interleaved, so that load on the machine hits all alike
+        samples["raw_zero_control"].append(raw_rate(model, None, args.episodes))
+        samples["raw_gait"].append(raw_rate(model, gait, args.episodes))
+        samples["rollout_gait"].append(rollout_rate(sim, gait, args.episodes))
+    results = {name: float(np.median(values)) for name, values in samples.items()}
+    ratios = np.array(samples["rollout_gait"]) / np.array(samples["raw_gait"])
+    results["ratio_rollout_over_raw"] = float(np.median(ratios))
     if args.json:
         print(json.dumps(results))
         return
     print(f"raw mj_step, zero control : {results['raw_zero_control']:>10,.0f} steps/s")
     print(f"raw mj_step, 1 Hz gait    : {results['raw_gait']:>10,.0f} steps/s")
     print(f"rollout, 1 Hz gait        : {results['rollout_gait']:>10,.0f} steps/s")
-    print(f"rollout / raw             : {results['ratio_rollout_over_raw']:.3f}")
+    print(f"rollout / raw (median of {args.repeats}): {results['ratio_rollout_over_raw']:.3f}")
 
 
 if __name__ == "__main__":

@@ -55,19 +55,21 @@ class SpiderSim:
         self._site_xpos = self.data.site_xpos
         self._cfrc_ext = self.data.cfrc_ext
         self._cfrc_clipped = np.empty_like(self._cfrc_ext)
-        self._action = np.empty(NUM_HINGES)
+        self.action = np.zeros(NUM_HINGES)
+        """The last applied action, clipped to [-1, 1]."""
 
     def reset(self) -> None:
         """Return to the spawn state (no noise) and compute it with ``mj_forward``."""
         mujoco.mj_resetData(self.model, self.data)
+        self.action[:] = 0.0
         mujoco.mj_forward(self.model, self.data)
         mujoco.mj_rnePostConstraint(self.model, self.data)
 
     def step(self, action: np.ndarray) -> None:
         """Hold ``clip(action) * pi/2`` for 25 physics steps, then ``mj_rnePostConstraint``."""
-        np.minimum(action, 1.0, out=self._action)
-        np.maximum(self._action, -1.0, out=self._action)
-        self._ctrl[self.actuators] = self._action * ACTION_SCALE
+        np.minimum(action, 1.0, out=self.action)
+        np.maximum(self.action, -1.0, out=self.action)
+        self._ctrl[self.actuators] = self.action * ACTION_SCALE
         mujoco.mj_step(self.model, self.data, nstep=SUBSTEPS)
         mujoco.mj_rnePostConstraint(self.model, self.data)
 

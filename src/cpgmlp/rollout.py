@@ -62,9 +62,8 @@ def rollout(
     sim.reset()
     recorder.read(0, sim)
     for k in range(1, steps + 1):
-        action = actions[k - 1] if actions is not None else policy(sim.observation())
-        np.clip(action, -1.0, 1.0, out=recorder.action[k])
-        sim.step(recorder.action[k])
+        sim.step(actions[k - 1] if actions is not None else policy(sim.observation()))
+        recorder.action[k] = sim.action
         recorder.read(k, sim)
     return recorder.record()
 
