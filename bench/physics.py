@@ -1,9 +1,10 @@
 """Raw MuJoCo step rate of the spider45 against the rollout engine's, measured in one run.
 
-    python bench/physics.py [--episodes N] [--servo legacy]
+    python bench/physics.py [--episodes N] [--repeats R] [--servo legacy] [--json]
 
-Prints the median physics steps per second (interleaved repeats) for the raw ``mj_step`` loop (zero control and a 1 Hz sinusoidal
-gait written every 25 steps) and for ``cpgmlp.rollout.rollout`` on the same gait, and their ratio.
+Prints the median physics steps per second, over interleaved repeats, of the raw ``mj_step``
+loop (zero control, and a 1 Hz sinusoidal gait written every 25 steps) and of
+``cpgmlp.rollout.rollout`` on the same gait, and their ratio.
 """
 
 from __future__ import annotations
