@@ -26,7 +26,7 @@ from cpgmlp.episode import FEET, NUM_HINGES, EpisodeRecord
 from cpgmlp.profiles import profile
 from cpgmlp.rewards import check_reward, episodic_all
 from cpgmlp.robot import hinge_names
-from cpgmlp.trainers.base import RunSpec, TrainingResult
+from cpgmlp.trainers.base import RunSpec, TrainingResult, seed_everything
 
 SUMMARY = "summary.json"
 CURVE = "curve.csv"
@@ -273,6 +273,7 @@ def train_run(spec: RunSpec, out: Path, progress: bool = False) -> Path:
     partial = partial_dir(out)
     partial.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
+    seed_everything(spec.seed)
     result = trainer.train(spec, partial, progress=progress)
     wall_time = time.perf_counter() - start
     pd.DataFrame(result.curve).to_csv(partial / CURVE, index=False)

@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import random
 from dataclasses import dataclass, field
 from typing import Any
+
+import numpy as np
 
 from cpgmlp.episode import EpisodeRecord
 from cpgmlp.profiles import Profile
@@ -41,3 +44,17 @@ class TrainingResult:
     used: int
     stop_reason: str
     extra: dict[str, Any] = field(default_factory=dict)
+
+
+def seed_everything(seed: int) -> None:
+    """Seed Python's, numpy's and torch's global generators with ``seed``.
+
+    pycma (option ``seed``) and stable-baselines3 (``PPO(seed=...)``) seed these again
+    themselves; this makes every run start from the same state whatever ran before it in the
+    process. The environment has no randomness (deterministic spawn, no reset noise).
+    """
+    import torch
+
+    random.seed(seed)
+    np.random.seed(seed)
+    torch.manual_seed(seed)

@@ -1,0 +1,40 @@
+"""The robot picture (Figure 1), rendered offscreen on the CPU."""
+
+import os
+
+import numpy as np
+import pytest
+
+from cpgmlp.cli import main
+
+
+def render_or_skip():
+    from cpgmlp.render import robot_image
+
+    try:
+        return robot_image(width=320, height=240)
+    except Exception as error:  # no OpenGL backend on this machine
+        if os.environ.get("CI"):
+            raise
+        pytest.skip(f"offscreen rendering unavailable (set MUJOCO_GL=osmesa): {error}")
+
+
+def test_robot_image_shows_the_modules_colours():
+    image = render_or_skip()
+    assert image.shape == (240, 320, 3)
+    pixels = image.reshape(-1, 3).astype(int)
+    blue = (pixels[:, 2] > 150) & (pixels[:, 0] < 80) & (pixels[:, 1] < 80)
+    green = (pixels[:, 1] > 120) & (pixels[:, 0] < 80) & (pixels[:, 2] < 80)
+    red = (pixels[:, 0] > 150) & (pixels[:, 1] < 80) & (pixels[:, 2] < 80)
+    assert blue.mean() > 0.005 and green.mean() > 0.005 and red.mean() > 0.005
+
+
+def test_render_command_writes_png_and_pdf(tmp_path):
+    render_or_skip()
+    assert main(["render", "--out", str(tmp_path / "robot.png"), "--width", "160",
+                 "--height", "120"]) == 0
+    assert (tmp_path / "robot.png").stat().st_size > 1000
+    assert (tmp_path / "robot.pdf").read_bytes().startswith(b"%PDF")
+    assert np.asarray(bytearray((tmp_path / "robot.png").read_bytes()[:8])).tolist() == [
+        137, 80, 78, 71, 13, 10, 26, 10,
+    ]
