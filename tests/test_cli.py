@@ -117,3 +117,16 @@ def test_console_entry_point_exit_status():
     result = run_cli("evaluate", "--actions", "/nonexistent.npy")
     assert result.returncode == 2
     assert result.stderr.count("\n") == 1
+
+
+def test_train_ppo_then_evaluate_the_run_folder(tmp_path, capsys):
+    out = tmp_path / "ppo"
+    assert main(["train", "--reward", "speed", "--trainer", "ppo", "--arch", "mlp-1-2",
+                 "--seed", "1", "--budget", "2048", "--profile", "corrected",
+                 "--out", str(out)]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["timesteps"] == 2048 and summary["params"] == 27 * 2 + 17
+    assert summary["quirks"] == [] and (out / "model.zip").is_file()
+    capsys.readouterr()
+    assert main(["evaluate", str(out), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out) == summary["metrics"]
