@@ -14,8 +14,8 @@ from cpgmlp.trainers import cma
 from cpgmlp.trainers.base import RunSpec
 
 
-def spec(arch="cpg-0", budget=20, seed=1, reward="speed", workers=1):
-    return RunSpec(reward, "cma", arch, seed, budget, profile("paper"), workers)
+def spec(arch="cpg-0", budget=20, seed=1, reward="speed", workers=1, checkpoint_every=10):
+    return RunSpec(reward, "cma", arch, seed, budget, profile("paper"), workers, checkpoint_every)
 
 
 def test_popsize_and_options_follow_spec():
@@ -74,7 +74,7 @@ def test_worker_count_does_not_change_the_champion(tmp_path, arch):
 
 
 def test_resume_after_interruption_gives_the_same_champion(tmp_path, monkeypatch):
-    uninterrupted = cma.train(spec(budget=50), tmp_path / "full", checkpoint_every=2)
+    uninterrupted = cma.train(spec(budget=50, checkpoint_every=2), tmp_path / "full")
 
     calls = {"n": 0}
     evaluate = cma.evaluate_genomes
@@ -87,12 +87,12 @@ def test_resume_after_interruption_gives_the_same_champion(tmp_path, monkeypatch
 
     monkeypatch.setattr(cma, "evaluate_genomes", dies_in_generation_4)
     with pytest.raises(KeyboardInterrupt):
-        cma.train(spec(budget=50), tmp_path / "killed", checkpoint_every=2)
+        cma.train(spec(budget=50, checkpoint_every=2), tmp_path / "killed")
     state = pickle.loads((tmp_path / "killed" / cma.CHECKPOINT).read_bytes())
     assert state.es.countiter == 2  # the last checkpoint before the kill
     monkeypatch.setattr(cma, "evaluate_genomes", evaluate)
     np.random.seed(12345)  # a fresh process would not share the killed one's random state
-    resumed = cma.train(spec(budget=50), tmp_path / "killed", checkpoint_every=2)
+    resumed = cma.train(spec(budget=50, checkpoint_every=2), tmp_path / "killed")
     np.testing.assert_array_equal(resumed.champion, uninterrupted.champion)
     assert resumed.curve == uninterrupted.curve
 

@@ -129,7 +129,8 @@ def _train(args: argparse.Namespace) -> None:
     from cpgmlp.runs import ensure_not_finished, make_spec, train_run
 
     spec = make_spec(args.reward, args.trainer, args.arch, args.seed, args.budget,
-                     profile_name=args.profile, servo=args.servo, workers=args.workers)
+                     profile_name=args.profile, servo=args.servo, workers=args.workers,
+                     checkpoint_every=args.checkpoint_every)
     ensure_not_finished(args.out)
     progress = sys.stderr.isatty() if args.progress is None else args.progress
     out = train_run(spec, args.out, progress=progress)
@@ -167,6 +168,8 @@ def _parser() -> argparse.ArgumentParser:
     train.add_argument("--profile", default="paper", choices=sorted(PROFILES))
     train.add_argument("--servo", **servo)
     train.add_argument("--workers", type=int, default=1, help="threads evaluating CMA-ES")
+    train.add_argument("--checkpoint-every", type=int, default=10,
+                       help="CMA-ES generations between checkpoints")
     train.add_argument("--out", type=Path, required=True, help="the run folder to create")
     train.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                        help="progress bar (default: when stderr is a terminal)")
@@ -195,6 +198,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ValueError as error:
         print(f"cpgmlp {args.command}: error: {error}", file=sys.stderr)
         return 2
+    except OSError as error:  # unwritable folder, full disk, ...
+        print(f"cpgmlp {args.command}: error: {error}", file=sys.stderr)
+        return 1
     return 0
 
 

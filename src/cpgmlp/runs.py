@@ -214,6 +214,7 @@ def make_spec(
     profile_name: str = "paper",
     servo: str | None = None,
     workers: int = 1,
+    checkpoint_every: int = 10,
 ) -> RunSpec:
     """A validated :class:`RunSpec`; ``ValueError`` naming the first bad value, before any work."""
     check_reward(reward)
@@ -221,8 +222,9 @@ def make_spec(
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 1:
         raise ValueError(f"seed must be an integer >= 1, got {seed!r} "
                          "(pycma treats 0 as time-based)")
-    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
+    for name, value in (("workers", workers), ("checkpoint_every", checkpoint_every)):
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
     budget = default_budget(trainer) if budget is None else budget
     minimum = minimum_budget(condition)
     if isinstance(budget, bool) or not isinstance(budget, int | np.integer) or budget < minimum:
@@ -230,7 +232,8 @@ def make_spec(
             "timesteps (one rollout of the 8 environments)"
         raise ValueError(f"budget {budget!r} is below {minimum} {unit} for {condition.name}")
     return RunSpec(reward=reward, trainer=trainer, arch=arch, seed=int(seed), budget=int(budget),
-                   profile=profile(profile_name, servo), workers=workers)
+                   profile=profile(profile_name, servo), workers=workers,
+                   checkpoint_every=checkpoint_every)
 
 
 def summary(spec: RunSpec, result: TrainingResult, wall_time: float) -> dict[str, Any]:
@@ -266,16 +269,29 @@ def _is_json(value: Any) -> bool:
 
 
 def train_run(spec: RunSpec, out: Path, progress: bool = False) -> Path:
-    """Train ``spec`` into the run folder ``out``, resuming an interrupted attempt."""
+    """Train ``spec`` into the run folder ``out``, resuming an interrupted attempt.
+
+    A failure to write (read-only folder, full disk) raises ``OSError`` naming the folder; the
+    run is then not published, and its checkpoints stay for a later attempt.
+    """
     out = Path(out)
     ensure_not_finished(out)
     trainer = _trainer(spec.trainer)
     partial = partial_dir(out)
-    partial.mkdir(parents=True, exist_ok=True)
-    start = time.perf_counter()
-    seed_everything(spec.seed)
-    result = trainer.train(spec, partial, progress=progress)
-    wall_time = time.perf_counter() - start
+    try:
+        partial.mkdir(parents=True, exist_ok=True)
+        start = time.perf_counter()
+        seed_everything(spec.seed)
+        result = trainer.train(spec, partial, progress=progress)
+        _write_results(spec, result, partial, time.perf_counter() - start)
+    except OSError as error:
+        raise OSError(error.errno, f"cannot write the run folder {partial}: "
+                                   f"{error.strerror or error}") from error
+    return finish(partial, out)
+
+
+def _write_results(spec: RunSpec, result: TrainingResult, partial: Path, wall_time: float) -> None:
+    """The finished files, the summary last (its presence marks the run complete)."""
     pd.DataFrame(result.curve).to_csv(partial / CURVE, index=False)
     write_episode(result.final_episode, partial / FINAL_EPISODE)
     if spec.trainer == "cma":
@@ -283,7 +299,6 @@ def train_run(spec: RunSpec, out: Path, progress: bool = False) -> Path:
     else:
         result.champion.save(partial / MODEL)
     write_json_atomic(partial / SUMMARY, summary(spec, result, wall_time))
-    return finish(partial, out)
 
 
 RUN_COLUMNS = ("reward", "trainer", "arch", "condition", "group", "subgroup", "seed", "params",

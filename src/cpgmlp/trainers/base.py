@@ -17,7 +17,8 @@ class RunSpec:
     """One training run: a (reward, trainer, architecture, seed) cell of the grid.
 
     ``budget`` counts evaluations for CMA-ES and timesteps for PPO; ``workers`` is the number of
-    threads evaluating CMA-ES populations (results do not depend on it).
+    threads evaluating CMA-ES populations and ``checkpoint_every`` the generations between
+    CMA-ES checkpoints (results depend on neither; PPO checkpoints at its curve points).
     """
 
     reward: str
@@ -27,6 +28,7 @@ class RunSpec:
     budget: int
     profile: Profile
     workers: int = 1
+    checkpoint_every: int = 10
 
 
 @dataclass

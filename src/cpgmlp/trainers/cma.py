@@ -35,8 +35,6 @@ OPTIONS: dict[str, Any] = {"tolfun": 0, "tolflatfitness": 10}
 QUIET = {"verbose": -9, "verb_disp": 0, "verb_log": 0}
 """Output-only options: no screen output, no ``outcmaes/`` files."""
 CHECKPOINT = "checkpoint.pkl"
-CHECKPOINT_EVERY = 10
-"""Generations between checkpoints."""
 DEFAULT_BUDGET = 10_000
 """Evaluations: 2,000,000 control steps / 200 per episode."""
 
@@ -109,15 +107,10 @@ def _stop_reason(es: cma.CMAEvolutionStrategy) -> str:
     return ", ".join(sorted(fired)) if fired else "budget"
 
 
-def train(
-    spec: RunSpec,
-    workdir: Path,
-    progress: bool = False,
-    checkpoint_every: int = CHECKPOINT_EVERY,
-) -> TrainingResult:
+def train(spec: RunSpec, workdir: Path, progress: bool = False) -> TrainingResult:
     """Run (or resume from ``workdir``) one CMA-ES training and return its champion.
 
-    The state is checkpointed to ``workdir`` every ``checkpoint_every`` generations, with
+    The state is checkpointed to ``workdir`` every ``spec.checkpoint_every`` generations, with
     numpy's global random state that pycma samples from, so a resumed run ends with the same
     champion as an uninterrupted one.
     """
@@ -155,7 +148,7 @@ def train(
             "sigma": float(es.sigma),
         })
         bar.update(len(genomes))
-        if es.countiter % checkpoint_every == 0:
+        if es.countiter % spec.checkpoint_every == 0:
             _save(state, checkpoint)
     bar.close()
     _save(state, checkpoint)
