@@ -40,9 +40,11 @@ test: $(STAMP)
 	$(BIN)/ruff check src tests bench
 	$(BIN)/python -m pytest
 
-# Placeholder: runs once the Snakefile, config/smoke.yaml and profiles/default/ exist.
+# The whole workflow on config/smoke.yaml (48 tiny runs, every rule) to report/index.html, on
+# every core (profiles/default), then a check that the report holds every table and figure.
 smoke: $(STAMP)
 	$(BIN)/snakemake --profile profiles/default --configfile config/smoke.yaml
+	$(BIN)/python -m cpgmlp.workflow check-report report
 
 # Resolve the newest versions allowed by pyproject.toml in a throw-away venv and pin them all.
 # The project is built from a copy, so no build/ or egg-info is left in the tree.

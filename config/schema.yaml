@@ -1,0 +1,74 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: >
+  A cpgmlp workflow config (config/paper.yaml, config/corrected.yaml, config/smoke.yaml), validated
+  by snakemake.utils.validate in rules/common.smk before any job starts. Every key is required, so
+  a config given with --configfile replaces the Snakefile's default (config/paper.yaml) whole
+  instead of inheriting some of its keys. rules/common.smk then checks what a schema cannot: each
+  condition with cpgmlp.conditions.parse_condition, and each budget against one generation (cma) or
+  one rollout (ppo).
+type: object
+additionalProperties: false
+required: [name, description, smoke, profile, servo, rewards, conditions, seeds, budgets,
+           data_root, report_root]
+properties:
+  name:
+    description: short name of the config, shown in the report's title and provenance
+    type: string
+    pattern: "^[A-Za-z0-9_.-]+$"
+  description:
+    description: one sentence on what this config is for, shown in the report
+    type: string
+  smoke:
+    description: true if the numbers are not results (the report says so in its title)
+    type: boolean
+  profile:
+    description: quirk switches of SPEC §8 (cpgmlp.profiles.PROFILES)
+    enum: [paper, corrected]
+  servo:
+    description: servo constants set (cpgmlp.robot.SERVO_SETS)
+    enum: [legacy, optuna, early]
+  rewards:
+    description: rewards to train on (cpgmlp.rewards.REWARDS)
+    type: array
+    minItems: 1
+    uniqueItems: true
+    items:
+      enum: [speed, gym, kernels]
+  conditions:
+    description: conditions <trainer>-<arch> (cma-cpg-<k>, cma-mlp-<d>-<w>, ppo-mlp-<d>-<w>)
+    type: array
+    minItems: 1
+    uniqueItems: true
+    items:
+      type: string
+      pattern: "^(cma|ppo)-(cpg-[0-9]+|mlp-[0-9]+-[0-9]+)$"
+  seeds:
+    description: seeds, integers >= 1 (pycma treats 0 as time-based)
+    type: array
+    minItems: 1
+    uniqueItems: true
+    items:
+      type: integer
+      minimum: 1
+  budgets:
+    description: training budget per trainer
+    type: object
+    additionalProperties: false
+    required: [cma, ppo]
+    properties:
+      cma:
+        description: CMA-ES evaluations (paper 10000), at least one generation
+        type: integer
+        minimum: 1
+      ppo:
+        description: PPO timesteps (paper 2000000), at least one rollout (2048)
+        type: integer
+        minimum: 1
+  data_root:
+    description: folder of runs/, aggregate/ and workflow/ (logs, benchmarks, executed notebooks)
+    type: string
+    minLength: 1
+  report_root:
+    description: folder of index.html, tables/ and figures/
+    type: string
+    minLength: 1

@@ -1,0 +1,107 @@
+# Analysis: tables and figures from the aggregated run table, one notebook per topic.
+# Tables go to <report_root>/tables/ as CSV and LaTeX, figures to <report_root>/figures/ as PNG
+# and PDF.
+
+
+rule stats:
+    """Table 1 (from the implementations), Table 2 left and right, the Mann-Whitney tests
+    (asymptotic with continuity correction, as the paper's tooling; and exact), and every cell of
+    Table 2 beside the paper's."""
+    input:
+        notebook=notebook("stats"),
+        runs=f"{DATA}/aggregate/runs.csv",
+    output:
+        tables(
+            "table1", "table2_summary", "table2_cross", "tests", "tests_exact", "paper_comparison"
+        ),
+        notebook=executed("stats"),
+    log:
+        stage_log("stats"),
+    params:
+        python=PYTHON,
+        papermill=PAPERMILL,
+        parameters=analysis_parameters(tables=True),
+    conda:
+        "envs/cpgmlp.yaml"
+    shell:
+        ANALYSIS_SHELL
+
+
+rule cross_performance:
+    """Every condition's median of each metric, per reward it was trained on."""
+    input:
+        notebook=notebook("cross_performance"),
+        runs=f"{DATA}/aggregate/runs.csv",
+    output:
+        tables("cross_performance"),
+        notebook=executed("cross_performance"),
+    log:
+        stage_log("cross_performance"),
+    params:
+        python=PYTHON,
+        papermill=PAPERMILL,
+        parameters=analysis_parameters(tables=True),
+    conda:
+        "envs/cpgmlp.yaml"
+    shell:
+        ANALYSIS_SHELL
+
+
+rule diversity:
+    """Gait diversity: PCA of the 16 gait values per run, contours per group."""
+    input:
+        notebook=notebook("diversity"),
+        runs=f"{DATA}/aggregate/runs.csv",
+        gait=f"{DATA}/aggregate/gait.csv",
+    output:
+        tables("gait_pca"),
+        figures("diversity_pca"),
+        notebook=executed("diversity"),
+    log:
+        stage_log("diversity"),
+    params:
+        python=PYTHON,
+        papermill=PAPERMILL,
+        parameters=lambda wildcards, input: analysis_parameters(
+            tables=True, figures=True, gait_csv=input.gait
+        ),
+    conda:
+        "envs/cpgmlp.yaml"
+    shell:
+        ANALYSIS_SHELL
+
+
+rule figures:
+    """Performance and Parameter Impact against the parameter count; violins with stars."""
+    input:
+        notebook=notebook("figures"),
+        runs=f"{DATA}/aggregate/runs.csv",
+    output:
+        figures("performance_vs_params", "impact_vs_params", "violins"),
+        notebook=executed("figures"),
+    log:
+        stage_log("figures"),
+    params:
+        python=PYTHON,
+        papermill=PAPERMILL,
+        parameters=analysis_parameters(figures=True),
+    conda:
+        "envs/cpgmlp.yaml"
+    shell:
+        ANALYSIS_SHELL
+
+
+rule robot:
+    """The robot (the paper's Figure 1), rendered offscreen (MUJOCO_GL defaults to osmesa)."""
+    output:
+        png=f"{REPORT}/figures/robot.png",
+        pdf=f"{REPORT}/figures/robot.pdf",
+    log:
+        stage_log("robot"),
+    params:
+        python=PYTHON,
+    conda:
+        "envs/cpgmlp.yaml"
+    shell:
+        "MUJOCO_GL=${{MUJOCO_GL:-osmesa}} {params.python} -m cpgmlp.cli render "
+        "--out {output.png:q} > {log:q} 2>&1"

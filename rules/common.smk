@@ -1,0 +1,134 @@
+# Config validation and the helpers every stage uses. The run list, the file layout and the
+# resource estimates come from cpgmlp.workflow, which the notebooks use too.
+
+import json
+import os
+import sys
+from pathlib import Path
+
+from snakemake.exceptions import WorkflowError
+from snakemake.utils import min_version, validate
+
+from cpgmlp import workflow as wf
+
+min_version("9.0")
+
+# A typo'd key, a bad reward, profile or servo set, or a seed < 1 fails here, naming it.
+validate(config, "../config/schema.yaml")
+# What the schema cannot check: conditions (parse_condition), repeated seeds, budgets of at
+# least one generation (cma) or one rollout (ppo).
+try:
+    RUNS = wf.check_config(config)
+except ValueError as error:
+    raise WorkflowError(str(error)) from None
+
+DATA = config["data_root"]
+REPORT = config["report_root"]
+# The interpreter running snakemake: its venv has papermill, nbconvert, the kernel and cpgmlp.
+PYTHON = sys.executable
+NOTEBOOKS = Path(workflow.basedir) / "notebooks"
+PAPERMILL = "-m papermill --kernel python3 --no-progress-bar --log-output"
+
+
+wildcard_constraints:
+    reward="|".join(config["rewards"]),
+    arch=r"cpg-\d+|mlp-\d+-\d+",
+    seed=r"\d+",
+
+
+def notebook(name):
+    """The notebook source of a stage."""
+    return str(NOTEBOOKS / f"{name}.ipynb")
+
+
+def executed(name):
+    """Where an analysis notebook is kept as executed."""
+    return str(wf.executed_notebook(DATA, name))
+
+
+def stage_log(name):
+    return f"{DATA}/workflow/logs/{name}.log"
+
+
+def run_folders(trainer=None):
+    """The run folders of the config (of one trainer, if given)."""
+    return [str(run.folder(DATA)) for run in RUNS if trainer in (None, run.trainer)]
+
+
+def tables(*names):
+    return [f"{REPORT}/tables/{name}.{ext}" for name in names for ext in ("csv", "tex")]
+
+
+def figures(*names):
+    return [f"{REPORT}/figures/{name}.{ext}" for name in names for ext in ("png", "pdf")]
+
+
+def grid_parameters():
+    """The notebook parameters naming the config's runs (see cpgmlp.workflow.expand_runs)."""
+    return {
+        "data_root": DATA,
+        "rewards": list(config["rewards"]),
+        "conditions": list(config["conditions"]),
+        "seeds": list(config["seeds"]),
+    }
+
+
+def config_sources():
+    """The config files in the order they apply (the Snakefile's default, then --configfile:
+    each key of a later file replaces the earlier one's), then any --config overrides."""
+    given = [os.path.relpath(path) for path in workflow.config_settings.configfiles]
+    default = [os.path.relpath(path) for path in workflow.configfiles]
+    sources = [path for path in default if path not in given] + given
+    overrides = workflow.config_settings.config
+    if overrides:
+        sources.append("--config " + " ".join(f"{key}={value}" for key, value in overrides.items()))
+    return sources
+
+
+def as_yaml(parameters):
+    """papermill -y text for a dict of notebook parameters (JSON is YAML)."""
+    return json.dumps(parameters)
+
+
+# ------------------------------------------------------------------ shell commands and params
+
+TRAIN_SHELL = (
+    "rm -f {params.pending:q} && "
+    "OMP_NUM_THREADS={threads} MKL_NUM_THREADS={threads} OPENBLAS_NUM_THREADS={threads} "
+    "{params.python} {params.papermill} {params.notebook:q} {params.pending:q} "
+    "-p reward {wildcards.reward} -p trainer {params.trainer} -p arch {wildcards.arch} "
+    "-p seed {wildcards.seed} -p budget {params.budget} -p profile {params.profile} "
+    "-p servo {params.servo} -p workers {threads} -p out {output.run:q} > {log:q} 2>&1 && "
+    "mv {params.pending:q} {output.run:q}/train.ipynb && cp {log:q} {output.run:q}/train.log"
+)
+
+
+def train_params(trainer):
+    return {
+        "python": PYTHON,
+        "papermill": PAPERMILL,
+        "notebook": notebook("train"),
+        "trainer": trainer,
+        "budget": config["budgets"][trainer],
+        "profile": config["profile"],
+        "servo": config["servo"],
+        "pending": lambda wildcards, output: str(wf.pending_notebook(output.run)),
+    }
+
+
+ANALYSIS_SHELL = (
+    "{params.python} {params.papermill} {input.notebook:q} {output.notebook:q} "
+    "-y {params.parameters:q} > {log:q} 2>&1"
+)
+
+
+def analysis_parameters(tables=False, figures=False, **extra):
+    """Notebook parameters: the run table, the output folders asked for, and ``extra``."""
+    parameters = {"runs_csv": f"{DATA}/aggregate/runs.csv", **extra}
+    if tables:
+        parameters["tables_dir"] = f"{REPORT}/tables"
+    if figures:
+        parameters["figures_dir"] = f"{REPORT}/figures"
+    return as_yaml(parameters)
+
+

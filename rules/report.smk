@@ -1,0 +1,36 @@
+# The report: notebooks/report.ipynb executed with every table and figure, then rendered to
+# <report_root>/index.html without code cells.
+
+
+rule report:
+    input:
+        notebook=notebook("report"),
+        runs=f"{DATA}/aggregate/runs.csv",
+        provenance=f"{DATA}/aggregate/provenance.json",
+        tables=tables(*wf.REPORT_TABLES),
+        figures=figures(*wf.REPORT_FIGURES),
+    output:
+        html=f"{REPORT}/index.html",
+        notebook=executed("report"),
+    log:
+        stage_log("report"),
+    params:
+        python=PYTHON,
+        papermill=PAPERMILL,
+        report_root=lambda wildcards, output: str(Path(output.html).parent),
+        parameters=lambda wildcards, input, output: as_yaml(
+            {
+                "config": dict(config),
+                "config_files": config_sources(),
+                "runs_csv": input.runs,
+                "provenance_json": input.provenance,
+                "report_root": str(Path(output.html).parent),
+            }
+        ),
+    conda:
+        "envs/cpgmlp.yaml"
+    shell:
+        "{params.python} {params.papermill} {input.notebook:q} {output.notebook:q} "
+        "-y {params.parameters:q} > {log:q} 2>&1 && "
+        "{params.python} -m nbconvert --to html --no-input --output-dir {params.report_root:q} "
+        "--output index {output.notebook:q} >> {log:q} 2>&1"

@@ -1,0 +1,60 @@
+# Training: one job per (reward, condition, seed), executing notebooks/train.ipynb.
+#
+# cpgmlp.runs.train_run works in <run>.partial/ (checkpoints: a re-run resumes) and renames it to
+# <run> when finished. papermill writes the executed notebook beside the run folder
+# (<run>.train.ipynb) and it is moved in only after papermill has finished, so nothing writes into
+# <run> or <run>.partial while train_run works. <run> is a directory() output: Snakemake removes
+# the folder of a failed or interrupted job, never <run>.partial.
+#
+# The notebook is a param, not an input: editing it (or the package) does not invalidate
+# finished runs, which record the git commit they were made with in summary.json. Re-train with
+# --forcerun train_cma train_ppo.
+#
+# CMA-ES evaluates each generation on {threads} workers (default 1: with many more jobs than
+# cores one thread per job is the most throughput; raise it with --set-threads train_cma=4).
+# PPO runs torch on one thread.
+
+rule train_cma:
+    output:
+        run=directory(str(wf.run_folder(DATA, "{reward}", "cma", "{arch}", "{seed}"))),
+    log:
+        str(wf.log_file(DATA, "{reward}", "cma", "{arch}", "{seed}")),
+    benchmark:
+        str(wf.benchmark_file(DATA, "{reward}", "cma", "{arch}", "{seed}"))
+    threads: 1
+    resources:
+        mem_mb=wf.MEM_MB["cma"],
+        runtime=lambda wildcards, threads: wf.runtime_minutes(
+            "cma", config["budgets"]["cma"], threads
+        ),
+    params:
+        **train_params("cma"),
+    conda:
+        "envs/cpgmlp.yaml"
+    shell:
+        TRAIN_SHELL
+
+
+rule train_ppo:
+    output:
+        run=directory(str(wf.run_folder(DATA, "{reward}", "ppo", "{arch}", "{seed}"))),
+    log:
+        str(wf.log_file(DATA, "{reward}", "ppo", "{arch}", "{seed}")),
+    benchmark:
+        str(wf.benchmark_file(DATA, "{reward}", "ppo", "{arch}", "{seed}"))
+    threads: 1
+    resources:
+        mem_mb=wf.MEM_MB["ppo"],
+        runtime=wf.runtime_minutes("ppo", config["budgets"]["ppo"]),
+    params:
+        **train_params("ppo"),
+    conda:
+        "envs/cpgmlp.yaml"
+    shell:
+        TRAIN_SHELL
+
+
+rule runs:
+    """Every training run of the config, nothing downstream."""
+    input:
+        run_folders(),

@@ -1,0 +1,366 @@
+"""The Snakemake workflow: job counts, config validation, lint, notebooks, interruption, helpers."""
+
+import json
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import nbformat
+import pandas as pd
+import pytest
+import yaml
+from snakemake.utils import validate
+
+from cpgmlp import workflow as wf  # not "workflow": snakemake.utils.validate reads that global
+from cpgmlp.analysis import GROUPS, SUBGROUPS
+from cpgmlp.conditions import GRID, parse_condition
+from cpgmlp.profiles import PROFILES
+from cpgmlp.rewards import QUIRKS, REWARDS
+from cpgmlp.robot import SERVO_SETS
+from cpgmlp.runs import default_budget
+
+ROOT = Path(__file__).resolve().parents[1]
+SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
+SCHEMA = ROOT / "config" / "schema.yaml"
+NOTEBOOKS = ("train", "aggregate", "stats", "cross_performance", "diversity", "figures", "report")
+
+
+def load(name):
+    return yaml.safe_load((ROOT / "config" / f"{name}.yaml").read_text())
+
+
+def snakemake(*args, cwd=ROOT, check=False, **kwargs):
+    """Run snakemake (with the workflow's default profile, as users do)."""
+    return subprocess.run([SNAKEMAKE, "-s", str(ROOT / "Snakefile"), *args], cwd=cwd,
+                          capture_output=True, text=True, check=check, **kwargs)
+
+
+def job_counts(output):
+    """{rule: count} from the 'Job stats' table of `snakemake -n --quiet rules`."""
+    table = output.split("Job stats:")[-1]
+    return {rule: int(count) for rule, count in re.findall(r"^(\w+)\s+(\d+)\s*$", table, re.M)}
+
+
+def tiny_config(tmp_path, **changes):
+    """A config of a few tiny CMA-ES runs writing into tmp_path."""
+    config = {**load("smoke"), "name": "tiny", "rewards": ["speed"], "conditions": ["cma-cpg-0"],
+              "seeds": [1, 2], "budgets": {"cma": 10, "ppo": 2048},
+              "data_root": str(tmp_path / "data"), "report_root": str(tmp_path / "report"),
+              **changes}
+    path = tmp_path / "tiny.yaml"
+    path.write_text(yaml.safe_dump(config))
+    return path
+
+
+# ----------------------------------------------------------------------------------- configs
+
+
+def test_paper_and_corrected_configs_are_the_papers_grid():
+    names = [condition.name for condition in GRID]
+    for name, profile in (("paper", "paper"), ("corrected", "corrected")):
+        config = load(name)
+        validate(config, str(SCHEMA))
+        assert config["conditions"] == names and len(names) == 35
+        assert config["rewards"] == list(REWARDS)
+        assert config["seeds"] == list(range(1, 11))
+        assert config["budgets"] == {t: default_budget(t) for t in ("cma", "ppo")}
+        assert config["profile"] == profile and config["servo"] == "legacy"
+        assert not wf.is_smoke(config)
+        assert len(wf.check_config(config)) == 1050
+    assert load("paper")["data_root"] != load("corrected")["data_root"]
+
+
+def test_smoke_config_covers_every_group_and_subgroup_cheaply():
+    config = load("smoke")
+    validate(config, str(SCHEMA))
+    conditions = [parse_condition(name) for name in config["conditions"]]
+    assert {c.group for c in conditions} == set(GROUPS)
+    assert {c.subgroup for c in conditions} == set(SUBGROUPS)
+    assert config["rewards"] == list(REWARDS) and len(config["seeds"]) >= 2
+    assert config["budgets"] == wf.SMOKE_BUDGETS
+    assert config["smoke"] and wf.is_smoke(config)
+    assert "not results" in wf.report_title(config)
+    assert len(wf.check_config(config)) == 48
+
+
+def test_schema_enums_match_the_package():
+    schema = yaml.safe_load(SCHEMA.read_text())["properties"]
+    assert schema["rewards"]["items"]["enum"] == list(REWARDS)
+    assert schema["profile"]["enum"] == list(PROFILES)
+    assert schema["servo"]["enum"] == list(SERVO_SETS)
+
+
+@pytest.mark.parametrize(("change", "named"), [
+    ({"seedz": [1]}, "seedz"),
+    ({"budgets": {"cma": 30, "ppo": 2048, "pop": 3}}, "pop"),
+    ({"rewards": ["speed", "gymm"]}, "gymm"),
+    ({"profile": "papr"}, "papr"),
+    ({"servo": "fast"}, "fast"),
+    ({"seeds": [0, 1]}, "0"),
+    ({"seeds": [1, 2.5]}, "2.5"),
+    ({"budgets": {"cma": 0, "ppo": 2048}}, "0"),
+    ({"conditions": ["cma-cpg4"]}, "cma-cpg4"),
+])
+def test_schema_rejects_a_bad_key_or_value_naming_it(change, named):
+    config = {**load("smoke"), **change}
+    with pytest.raises(Exception, match=re.escape(named)):
+        validate(config, str(SCHEMA))
+
+
+def test_schema_requires_every_key():
+    config = load("smoke")
+    del config["data_root"]
+    with pytest.raises(Exception, match="data_root"):
+        validate(config, str(SCHEMA))
+
+
+@pytest.mark.parametrize(("change", "named"), [
+    ({"conditions": ["ppo-cpg-4"]}, "ppo-cpg-4"),
+    ({"conditions": ["cma-mlp-3-8"]}, "cma-mlp-3-8"),
+    ({"budgets": {"cma": 5, "ppo": 2048}}, "budget 5"),
+    ({"budgets": {"cma": 30, "ppo": 100}}, "budget 100"),
+])
+def test_check_config_rejects_what_the_schema_cannot(change, named):
+    config = {**load("smoke"), **change}
+    validate(config, str(SCHEMA))
+    with pytest.raises(ValueError, match=re.escape(named)) as error:
+        wf.check_config(config)
+    assert "config 'smoke'" in str(error.value)
+
+
+def test_a_typo_in_a_config_stops_snakemake_before_any_job(tmp_path):
+    path = tiny_config(tmp_path)
+    text = path.read_text()
+    path.write_text(text.replace("seeds:", "seedz:"))
+    result = snakemake("-n", "--configfile", str(path), cwd=tmp_path)
+    assert result.returncode != 0
+    assert "seedz" in result.stderr + result.stdout
+    path.write_text(text.replace("cma-cpg-0", "cma-cpg-5"))
+    result = snakemake("-n", "--configfile", str(path), cwd=tmp_path)
+    assert result.returncode != 0
+    assert "cma-cpg-5" in result.stderr + result.stdout
+    assert not (tmp_path / "data").exists()
+
+
+# ----------------------------------------------------------------------------- the workflow
+
+
+def test_dry_run_of_the_paper_lists_1050_training_jobs(tmp_path):
+    # The paper's config as given, with the outputs redirected so that nothing exists yet.
+    result = snakemake("-n", "--quiet", "rules", "--config", f"data_root={tmp_path}/data",
+                       f"report_root={tmp_path}/report", check=True)
+    counts = job_counts(result.stdout)
+    assert counts["train_cma"] == 3 * 18 * 10 and counts["train_ppo"] == 3 * 17 * 10
+    assert counts["train_cma"] + counts["train_ppo"] == 1050
+    for rule in ("aggregate", "stats", "cross_performance", "diversity", "figures", "robot",
+                 "report", "all"):
+        assert counts[rule] == 1, rule
+    assert counts["total"] == 1050 + 8
+
+
+def test_dry_run_of_the_smoke_config_exercises_every_rule(tmp_path):
+    result = snakemake("-n", "--quiet", "rules", "--configfile", str(ROOT / "config/smoke.yaml"),
+                       "--config", f"data_root={tmp_path}/data", f"report_root={tmp_path}/report",
+                       check=True)
+    counts = job_counts(result.stdout)
+    assert counts["train_cma"] == 3 * 5 * 2 and counts["train_ppo"] == 3 * 3 * 2
+    assert counts["total"] == 48 + 8
+
+
+def test_lint_is_clean():
+    result = subprocess.run([SNAKEMAKE, "--lint"], cwd=ROOT, capture_output=True, text=True,
+                            check=False)
+    output = result.stdout + result.stderr
+    assert result.returncode == 0, output
+    assert "Lints for" not in output, output
+    assert "good condition" in output
+
+
+def test_notebooks_are_thin_parameterised_and_without_outputs():
+    for name in NOTEBOOKS:
+        notebook = nbformat.read(ROOT / "notebooks" / f"{name}.ipynb", as_version=4)
+        nbformat.validate(notebook)
+        first = notebook.cells[0]
+        assert first.cell_type == "code" and "parameters" in first.metadata.get("tags", []), name
+        assert notebook.metadata["kernelspec"]["name"] == "python3"
+        for cell in notebook.cells:
+            if cell.cell_type == "code":
+                assert cell.outputs == [] and cell.execution_count is None, name
+
+
+def wait_for(condition, timeout, what):
+    start = time.monotonic()
+    while not condition():
+        if time.monotonic() - start > timeout:
+            raise AssertionError(f"timed out waiting for {what}")
+        time.sleep(0.2)
+
+
+@pytest.mark.slow  # ~30 s: three tiny training jobs
+def test_interrupted_workflow_resumes_without_redoing_or_keeping_half_runs(tmp_path):
+    """Ctrl-C while the second of two runs trains; the re-run keeps the first run untouched and
+    finishes the second; no half-written run folder is ever visible."""
+    config = tiny_config(tmp_path)
+    runs = tmp_path / "data" / "runs" / "speed" / "cma-cpg-0"
+    args = [SNAKEMAKE, "-s", str(ROOT / "Snakefile"), "--configfile", str(config), "--cores", "1",
+            "runs"]
+    with open(tmp_path / "first.log", "w") as log:
+        process = subprocess.Popen(args, cwd=tmp_path, stdout=log, stderr=subprocess.STDOUT,
+                                   start_new_session=True)
+        try:
+            def finished():
+                return [d for d in runs.glob("seed-?") if (d / "summary.json").is_file()]
+
+            wait_for(lambda: finished() and list(runs.glob("seed-?.partial")), 120,
+                     "one finished run and one in training")
+            os.killpg(process.pid, signal.SIGINT)  # what Ctrl-C in a terminal does
+            process.wait(60)
+        finally:
+            if process.poll() is None:
+                os.killpg(process.pid, signal.SIGKILL)
+    assert process.returncode != 0
+    (done,) = finished()
+    (other,) = {runs / "seed-1", runs / "seed-2"} - {done}
+    assert not other.exists() or not any(other.iterdir())  # never half a run folder
+    assert list(runs.glob("seed-?.partial"))  # the resume state survives
+    stamp = {path.name: path.stat().st_mtime_ns for path in done.iterdir()}
+    summary = (done / "summary.json").read_text()
+
+    result = subprocess.run(args, cwd=tmp_path, capture_output=True, text=True, check=False,
+                            timeout=300)
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert {path.name: path.stat().st_mtime_ns for path in done.iterdir()} == stamp
+    assert (done / "summary.json").read_text() == summary
+    assert (other / "summary.json").is_file() and (other / "train.ipynb").is_file()
+    assert not list(runs.glob("*.partial")) and not list(runs.glob("*.train.ipynb"))
+    assert job_counts(result.stderr)["train_cma"] == 1  # only the interrupted run
+    assert f"Missing output files: {other}" in result.stderr
+    summary = json.loads((other / "summary.json").read_text())
+    assert summary["budget"] == 10 and summary["condition"] == "cma-cpg-0"
+
+
+# --------------------------------------------------------------------------------- helpers
+
+
+def test_run_layout_and_patterns():
+    run = wf.expand_runs(["gym"], ["cma-cpg-4"], [3])[0]
+    assert run.folder("d") == Path("d/runs/gym/cma-cpg-4/seed-3")
+    assert run.benchmark("d") == Path("d/workflow/benchmarks/train/gym/cma-cpg-4/seed-3.tsv")
+    assert str(wf.run_folder("d", "{reward}", "ppo", "{arch}", "{seed}")) == \
+        "d/runs/{reward}/ppo-{arch}/seed-{seed}"
+    assert wf.pending_notebook(run.folder("d")) == \
+        Path("d/runs/gym/cma-cpg-4/seed-3.train.ipynb")
+    assert wf.reviewer_out("gym", "cma", "cpg-4", 3, 30, "paper", "legacy") == \
+        Path("data/reviewer/paper-legacy-30/gym/cma-cpg-4/seed-3")
+    assert wf.notebook_budget("ppo", None) == 2048
+    assert wf.notebook_budget("cma", 500) == 500
+
+
+def test_runtime_estimates():
+    assert wf.runtime_minutes("cma", 30) == wf.STARTUP_MINUTES + 1
+    assert wf.runtime_minutes("cma", 10_000, threads=4) < \
+        wf.runtime_minutes("cma", 10_000)
+    assert 60 <= wf.runtime_minutes("ppo", 2_000_000) <= 200
+    with pytest.raises(ValueError, match="sgd"):
+        wf.runtime_minutes("sgd", 10)
+
+
+def test_quirks_are_all_described():
+    assert set(wf.QUIRK_DESCRIPTIONS) == set(QUIRKS)
+
+
+def test_check_report_names_what_is_missing(tmp_path):
+    problems = wf.check_report(tmp_path)
+    assert f"missing {tmp_path / 'index.html'}" in problems
+    assert f"missing {tmp_path / 'figures' / 'robot.pdf'}" in problems
+    for path in wf.report_files(tmp_path):
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text("x")
+    sections = "".join(f'<section id="{name}"></section>' for name in wf.REPORT_SECTIONS)
+    (tmp_path / "index.html").write_text(sections)
+    assert wf.check_report(tmp_path) == []
+    (tmp_path / "index.html").write_text(sections.replace('id="wall-time"', ""))
+    assert wf.check_report(tmp_path) == [f"{tmp_path / 'index.html'} lacks section id "
+                                               "'wall-time'"]
+    assert wf.main(["check-report", str(tmp_path)]) == 1
+
+
+def test_side_by_side_sets_ours_beside_the_papers():
+    comparison = pd.DataFrame([
+        {"table": "summary", "group": "CMA/CPG", "column": "R_s", "value_ours": 0.5,
+         "arch_ours": "c4", "bold_ours": True, "star_ours": True, "value_paper": 0.63,
+         "arch_paper": "c6", "bold_paper": False, "star_paper": False, "same_arch": False},
+        {"table": "summary", "group": "PPO/MLP", "column": "R_s", "value_ours": float("nan"),
+         "arch_ours": float("nan"), "bold_ours": float("nan"), "star_ours": float("nan"),
+         "value_paper": 0.93, "arch_paper": "m2_64", "bold_paper": True, "star_paper": True,
+         "same_arch": False},
+        {"table": "cross", "group": "CMA/CPG", "column": "Rs/Rg", "value_ours": 0.1,
+         "arch_ours": "c0", "bold_ours": False, "star_ours": False, "value_paper": 0.64,
+         "arch_paper": "c4", "bold_paper": True, "star_paper": False, "same_arch": False},
+    ])
+    frame = wf.side_by_side(comparison, "summary")
+    assert frame.loc[("CMA/CPG", "median"), ("R_s", "ours")] == "<b>0.50*</b>"
+    assert frame.loc[("CMA/CPG", "arch"), ("R_s", "paper")] == "c6"
+    assert frame.loc[("PPO/MLP", "median"), ("R_s", "ours")] == "–"
+    assert frame.loc[("PPO/MLP", "median"), ("R_s", "paper")] == "<b>0.93*</b>"
+    assert list(frame.columns.get_level_values(0).unique()) == ["R_s"]
+
+
+def toy_runs():
+    rows = []
+    for reward in REWARDS:
+        for name in ("cma-cpg-0", "cma-mlp-0-0", "ppo-mlp-1-2"):
+            condition = parse_condition(name)
+            for seed in (1, 2):
+                rows.append({"reward": reward, "trainer": condition.trainer,
+                             "arch": condition.arch, "condition": name,
+                             "group": condition.group, "subgroup": condition.subgroup,
+                             "seed": seed, "params": condition.num_params, "speed": seed * 0.1,
+                             "gym": seed * 1.0, "kernels": seed * 2.0, "wall_time_s": 1.0,
+                             "run": f"runs/{reward}/{name}/seed-{seed}"})
+    return pd.DataFrame(rows)
+
+
+def test_cross_performance_matrix():
+    matrix = wf.cross_performance_matrix(toy_runs())
+    assert len(matrix) == 9
+    assert list(matrix["trained_on"][:3]) == ["speed"] * 3
+    assert list(matrix["group"][:3]) == list(GROUPS)
+    assert (matrix["n"] == 2).all()
+    assert matrix["speed"].tolist() == pytest.approx([0.15] * 9)
+
+
+def test_align_gait_follows_the_run_table():
+    runs = toy_runs()
+    gait = pd.DataFrame({"run": runs["run"][::-1]})
+    for k, name in enumerate(gait_features()):
+        gait[name] = k
+    features = wf.align_gait(runs, gait)
+    assert features.index.equals(runs.index)
+    with pytest.raises(ValueError, match="lack gait values"):
+        wf.align_gait(runs, gait.iloc[1:])
+
+
+def gait_features():
+    from cpgmlp.analysis import FEATURES
+
+    return FEATURES
+
+
+def test_benchmarks_and_wall_time_per_group(tmp_path):
+    runs = wf.expand_runs(["speed"], ["cma-cpg-0", "ppo-mlp-0-0"], [1, 2])
+    header = "s\th:m:s\tmax_rss\tmax_vms\tmax_uss\tmax_pss\tio_in\tio_out\tmean_load\tcpu_time\n"
+    for k, run in enumerate(runs[:3]):
+        path = run.benchmark(tmp_path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(header + f"{60 * (k + 1)}\t0:01:00\t1\t1\t1\t1\t0\t0\t50\t{30 * (k + 1)}\n")
+    benchmarks, missing = wf.read_benchmarks(runs, tmp_path)
+    assert missing == [str(runs[3].benchmark(tmp_path))]
+    wall = wf.wall_time_by_group(benchmarks).set_index("group")
+    assert wall.loc["CMA/CPG", "jobs"] == 2 and wall.loc["all", "jobs"] == 3
+    assert wall.loc["all", "wall_h"] == pytest.approx(360 / 3600)
+    assert wall.loc["CMA/CPG", "max_min"] == pytest.approx(2.0)
