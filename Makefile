@@ -16,12 +16,13 @@ LOCK := environment.lock
 # torch is always installed first and by exact version: left free, pip would pick a multi-GB CUDA build.
 TORCH := torch==2.13.0
 
-.PHONY: help venv test lint lock smoke clean
+.PHONY: help venv test lint lock smoke smoke-slurm clean
 
 help:
 	@echo "make test   build .venv from $(LOCK) if needed, then ruff and pytest"
 	@echo "make lint   ruff check src tests bench"
 	@echo "make smoke  the embedded default reproduction (smoke profile) through snakemake"
+	@echo "make smoke-slurm  the same through SLURM (scripts/local-slurm.sh start first)"
 	@echo "make lock   re-resolve every dependency into $(LOCK) in a throw-away venv"
 	@echo "make clean  remove build artefacts (never .venv, data/ or report/)"
 
@@ -44,6 +45,18 @@ test: $(STAMP)
 # every core (profiles/default), then a check that the report holds every table and figure.
 smoke: $(STAMP)
 	$(BIN)/snakemake --profile profiles/default --configfile config/smoke.yaml
+	$(BIN)/python -m cpgmlp.workflow check-report report
+
+# The smoke workflow through SLURM (profiles/slurm), e.g. on the local cluster of
+# scripts/local-slurm.sh. Without an accounting database the plugin must poll with squeue; the
+# 48 tiny training runs go to SLURM as two bundles of 24 run one after another on one core each,
+# so the cluster is not flooded with jobs of seconds.
+SLURM_SMOKE := --profile profiles/slurm --configfile config/smoke.yaml \
+	--slurm-status-command squeue --slurm-init-seconds-before-status-checks 2 --latency-wait 5 \
+	--groups train_cma=smoke train_ppo=smoke --group-components smoke=24 \
+	--resources mem_mb=8000 cpus_per_task=1 --set-resource-scopes cpus_per_task=local
+smoke-slurm: $(STAMP)
+	$(BIN)/snakemake $(SLURM_SMOKE)
 	$(BIN)/python -m cpgmlp.workflow check-report report
 
 # Resolve the newest versions allowed by pyproject.toml in a throw-away venv and pin them all.

@@ -104,6 +104,11 @@ def test_schema_enums_match_the_package():
     ({"seeds": [1, 2.5]}, "2.5"),
     ({"budgets": {"cma": 0, "ppo": 2048}}, "0"),
     ({"conditions": ["cma-cpg4"]}, "cma-cpg4"),
+    ({"conditions": ["sgd-mlp-1-8"]}, "sgd-mlp-1-8"),
+    ({"conditions": ["cma-cpg-4", "ppo-mlp-1-2", "cma-cpg-4"]},
+     "'cma-cpg-4', 'ppo-mlp-1-2', 'cma-cpg-4'"),
+    ({"seeds": [1, 2, 1]}, "[1, 2, 1]"),
+    ({"budgets": {"cma": 30, "ppo": -5}}, "-5"),
 ])
 def test_schema_rejects_a_bad_key_or_value_naming_it(change, named):
     config = {**load("smoke"), **change}
