@@ -12,7 +12,8 @@
 #
 # CMA-ES evaluates each generation on {threads} workers (default 1: with many more jobs than
 # cores one thread per job is the most throughput; raise it with --set-threads train_cma=4).
-# PPO runs torch on one thread.
+# PPO runs torch on one thread. Memory grows with each retry (attempt 1, 2, 3), so a job killed
+# for memory does not fail the same way again.
 
 rule train_cma:
     output:
@@ -23,7 +24,7 @@ rule train_cma:
         str(wf.benchmark_file(DATA, "{reward}", "cma", "{arch}", "{seed}"))
     threads: 1
     resources:
-        mem_mb=wf.MEM_MB["cma"],
+        mem_mb=lambda wildcards, attempt: wf.MEM_MB["cma"] * attempt,
         runtime=lambda wildcards, threads: wf.runtime_minutes(
             "cma", config["budgets"]["cma"], threads
         ),
@@ -44,7 +45,7 @@ rule train_ppo:
         str(wf.benchmark_file(DATA, "{reward}", "ppo", "{arch}", "{seed}"))
     threads: 1
     resources:
-        mem_mb=wf.MEM_MB["ppo"],
+        mem_mb=lambda wildcards, attempt: wf.MEM_MB["ppo"] * attempt,
         runtime=wf.runtime_minutes("ppo", config["budgets"]["ppo"]),
     params:
         **train_params("ppo"),
