@@ -34,10 +34,10 @@ from cpgmlp.episode import SUBSTEPS
 from cpgmlp.physics import ACTION_SCALE, SpiderSim
 from cpgmlp.profiles import profile
 from cpgmlp.robot import hinge_names
-from cpgmlp.trainers.base import RunSpec
+from cpgmlp.trainers.base import DEFAULT_BUDGETS, RunSpec
 from cpgmlp.trainers.ppo import HYPERPARAMETERS, make_env, make_model
 
-PAPER_BUDGET = 2_000_000
+PAPER_BUDGET = DEFAULT_BUDGETS["ppo"]
 
 
 class BatchVecEnv(DummyVecEnv):

@@ -29,7 +29,7 @@ from cpgmlp.profiles import profile
 from cpgmlp.robot import build_model
 from cpgmlp.rollout import rollout_many
 from cpgmlp.trainers import cma, ppo
-from cpgmlp.trainers.base import RunSpec
+from cpgmlp.trainers.base import DEFAULT_BUDGETS, RunSpec
 
 STEPS_PER_EVALUATION = EPISODE_STEPS * SUBSTEPS
 SEEDS = 10
@@ -120,10 +120,9 @@ def main() -> None:
     for condition in () if args.no_projection else GRID:
         if condition.trainer == "cma":
             rate = cma_rate(condition.arch, args.generations, workers=1)
-            budget = cma.DEFAULT_BUDGET
         else:
             rate = ppo_rate(condition.arch, args.ppo_timesteps)
-            budget = 2_000_000
+        budget = DEFAULT_BUDGETS[condition.trainer]
         per_run[condition.name] = budget / rate
         core_seconds[condition.group] = core_seconds.get(condition.group, 0.0) \
             + per_run[condition.name] * REWARDS * SEEDS

@@ -12,7 +12,7 @@ import numpy as np
 
 from cpgmlp import rewards
 from cpgmlp.profiles import PROFILES
-from cpgmlp.robot import SERVO_SETS
+from cpgmlp.robot import DEFAULT_SERVO, SERVO_SETS
 
 
 class UsageError(ValueError):
@@ -22,7 +22,7 @@ class UsageError(ValueError):
 def _robot(args: argparse.Namespace) -> None:
     from cpgmlp.robot import write_xml
 
-    print(f"wrote {write_xml(args.xml, servo=args.servo or 'legacy')}")
+    print(f"wrote {write_xml(args.xml, servo=args.servo or DEFAULT_SERVO)}")
 
 
 def _render(args: argparse.Namespace) -> None:
@@ -103,7 +103,7 @@ def _evaluate(args: argparse.Namespace) -> None:
         from cpgmlp.physics import SpiderSim
         from cpgmlp.rollout import rollout
 
-        record = rollout(_load_actions(args.actions), SpiderSim(servo=args.servo or "legacy"))
+        record = rollout(_load_actions(args.actions), SpiderSim(servo=args.servo or DEFAULT_SERVO))
     else:
         from cpgmlp.controllers import architecture
         from cpgmlp.trainers.cma import evaluate_genomes
@@ -115,7 +115,7 @@ def _evaluate(args: argparse.Namespace) -> None:
         if genome.shape != (controller.num_params,):
             raise UsageError(f"genome in {str(args.genome)!r} has shape {genome.shape}, "
                              f"expected ({controller.num_params},) for {args.arch}")
-        model = build_model(args.servo or "legacy")
+        model = build_model(args.servo or DEFAULT_SERVO)
         record = evaluate_genomes(controller, genome, model)[0]
     metrics = {name: rewards.episodic(name, record) for name in names}
     if args.json:
@@ -141,7 +141,7 @@ def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="cpgmlp", description=__doc__)
     commands = parser.add_subparsers(dest="command", required=True)
     servo = {"choices": sorted(SERVO_SETS), "default": None,
-             "help": "servo constants set (default: the profile's, 'legacy')"}
+             "help": f"servo constants set (default: the profile's, {DEFAULT_SERVO!r})"}
 
     robot = commands.add_parser("robot", help="write the spider45 model as MJCF")
     robot.add_argument("--xml", type=Path, required=True, help="output MJCF path")

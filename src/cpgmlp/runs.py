@@ -10,7 +10,6 @@ from __future__ import annotations
 import json
 import os
 import platform
-import shutil
 import subprocess
 import sys
 import time
@@ -26,7 +25,7 @@ from cpgmlp.episode import FEET, NUM_HINGES, EpisodeRecord
 from cpgmlp.profiles import profile
 from cpgmlp.rewards import check_reward, episodic_all
 from cpgmlp.robot import hinge_names
-from cpgmlp.trainers.base import RunSpec, TrainingResult, seed_everything
+from cpgmlp.trainers.base import DEFAULT_BUDGETS, RunSpec, TrainingResult, seed_everything
 
 SUMMARY = "summary.json"
 CURVE = "curve.csv"
@@ -172,11 +171,6 @@ def provenance(wall_time: float) -> dict[str, Any]:
     }
 
 
-def remove_partial(out: Path) -> None:
-    """Discard an unfinished run's working folder."""
-    shutil.rmtree(partial_dir(Path(out)), ignore_errors=True)
-
-
 def _trainer(name: str):
     if name == "cma":
         from cpgmlp.trainers import cma
@@ -191,7 +185,7 @@ def _trainer(name: str):
 
 def default_budget(trainer: str) -> int:
     """The paper's budget: 10,000 evaluations (cma) or 2,000,000 timesteps (ppo)."""
-    return 10_000 if trainer == "cma" else 2_000_000
+    return DEFAULT_BUDGETS[trainer]
 
 
 def minimum_budget(condition: Condition) -> int:

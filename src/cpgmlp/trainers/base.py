@@ -11,6 +11,10 @@ import numpy as np
 from cpgmlp.episode import EpisodeRecord
 from cpgmlp.profiles import Profile
 
+DEFAULT_BUDGETS = {"cma": 10_000, "ppo": 2_000_000}
+"""The paper's budgets: CMA-ES evaluations (2,000,000 control steps / 200 per episode) and PPO
+timesteps."""
+
 
 @dataclass(frozen=True)
 class RunSpec:

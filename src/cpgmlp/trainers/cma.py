@@ -26,7 +26,7 @@ from cpgmlp.episode import EpisodeRecord
 from cpgmlp.rewards import episodic
 from cpgmlp.robot import build_model
 from cpgmlp.rollout import rollout_many
-from cpgmlp.trainers.base import RunSpec, TrainingResult
+from cpgmlp.trainers.base import DEFAULT_BUDGETS, RunSpec, TrainingResult
 
 X0 = 0.5
 SIGMA0 = 0.5
@@ -35,8 +35,7 @@ OPTIONS: dict[str, Any] = {"tolfun": 0, "tolflatfitness": 10}
 QUIET = {"verbose": -9, "verb_disp": 0, "verb_log": 0}
 """Output-only options: no screen output, no ``outcmaes/`` files."""
 CHECKPOINT = "checkpoint.pkl"
-DEFAULT_BUDGET = 10_000
-"""Evaluations: 2,000,000 control steps / 200 per episode."""
+DEFAULT_BUDGET = DEFAULT_BUDGETS["cma"]
 
 
 def popsize(num_params: int) -> int:
