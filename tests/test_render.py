@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from cpgmlp.cli import main
+from cpgmlp.gl import RenderingUnavailable
 
 
 def render_or_skip():
@@ -13,10 +14,10 @@ def render_or_skip():
 
     try:
         return robot_image(width=320, height=240)
-    except Exception as error:  # no OpenGL backend on this machine
+    except RenderingUnavailable as error:
         if os.environ.get("CI"):
             raise
-        pytest.skip(f"offscreen rendering unavailable (set MUJOCO_GL=osmesa): {error}")
+        pytest.skip(str(error))
 
 
 def test_robot_image_shows_the_modules_colours():

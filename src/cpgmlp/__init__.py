@@ -1,14 +1,13 @@
 """cpgmlp: CPG and MLP controllers for the spider45 modular robot, trained with CMA-ES and PPO."""
 
-import os
-
 import gymnasium
+
+from cpgmlp.gl import select_backend
 
 __version__ = "0.1.0"
 
-# Without a display, MuJoCo renders offscreen on the CPU through OSMesa (Debian's libosmesa6).
-# MuJoCo reads MUJOCO_GL once, when it is first imported.
-if not os.environ.get("DISPLAY"):
-    os.environ.setdefault("MUJOCO_GL", "osmesa")
+# Before MuJoCo's first import: OSMesa offscreen rendering where there is no display and the
+# library loads; otherwise MuJoCo imports without any GL library and only rendering fails.
+select_backend()
 
 gymnasium.register(id="cpgmlp/Spider-v0", entry_point="cpgmlp.env:SpiderEnv")

@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from cpgmlp import rewards
+from cpgmlp.gl import RenderingUnavailable
 from cpgmlp.profiles import PROFILES
 from cpgmlp.robot import DEFAULT_SERVO, SERVO_SETS
 
@@ -198,7 +199,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ValueError as error:
         print(f"cpgmlp {args.command}: error: {error}", file=sys.stderr)
         return 2
-    except OSError as error:  # unwritable folder, full disk, ...
+    except (OSError, RenderingUnavailable) as error:  # unwritable folder, full disk, no GL
         print(f"cpgmlp {args.command}: error: {error}", file=sys.stderr)
         return 1
     return 0

@@ -1,6 +1,6 @@
 """Offscreen pictures of the robot (the paper's Figure 1), rendered by MuJoCo on the CPU.
 
-Set ``MUJOCO_GL=osmesa`` (Debian's ``libosmesa6``) on a machine without a display.
+Without a display this needs Debian's ``libosmesa6`` (see :mod:`cpgmlp.gl`).
 """
 
 from __future__ import annotations
@@ -10,11 +10,13 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from cpgmlp.gl import require_rendering
 from cpgmlp.robot import DEFAULT_SERVO, build_model
 
 
 def robot_image(width: int = 800, height: int = 600, servo: str = DEFAULT_SERVO) -> np.ndarray:
     """An RGB picture ``(height, width, 3)`` of the spider45 at spawn, seen from above-front."""
+    require_rendering()
     model = build_model(servo)
     model.vis.global_.offwidth = max(width, model.vis.global_.offwidth)
     model.vis.global_.offheight = max(height, model.vis.global_.offheight)
