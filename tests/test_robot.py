@@ -7,6 +7,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from cpgmlp.physics import SpiderSim
 from cpgmlp.robot import (
     SERVO_SETS,
     Brick,
@@ -18,6 +19,7 @@ from cpgmlp.robot import (
     servo_set,
     write_xml,
 )
+from cpgmlp.rollout import rollout
 
 HINGE_ORDER = [
     "front_hip", "front_knee", "left_hip", "left_knee",
@@ -144,12 +146,13 @@ def test_servo_constants(name):
     for i in range(model.nu):
         assert model.actuator_gainprm[i, 0] == pytest.approx(servo.kp)
         np.testing.assert_allclose(model.actuator_biasprm[i, :3], [0, -servo.kp, -servo.kv])
-        np.testing.assert_allclose(model.actuator_ctrlrange[i], [-math.pi / 2, math.pi / 2])
+        # ±pi/2 as the MJCF text holds it: six significant digits.
+        np.testing.assert_array_equal(model.actuator_ctrlrange[i], [-1.5708, 1.5708])
         assert model.actuator_ctrllimited[i]
         assert not model.actuator_forcelimited[i]
     for j in range(1, model.njnt):
         assert model.jnt_limited[j]
-        np.testing.assert_allclose(model.jnt_range[j], [-math.pi / 2, math.pi / 2])
+        np.testing.assert_array_equal(model.jnt_range[j], [-1.5708, 1.5708])
         dof = model.jnt_dofadr[j]
         assert model.dof_armature[dof] == pytest.approx(servo.armature)
         assert model.dof_damping[dof] == 0
@@ -223,9 +226,35 @@ def test_other_bodies_of_the_module_family_build():
         core.attach("top", Brick("x"))
 
 
-def test_mjcf_round_trip(tmp_path, model):
+def _array_fields(model: mujoco.MjModel) -> dict[str, np.ndarray]:
+    fields = {}
+    for name in dir(model):
+        if name.startswith("_"):
+            continue
+        value = getattr(model, name)
+        if isinstance(value, np.ndarray):
+            fields[name] = value
+    return fields
+
+
+def test_exported_mjcf_is_the_simulated_model(tmp_path, model):
     path = write_xml(tmp_path / "spider.xml")
     loaded = mujoco.MjModel.from_xml_path(str(path))
-    assert loaded.nbody == model.nbody
-    assert loaded.body_mass.sum() == pytest.approx(model.body_mass.sum())
-    np.testing.assert_allclose(loaded.body_inertia, model.body_inertia)
+    ours, theirs = _array_fields(model), _array_fields(loaded)
+    assert len(ours) > 100 and ours.keys() == theirs.keys()
+    different = [name for name in ours if not np.array_equal(ours[name], theirs[name])]
+    assert different == []
+    actions = np.random.default_rng(3).uniform(-1, 1, (60, 8))
+    simulated = rollout(actions, SpiderSim(model), steps=60)
+    reloaded = rollout(actions, SpiderSim(loaded), steps=60)
+    for field in ("core_pos", "action", "contact", "feet"):
+        np.testing.assert_array_equal(getattr(simulated, field), getattr(reloaded, field))
+
+
+def test_simulated_numbers_are_the_rounded_mjcf_ones(model):
+    """The core's yaw is simulated from the six digits the XML writer keeps, not cos/sin 22.5°."""
+    rounded = np.array([0.92388, 0.0, 0.0, 0.382683])
+    np.testing.assert_array_equal(model.body("core").quat, rounded / np.linalg.norm(rounded))
+    assert not np.allclose(model.body("core").quat,
+                           [math.cos(math.pi / 8), 0, 0, math.sin(math.pi / 8)], rtol=0, atol=1e-7)
+    np.testing.assert_array_equal(model.jnt_range[1:], [[-1.5708, 1.5708]] * 8)

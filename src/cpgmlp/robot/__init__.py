@@ -1,6 +1,6 @@
 """The spider45 modular robot: module tree, physical constants and MuJoCo model (SPEC §1)."""
 
-from cpgmlp.robot.build import build_model, build_spec, hinge_names, write_xml
+from cpgmlp.robot.build import build_model, build_spec, hinge_names, mjcf, write_xml
 from cpgmlp.robot.modules import LEGS, Brick, Core, Hinge, Module, hinge_distances, spider45
 from cpgmlp.robot.parts import DEFAULT_SERVO, SERVO_SETS, ServoSet, servo_set
 
@@ -17,6 +17,7 @@ __all__ = [
     "build_spec",
     "hinge_distances",
     "hinge_names",
+    "mjcf",
     "servo_set",
     "spider45",
     "write_xml",

@@ -124,17 +124,26 @@ def build_spec(root: Core | None = None, servo: str = parts.DEFAULT_SERVO) -> mu
     return spec
 
 
+def mjcf(servo: str = parts.DEFAULT_SERVO, root: Core | None = None) -> str:
+    """The MJCF text of the world with the spider45 (or ``root``), as MuJoCo's XML writer
+    emits it (numbers rounded to six significant digits)."""
+    spec = build_spec(root, servo)
+    spec.compile()
+    return spec.to_xml()
+
+
 def build_model(servo: str = parts.DEFAULT_SERVO, root: Core | None = None) -> mujoco.MjModel:
-    """The compiled model of the world with the spider45 (or ``root``)."""
-    return build_spec(root, servo).compile()
+    """The simulated model: compiled from :func:`mjcf`'s text, as the authors' code compiles its
+    robot (MjSpec, then XML, then MjModel), so that it simulates the rounded numbers (the core's
+    quaternion (0.92388, 0, 0, 0.382683), joint ranges of 1.5708) and an exported MJCF file
+    reloads to the identical model."""
+    return mujoco.MjModel.from_xml_string(mjcf(servo, root))
 
 
 def write_xml(path: str | Path, servo: str = parts.DEFAULT_SERVO) -> Path:
-    """Write the spider45 world as MJCF to ``path``."""
+    """Write the spider45 world as MJCF to ``path``: the text :func:`build_model` compiles."""
     path = Path(path)
-    spec = build_spec(servo=servo)
-    spec.compile()
-    path.write_text(spec.to_xml())
+    path.write_text(mjcf(servo))
     return path
 
 
