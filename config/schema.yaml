@@ -35,13 +35,18 @@ properties:
     items:
       enum: [speed, gym, kernels]
   conditions:
-    description: conditions <trainer>-<arch> (cma-cpg-<k>, cma-mlp-<d>-<w>, ppo-mlp-<d>-<w>)
-    type: array
-    minItems: 1
-    uniqueItems: true
-    items:
-      type: string
-      pattern: "^(cma|ppo)-(cpg-[0-9]+|mlp-[0-9]+-[0-9]+)$"
+    description: >
+      conditions <trainer>-<arch> (cma-cpg-<k>, cma-mlp-<d>-<w>, ppo-mlp-<d>-<w>): one list
+      trained on every reward, or a mapping from reward to the list trained on it
+    oneOf:
+      - $ref: "#/$defs/condition_list"
+      - type: object
+        additionalProperties: false
+        minProperties: 1
+        properties:
+          speed: {$ref: "#/$defs/condition_list"}
+          gym: {$ref: "#/$defs/condition_list"}
+          kernels: {$ref: "#/$defs/condition_list"}
   seeds:
     description: seeds, integers >= 1 (pycma treats 0 as time-based)
     type: array
@@ -72,3 +77,11 @@ properties:
     description: folder of index.html, tables/ and figures/
     type: string
     minLength: 1
+$defs:
+  condition_list:
+    type: array
+    minItems: 1
+    uniqueItems: true
+    items:
+      type: string
+      pattern: "^(cma|ppo)-(cpg-[0-9]+|mlp-[0-9]+-[0-9]+)$"

@@ -68,7 +68,7 @@ def grid_parameters():
     return {
         "data_root": DATA,
         "rewards": list(config["rewards"]),
-        "conditions": list(config["conditions"]),
+        "conditions": config["conditions"],
         "seeds": list(config["seeds"]),
     }
 

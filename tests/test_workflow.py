@@ -87,6 +87,42 @@ def test_smoke_config_covers_every_group_and_subgroup_cheaply():
     assert len(wf.check_config(config)) == 48
 
 
+CALIBRATION_CELLS = {
+    ("speed", "cma-cpg-6"), ("gym", "cma-cpg-4"), ("kernels", "cma-cpg-6"),
+    ("speed", "cma-mlp-2-8"), ("gym", "cma-mlp-0-0"),
+}
+
+
+@pytest.mark.parametrize(("servo", "cells", "seeds"), [
+    ("legacy", CALIBRATION_CELLS, [1, 2, 3]),
+    ("early", CALIBRATION_CELLS, [1, 2, 3]),
+    ("optuna", {("speed", "cma-cpg-6"), ("gym", "cma-cpg-4")}, [1]),
+])
+def test_calibration_configs_run_the_papers_champion_cells(servo, cells, seeds):
+    config = load(f"calibration-{servo}")
+    validate(config, str(SCHEMA))
+    runs = wf.check_config(config)
+    assert config["servo"] == servo and config["profile"] == "paper"
+    assert config["budgets"] == {t: default_budget(t) for t in ("cma", "ppo")}
+    assert {(run.reward, run.condition.name) for run in runs} == cells
+    assert sorted({run.seed for run in runs}) == seeds and len(runs) == len(cells) * len(seeds)
+    assert config["data_root"] == f"results/calibration/{servo}"
+
+
+def test_conditions_per_reward():
+    runs = wf.expand_runs(["speed", "gym"], {"gym": ["cma-cpg-4", "ppo-mlp-0-0"]}, [2])
+    assert [(run.reward, run.condition.name, run.seed) for run in runs] == [
+        ("gym", "cma-cpg-4", 2), ("gym", "ppo-mlp-0-0", 2)]
+    with pytest.raises(ValueError, match="'kernels'"):
+        wf.expand_runs(["speed"], {"kernels": ["cma-cpg-4"]}, [1])
+    config = {**load("smoke"), "conditions": {"speed": ["cma-cpg-4"], "gym": ["cma-cpg-44"]}}
+    with pytest.raises(Exception, match="cma-cpg4"):
+        validate({**config, "conditions": {"speed": ["cma-cpg4"]}}, str(SCHEMA))
+    validate(config, str(SCHEMA))
+    with pytest.raises(ValueError, match="cma-cpg-44"):
+        wf.check_config(config)
+
+
 def test_schema_enums_match_the_package():
     schema = yaml.safe_load(SCHEMA.read_text())["properties"]
     assert schema["rewards"]["items"]["enum"] == list(REWARDS)

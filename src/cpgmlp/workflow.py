@@ -26,7 +26,7 @@ from typing import Any
 
 import pandas as pd
 
-from cpgmlp.conditions import Condition, parse_condition
+from cpgmlp.conditions import Condition
 from cpgmlp.conditions import runs as grid_runs
 from cpgmlp.runs import default_budget, make_spec, read_summary, run_dir
 
@@ -62,13 +62,31 @@ class Run:
         return benchmark_file(data_root, self.reward, self.trainer, self.arch, self.seed)
 
 
-def expand_runs(rewards: Iterable[str], conditions: Iterable[str],
+ConditionsByReward = Sequence[str] | Mapping[str, Sequence[str]]
+"""A config's ``conditions``: one list trained on every reward, or a list per reward."""
+
+
+def conditions_of(rewards: Iterable[str], conditions: ConditionsByReward) -> dict[str, list[str]]:
+    """The conditions trained on each reward; ``ValueError`` naming a reward of ``conditions``
+    that is not among ``rewards``."""
+    rewards = list(rewards)
+    if not isinstance(conditions, Mapping):
+        return {reward: list(conditions) for reward in rewards}
+    unknown = [reward for reward in conditions if reward not in rewards]
+    if unknown:
+        raise ValueError(f"conditions are given for {', '.join(map(repr, unknown))}, "
+                         f"which is not among the rewards {rewards}")
+    return {reward: list(conditions.get(reward, [])) for reward in rewards}
+
+
+def expand_runs(rewards: Iterable[str], conditions: ConditionsByReward,
                 seeds: Iterable[int]) -> list[Run]:
     """Every (reward, condition, seed) of a config, reward-major; ``ValueError`` naming a bad
     reward, condition or seed."""
+    seeds = list(seeds)
     return [Run(reward, condition, seed)
-            for reward, condition, seed in grid_runs(seeds, rewards=rewards,
-                                                     conditions=conditions)]
+            for reward, names in conditions_of(rewards, conditions).items()
+            for reward, condition, seed in grid_runs(seeds, rewards=[reward], conditions=names)]
 
 
 def check_config(config: Mapping[str, Any]) -> list[Run]:
@@ -79,10 +97,9 @@ def check_config(config: Mapping[str, Any]) -> list[Run]:
     name = config.get("name", "?")
     try:
         runs = expand_runs(config["rewards"], config["conditions"], config["seeds"])
-        for text in config["conditions"]:
-            condition = parse_condition(text)
-            make_spec(config["rewards"][0], condition.trainer, condition.arch,
-                      config["seeds"][0], budget=config["budgets"][condition.trainer],
+        for run in runs:
+            make_spec(run.reward, run.trainer, run.arch, run.seed,
+                      budget=config["budgets"][run.trainer],
                       profile_name=config["profile"], servo=config["servo"])
     except ValueError as error:
         raise ValueError(f"config {name!r}: {error}") from None
