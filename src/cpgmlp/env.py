@@ -123,7 +123,10 @@ class SpiderEnv(gym.Env[np.ndarray, np.ndarray]):
             return None
         import mujoco
 
+        from cpgmlp.gl import require_rendering
+
         if self._renderer is None:
+            require_rendering()
             self._renderer = mujoco.Renderer(self.sim.model, height=480, width=640)
         self._renderer.update_scene(self.sim.data)
         return self._renderer.render()

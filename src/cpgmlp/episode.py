@@ -33,14 +33,15 @@ class EpisodeRecord:
         time: ``(n+1,)`` seconds, ``0.05 k``.
         core_pos: ``(n+1, 3)`` world position of the core body's origin.
         action: ``(n+1, 8)`` applied actions in [-1, 1]; row 0 is zero.
-        contact: ``(n+1,)`` contact term F = sum of clip(cfrc_ext, -1, 1)^2 over all bodies.
+        contact: ``(n+1,)`` contact term F = sum of clip(cfrc_ext, -1, 1)^2 over all bodies, or
+            None when the episode was recorded without it (only R_g reads it, and refuses None).
         feet: ``(n+1, 4, 3)`` world positions of the foot points, in ``FEET`` order.
     """
 
     time: np.ndarray
     core_pos: np.ndarray
     action: np.ndarray
-    contact: np.ndarray
+    contact: np.ndarray | None
     feet: np.ndarray
 
     def __post_init__(self) -> None:
@@ -51,6 +52,8 @@ class EpisodeRecord:
             "contact": (rows,),
             "feet": (rows, len(FEET), 3),
         }
+        if self.contact is None:
+            del expected["contact"]
         for name, shape in expected.items():
             actual = np.shape(getattr(self, name))
             if actual != shape:
@@ -72,6 +75,6 @@ class EpisodeRecord:
             self.time[start:stop],
             self.core_pos[start:stop],
             self.action[start:stop],
-            self.contact[start:stop],
+            None if self.contact is None else self.contact[start:stop],
             self.feet[start:stop],
         )

@@ -127,7 +127,16 @@ def _speed_terms(record: EpisodeRecord, first_step: int) -> dict[str, np.ndarray
     return terms
 
 
+class MissingContactError(ValueError):
+    """R_g asked of an episode recorded without the contact term."""
+
+
 def _gym_terms(record: EpisodeRecord, first_step: int) -> dict[str, np.ndarray]:
+    if record.contact is None:
+        raise MissingContactError(
+            "the gym reward needs the contact term, and this episode was recorded without it "
+            "(rollout_many(..., contact=False))"
+        )
     with np.errstate(invalid="ignore", over="ignore"):
         vx = _velocities(record)[:, 0]
         action = np.asarray(record.action, dtype=np.float64)

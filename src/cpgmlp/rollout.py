@@ -103,7 +103,8 @@ def rollout_many(
         workers: threads stepping the batch.
         steps: control steps per episode.
         contact: whether to compute the contact term (only the gym reward reads it; it costs a
-            copy of each simulation's MjData per step). Without it the records hold NaN there.
+            copy of each simulation's MjData per step). Without it the records' ``contact`` is
+            None, and the gym reward of such a record raises instead of reading 0.
     """
     if callable(policy):
         if population is None or population < 1:
@@ -120,7 +121,7 @@ def rollout_many(
         raise ValueError(f"workers must be >= 1, got {workers}")
     sim = SpiderSim(model)
     batch = _PopulationBatch(sim, population, workers, contact)
-    recorder = _PopulationRecorder(population, steps)
+    recorder = _PopulationRecorder(population, steps, contact)
     batch.reset()
     batch.read(recorder, 0)
     for k in range(1, steps + 1):
@@ -134,17 +135,19 @@ def rollout_many(
 class _PopulationRecorder:
     """Preallocated rows of a population's episode records."""
 
-    def __init__(self, population: int, steps: int) -> None:
+    def __init__(self, population: int, steps: int, contact: bool) -> None:
+        self.population = population
         self.core_pos = np.empty((population, steps + 1, 3))
         self.action = np.zeros((population, steps + 1, NUM_HINGES))
-        self.contact = np.empty((population, steps + 1))
+        self.contact = np.empty((population, steps + 1)) if contact else None
         self.feet = np.empty((population, steps + 1, len(FEET), 3))
 
     def records(self) -> list[EpisodeRecord]:
-        time = np.arange(self.contact.shape[1]) * CONTROL_PERIOD
+        time = np.arange(self.core_pos.shape[1]) * CONTROL_PERIOD
         return [
-            EpisodeRecord(time, self.core_pos[i], self.action[i], self.contact[i], self.feet[i])
-            for i in range(len(self.contact))
+            EpisodeRecord(time, self.core_pos[i], self.action[i],
+                          None if self.contact is None else self.contact[i], self.feet[i])
+            for i in range(self.population)
         ]
 
 
@@ -180,7 +183,6 @@ class _PopulationBatch:
         recorder.core_pos[:, k] = self._xpos[:, self.sim.core]
         recorder.feet[:, k] = self._site_xpos[:, self.sim.feet]
         if not self.contact:
-            recorder.contact[:, k] = np.nan
             return
         data = self.sim.data
         for i in range(self.batch.nsim):

@@ -98,6 +98,8 @@ def episode_columns() -> list[str]:
 
 def episode_frame(record: EpisodeRecord) -> pd.DataFrame:
     """The record as a table, one row per control step (row 0 the reset state)."""
+    if record.contact is None:
+        raise ValueError("an episode recorded without the contact term cannot be written")
     rows = record.steps + 1
     values = np.column_stack([
         np.arange(rows), record.time, record.core_pos, record.action, record.contact,
