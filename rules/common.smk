@@ -64,12 +64,16 @@ def figures(*names):
 
 
 def grid_parameters():
-    """The notebook parameters naming the config's runs (see cpgmlp.workflow.expand_runs)."""
+    """The notebook parameters naming the config's runs (see cpgmlp.workflow.expand_runs) and
+    what each must have been made with (cpgmlp.workflow.expected_summary)."""
     return {
         "data_root": DATA,
         "rewards": list(config["rewards"]),
         "conditions": config["conditions"],
         "seeds": list(config["seeds"]),
+        "profile": config["profile"],
+        "servo": config["servo"],
+        "budgets": dict(config["budgets"]),
     }
 
 

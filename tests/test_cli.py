@@ -52,7 +52,7 @@ def test_evaluate_bad_actions(tmp_path, capsys):
                    match="non-finite value at index (7, 2)")
     np.save(tmp_path / "ok.npy", np.zeros((200, 8)))
     one_line_error(capsys, "evaluate", "--actions", str(tmp_path / "ok.npy"), "--reward", "fast",
-                   match="unknown reward 'fast'")
+                   match="invalid choice: 'fast'")
     one_line_error(capsys, "evaluate", "--actions", str(tmp_path / "missing.npy"),
                    match="missing.npy")
 
@@ -97,7 +97,7 @@ def test_train_cma_then_evaluate_the_run_folder(tmp_path, capsys):
 @pytest.mark.parametrize(
     ("change", "match"),
     [
-        ({"--reward": "fast"}, "unknown reward 'fast'"),
+        ({"--reward": "fast"}, "invalid choice: 'fast'"),
         ({"--trainer": "sgd"}, "'sgd'"),
         ({"--arch": "mlp-3-8"}, "'mlp-3-8'"),
         ({"--trainer": "ppo", "--arch": "cpg-4"}, "PPO"),
@@ -130,3 +130,49 @@ def test_train_ppo_then_evaluate_the_run_folder(tmp_path, capsys):
     capsys.readouterr()
     assert main(["evaluate", str(out), "--json"]) == 0
     assert json.loads(capsys.readouterr().out) == summary["metrics"]
+
+
+@pytest.mark.parametrize("option", [("--workers", "2"), ("--checkpoint-every", "5")])
+def test_train_rejects_options_that_do_not_apply_to_the_trainer(tmp_path, capsys, option):
+    one_line_error(capsys, "train", "--reward", "speed", "--trainer", "ppo", "--arch", "mlp-1-2",
+                   "--seed", "1", "--out", str(tmp_path / "run"), *option,
+                   match=f"{option[0]} only apply to --trainer cma")
+    assert not (tmp_path / "run").exists()
+
+
+def test_missing_champion_is_the_same_error_for_both_trainers(tmp_path, capsys):
+    for trainer, arch, budget, champion in (("cma", "cpg-0", "10", "champion.npy"),
+                                            ("ppo", "mlp-0-0", "2048", "model.zip")):
+        out = tmp_path / trainer
+        assert main(["train", "--reward", "speed", "--trainer", trainer, "--arch", arch,
+                     "--seed", "1", "--budget", budget, "--out", str(out)]) == 0
+        (out / champion).unlink()
+        capsys.readouterr()
+        one_line_error(capsys, "evaluate", str(out),
+                       match=f"run folder {str(out)!r} has no champion file {champion}")
+
+
+def test_evaluate_on_another_servo_set_warns_that_it_changes_the_physics(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main(["train", "--reward", "speed", "--trainer", "cma", "--arch", "cpg-0",
+                 "--seed", "1", "--budget", "10", "--out", str(out)]) == 0
+    capsys.readouterr()
+    assert main(["evaluate", str(out), "--servo", "early", "--json"]) == 0
+    captured = capsys.readouterr()
+    assert "--servo early changes the physics" in captured.err and "'legacy'" in captured.err
+    assert main(["evaluate", str(out), "--servo", "legacy", "--json"]) == 0
+    assert capsys.readouterr().err == ""
+
+
+def test_an_internal_error_keeps_its_traceback_and_exits_1(tmp_path):
+    out = tmp_path / "run"
+    assert main(["train", "--reward", "speed", "--trainer", "cma", "--arch", "cpg-0",
+                 "--seed", "1", "--budget", "10", "--out", str(out)]) == 0
+    script = ("import sys, cpgmlp.trainers.cma as cma\n"
+              "cma._load_genome = lambda path, arch: 1 / 0\n"
+              "from cpgmlp.cli import main\n"
+              f"sys.exit(main(['evaluate', {str(out)!r}]))\n")
+    result = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                            check=False)
+    assert result.returncode == 1
+    assert "Traceback" in result.stderr and "ZeroDivisionError" in result.stderr

@@ -216,6 +216,31 @@ def test_resume_from_a_checkpoint_finishes_at_the_budget(tmp_path, monkeypatch):
         ppo.train(replace(spec, seed=4), tmp_path)
 
 
+def test_a_killed_and_resumed_run_is_bit_identical_to_an_uninterrupted_one(paper_run, tmp_path,
+                                                                          monkeypatch):
+    spec, _, uninterrupted = paper_run
+    record = ppo._CurveCheckpoint._record_if_due
+
+    def record_then_die(self):
+        record(self)
+        if self.curve:
+            raise Interrupted
+
+    monkeypatch.setattr(ppo._CurveCheckpoint, "_record_if_due", record_then_die)
+    with pytest.raises(Interrupted):
+        ppo.train(spec, tmp_path)
+    monkeypatch.undo()
+    torch.manual_seed(12345)  # whatever ran in between: the checkpoint restores every generator
+    np.random.seed(12345)
+    resumed = ppo.train(spec, tmp_path)
+    assert resumed.extra["resumed_from"] == ROLLOUT
+    assert_same_parameters(resumed.champion, uninterrupted.champion)
+    assert resumed.curve == uninterrupted.curve
+    for field in ("core_pos", "action", "contact", "feet"):
+        np.testing.assert_array_equal(getattr(resumed.final_episode, field),
+                                      getattr(uninterrupted.final_episode, field))
+
+
 def test_a_finished_workdir_returns_its_champion(paper_run):
     spec, workdir, first = paper_run
     again = ppo.train(spec, workdir)

@@ -87,3 +87,71 @@ def test_unfinished_folder_is_never_published(tmp_path):
     with pytest.raises(RuntimeError, match=r"summary\.json"):
         runs.finish(partial, tmp_path / "run")
     assert not (tmp_path / "run").exists()
+
+
+def test_summary_holds_the_champions_physics_checks(finished_run):
+    summary = runs.read_summary(finished_run)
+    checks = summary["physics_checks"]
+    assert checks["flags"] == [] and checks["mujoco_warnings"] == {}
+    assert set(checks["non_finite_terms"]) == {"speed", "gym", "kernels"}
+    assert runs.collect_runs([finished_run]).loc[0, "flags"] == ""
+
+
+def test_physics_checks_are_added_to_an_older_summary_only_if_it_replays(finished_run, tmp_path):
+    old = tmp_path / "old"
+    old.mkdir()
+    for path in finished_run.iterdir():
+        (old / path.name).write_bytes(path.read_bytes())
+    summary = runs.read_summary(old)
+    checks = summary.pop("physics_checks")
+    runs.write_json_atomic(old / runs.SUMMARY, summary)
+    assert runs.collect_runs([old]).loc[0, "flags"] == runs.UNCHECKED
+    assert runs.add_physics_checks(old) == checks
+    assert runs.read_summary(old) == runs.read_summary(finished_run)
+    tampered = {**summary, "metrics": {**summary["metrics"], "gym": 1.0}}
+    runs.write_json_atomic(old / runs.SUMMARY, tampered)
+    with pytest.raises(ValueError, match="physics checks not written"):
+        runs.add_physics_checks(old)
+    assert runs.read_summary(old) == tampered
+
+
+def test_collect_runs_names_a_run_made_otherwise_than_expected(finished_run):
+    expected = {"reward": "gym", "trainer": "cma", "arch": "cpg-0", "seed": 2,
+                "profile": "paper", "servo": "legacy", "budget": 10}
+    assert len(runs.collect_runs([finished_run], [expected])) == 1
+    for key, value in (("servo", "early"), ("budget", 10_000), ("seed", 3), ("arch", "cpg-2")):
+        with pytest.raises(ValueError, match=f"has {key} .* instead of {value!r}"):
+            runs.collect_runs([finished_run], [{**expected, key: value}])
+
+
+def test_provenance_names_the_machine_and_every_attempt(finished_run):
+    summary = runs.read_summary(finished_run)
+    assert summary["attempts"] == 1 and summary["wall_time_s"] > 0
+    assert summary["cpu"] and "blas" in summary and summary["blas"] != "? ?"
+    assert not (finished_run / runs.ATTEMPTS).exists()
+
+
+def test_wall_time_sums_the_interrupted_attempts(tmp_path, monkeypatch):
+    from cpgmlp.trainers import cma
+
+    spec = runs.make_spec("speed", "cma", "cpg-0", seed=1, budget=20, checkpoint_every=1)
+    out = tmp_path / "run"
+    original = cma.evaluate_genomes
+    calls = {"n": 0}
+
+    def interrupted(*args, **kwargs):
+        calls["n"] += 1
+        if calls["n"] == 2:
+            raise KeyboardInterrupt
+        return original(*args, **kwargs)
+
+    monkeypatch.setattr(cma, "evaluate_genomes", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        runs.train_run(spec, out)
+    first = json.loads((runs.partial_dir(out) / runs.ATTEMPTS).read_text())
+    assert len(first) == 1 and first[0] > 0
+    monkeypatch.setattr(cma, "evaluate_genomes", original)
+    runs.train_run(spec, out, command="papermill notebooks/train.ipynb -p seed 1")
+    summary = runs.read_summary(out)
+    assert summary["attempts"] == 2 and summary["wall_time_s"] > first[0]
+    assert summary["command"] == "papermill notebooks/train.ipynb -p seed 1"

@@ -1,11 +1,12 @@
-"""The ``cpgmlp`` command: write the robot, count parameters, train and evaluate."""
+"""The ``cpgmlp`` command: write the robot, count parameters, train, evaluate and check."""
 
 from __future__ import annotations
 
 import argparse
 import json
 import sys
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -14,10 +15,23 @@ from cpgmlp import rewards
 from cpgmlp.gl import RenderingUnavailable
 from cpgmlp.profiles import PROFILES
 from cpgmlp.robot import DEFAULT_SERVO, SERVO_SETS
+from cpgmlp.trainers import TRAINERS
 
 
 class UsageError(ValueError):
     """Bad input from the user: reported in one line, exit status 2."""
+
+
+@contextmanager
+def _bad_input() -> Iterator[None]:
+    """Treat a ``ValueError`` raised inside as bad input: the package's validation (of a reward,
+    architecture, seed, budget, run folder or champion file) names the bad value."""
+    try:
+        yield
+    except UsageError:
+        raise
+    except ValueError as error:
+        raise UsageError(str(error)) from error
 
 
 def _robot(args: argparse.Namespace) -> None:
@@ -69,32 +83,22 @@ def _load_actions(path: Path) -> np.ndarray:
 
 
 def _replay_run(run: Path, servo: str | None):
-    """The final episode of a finished run's champion, replayed."""
-    from cpgmlp.controllers import architecture
-    from cpgmlp.robot import build_model
-    from cpgmlp.runs import GENOME, MODEL, read_summary
+    """The final episode of a finished run's champion, replayed (on ``servo``, if given)."""
+    from cpgmlp.runs import read_summary, replay
 
-    summary = read_summary(run)
-    model = build_model(servo or summary["servo"])
-    if summary["trainer"] == "cma":
-        from cpgmlp.trainers.cma import evaluate_genomes
-
-        genome = _load_npy(run / GENOME, "genome")
-        return evaluate_genomes(architecture(summary["arch"]), genome, model)[0]
-    from cpgmlp.physics import SpiderSim
-    from cpgmlp.rollout import rollout
-    from cpgmlp.trainers.ppo import deterministic_policy, load_champion
-
-    policy = deterministic_policy(load_champion(run / MODEL))
-    return rollout(policy, SpiderSim(model))
+    with _bad_input():
+        recorded = read_summary(run)["servo"]
+    if servo is not None and servo != recorded:
+        print(f"cpgmlp evaluate: warning: --servo {servo} changes the physics: {run} was trained "
+              f"with the {recorded!r} servo set", file=sys.stderr)
+    with _bad_input():
+        return replay(run, servo)
 
 
 def _evaluate(args: argparse.Namespace) -> None:
     from cpgmlp.robot import build_model
 
     names = args.reward or list(rewards.REWARDS)
-    for name in names:
-        rewards.check_reward(name)
     sources = [args.run_dir is not None, args.actions is not None, args.genome is not None]
     if sum(sources) != 1:
         raise UsageError("give exactly one of RUN_DIR, --actions FILE or --arch A --genome FILE")
@@ -111,7 +115,8 @@ def _evaluate(args: argparse.Namespace) -> None:
 
         if args.arch is None:
             raise UsageError("--genome needs --arch")
-        controller = architecture(args.arch)
+        with _bad_input():
+            controller = architecture(args.arch)
         genome = _load_npy(args.genome, "genome")
         if genome.shape != (controller.num_params,):
             raise UsageError(f"genome in {str(args.genome)!r} has shape {genome.shape}, "
@@ -126,21 +131,59 @@ def _evaluate(args: argparse.Namespace) -> None:
             print(f"{name:8s} {value: .6f}")
 
 
+def _check(args: argparse.Namespace) -> None:
+    from cpgmlp.diagnostics import inspect
+    from cpgmlp.physics import SpiderSim
+    from cpgmlp.runs import add_physics_checks, read_summary
+    from cpgmlp.trainers import get
+
+    for run in args.run_dirs:
+        with _bad_input():
+            record = read_summary(run)
+            if args.write and "physics_checks" not in record:
+                checks = add_physics_checks(run)
+            else:
+                policy = get(record["trainer"]).champion_policy(run, record["arch"])
+                checks = inspect(policy, SpiderSim(servo=record["servo"]))[1]
+        if args.json:
+            print(json.dumps({"run": str(run), **checks}))
+        else:
+            print(f"{run}: {', '.join(checks['flags']) or 'plausible'} (penetration "
+                  f"{checks['max_penetration_m']:.4f} m, core up to "
+                  f"{checks['max_core_height_m']:.3f} m, speed {checks['mean_speed_m_s']:.3f} "
+                  f"m/s, peak {checks['max_step_speed_m_s']:.2f} m/s)")
+
+
+CMA_ONLY = ("workers", "checkpoint_every")
+"""``train`` options that only CMA-ES reads."""
+
+
 def _train(args: argparse.Namespace) -> None:
     from cpgmlp.runs import ensure_not_finished, make_spec, train_run
 
-    spec = make_spec(args.reward, args.trainer, args.arch, args.seed, args.budget,
-                     profile_name=args.profile, servo=args.servo, workers=args.workers,
-                     checkpoint_every=args.checkpoint_every)
-    ensure_not_finished(args.out)
+    given = [f"--{name.replace('_', '-')}" for name in CMA_ONLY if getattr(args, name) is not None]
+    if args.trainer != "cma" and given:
+        raise UsageError(f"{', '.join(given)} only apply to --trainer cma, not {args.trainer}")
+    with _bad_input():
+        spec = make_spec(args.reward, args.trainer, args.arch, args.seed, args.budget,
+                         profile_name=args.profile, servo=args.servo,
+                         workers=args.workers or 1, checkpoint_every=args.checkpoint_every or 10)
+        ensure_not_finished(args.out)
     progress = sys.stderr.isatty() if args.progress is None else args.progress
     out = train_run(spec, args.out, progress=progress)
     print(f"finished {out}")
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with its errors in one line, as every other bad input."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="cpgmlp", description=__doc__)
-    commands = parser.add_subparsers(dest="command", required=True)
+    parser = _Parser(prog="cpgmlp", description=__doc__)
+    commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     servo = {"choices": sorted(SERVO_SETS), "default": None,
              "help": f"servo constants set (default: the profile's, {DEFAULT_SERVO!r})"}
 
@@ -160,17 +203,17 @@ def _parser() -> argparse.ArgumentParser:
     params.set_defaults(run=_params)
 
     train = commands.add_parser("train", help="train one condition into a run folder")
-    train.add_argument("--reward", required=True, help=", ".join(rewards.REWARDS))
-    train.add_argument("--trainer", required=True, help="cma or ppo")
+    train.add_argument("--reward", required=True, choices=rewards.REWARDS)
+    train.add_argument("--trainer", required=True, choices=TRAINERS)
     train.add_argument("--arch", required=True, help="cpg-<k> or mlp-<d>-<w>")
     train.add_argument("--seed", type=int, required=True, help="integer >= 1")
     train.add_argument("--budget", type=int,
                        help="evaluations (cma, default 10000) or timesteps (ppo, default 2000000)")
     train.add_argument("--profile", default="paper", choices=sorted(PROFILES))
     train.add_argument("--servo", **servo)
-    train.add_argument("--workers", type=int, default=1, help="threads evaluating CMA-ES")
-    train.add_argument("--checkpoint-every", type=int, default=10,
-                       help="CMA-ES generations between checkpoints")
+    train.add_argument("--workers", type=int, help="threads evaluating CMA-ES (default 1)")
+    train.add_argument("--checkpoint-every", type=int,
+                       help="CMA-ES generations between checkpoints (default 10)")
     train.add_argument("--out", type=Path, required=True, help="the run folder to create")
     train.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                        help="progress bar (default: when stderr is a terminal)")
@@ -183,20 +226,31 @@ def _parser() -> argparse.ArgumentParser:
                           help="a (200, 8) .npy open-loop action sequence (clipped to [-1, 1])")
     evaluate.add_argument("--arch", help="architecture of --genome, e.g. cpg-4 or mlp-1-8")
     evaluate.add_argument("--genome", type=Path, help="a CMA-ES genome (.npy)")
-    evaluate.add_argument("--reward", action="append",
-                          help=f"reward to report ({', '.join(rewards.REWARDS)}); repeatable")
+    evaluate.add_argument("--reward", action="append", choices=rewards.REWARDS,
+                          help="reward to report; repeatable (default: all three)")
     evaluate.add_argument("--servo", **servo)
     evaluate.add_argument("--json", action="store_true", help="print one JSON object")
     evaluate.set_defaults(run=_evaluate)
+    check = commands.add_parser("check", help="physics checks of finished runs' champions")
+    check.add_argument("run_dirs", nargs="+", type=Path, metavar="RUN_DIR")
+    check.add_argument("--write", action="store_true",
+                       help="write the checks into summary.json where it has none (after "
+                            "checking that the champion replays to the recorded metrics)")
+    check.add_argument("--json", action="store_true", help="one JSON object per run")
+    check.set_defaults(run=_check)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``cpgmlp`` console script."""
-    args = _parser().parse_args(argv)
+    """Entry point of the ``cpgmlp`` console script: 0 on success, 2 for bad input (one line),
+    1 for a failure to write or to render (one line); any other error keeps its traceback."""
+    try:
+        args = _parser().parse_args(argv)
+    except SystemExit as exit_:
+        return int(exit_.code or 0)
     try:
         args.run(args)
-    except ValueError as error:
+    except UsageError as error:
         print(f"cpgmlp {args.command}: error: {error}", file=sys.stderr)
         return 2
     except (OSError, RenderingUnavailable) as error:  # unwritable folder, full disk, no GL

@@ -9,7 +9,9 @@ control step's end.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -58,6 +60,16 @@ class SpiderSim:
         self.action = np.zeros(NUM_HINGES)
         """The last applied action, clipped to [-1, 1]."""
 
+    def __getstate__(self) -> dict[str, Any]:
+        return {"model": self.model, "data": self.data, "action": self.action}
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        """Unpickle into fresh views of a new MjData holding the pickled one's every value, so
+        that a restored simulation continues bit for bit."""
+        self.__init__(state["model"])
+        mujoco.mj_copyData(self.data, self.model, state["data"])
+        self.action[:] = state["action"]
+
     def reset(self) -> None:
         """Return to the spawn state (no noise) and compute it with ``mj_forward``."""
         mujoco.mj_resetData(self.model, self.data)
@@ -65,12 +77,22 @@ class SpiderSim:
         mujoco.mj_forward(self.model, self.data)
         mujoco.mj_rnePostConstraint(self.model, self.data)
 
-    def step(self, action: np.ndarray) -> None:
-        """Hold ``clip(action) * pi/2`` for 25 physics steps, then ``mj_rnePostConstraint``."""
+    def step(self, action: np.ndarray,
+             each_substep: Callable[[mujoco.MjData], None] | None = None) -> None:
+        """Hold ``clip(action) * pi/2`` for 25 physics steps, then ``mj_rnePostConstraint``.
+
+        ``each_substep``, if given, is called with the data after every physics step (for
+        inspection only: the 25 single steps give the same state as one ``nstep=25`` call).
+        """
         np.minimum(action, 1.0, out=self.action)
         np.maximum(self.action, -1.0, out=self.action)
         self._ctrl[self.actuators] = self.action * ACTION_SCALE
-        mujoco.mj_step(self.model, self.data, nstep=SUBSTEPS)
+        if each_substep is None:
+            mujoco.mj_step(self.model, self.data, nstep=SUBSTEPS)
+        else:
+            for _ in range(SUBSTEPS):
+                mujoco.mj_step(self.model, self.data)
+                each_substep(self.data)
         mujoco.mj_rnePostConstraint(self.model, self.data)
 
     def read(self, core_pos: np.ndarray, feet: np.ndarray) -> float:

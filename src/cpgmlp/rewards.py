@@ -105,6 +105,10 @@ def _steps_text(indices: np.ndarray, first_step: int) -> str:
     return f"steps {shown}" + (f", … ({len(steps)} in all)" if len(steps) > 5 else "")
 
 
+class MissingContactError(ValueError):
+    """R_g asked of an episode recorded without the contact term."""
+
+
 def _zero_non_finite(reward: str, terms: dict[str, np.ndarray], first_step: int) -> None:
     """Set non-finite terms to 0 in place, warning with the affected steps."""
     bad = np.zeros(len(next(iter(terms.values()))), dtype=bool)
@@ -115,33 +119,53 @@ def _zero_non_finite(reward: str, terms: dict[str, np.ndarray], first_step: int)
             values[~np.isfinite(values)] = 0.0
         where = _steps_text(np.flatnonzero(bad), first_step)
         warnings.warn(
-            f"{reward} reward: non-finite term at {where} set to 0", RuntimeWarning, stacklevel=4
+            f"{reward} reward: non-finite term at {where} set to 0", RuntimeWarning, stacklevel=3
         )
 
 
-def _speed_terms(record: EpisodeRecord, first_step: int) -> dict[str, np.ndarray]:
+def _speed_raw(record: EpisodeRecord) -> dict[str, np.ndarray]:
     x = np.asarray(record.core_pos, dtype=np.float64)[:, 0]
-    with np.errstate(invalid="ignore", over="ignore"):
-        terms = {"forward": np.diff(x)}
-    _zero_non_finite("speed", terms, first_step)
-    return terms
+    return {"forward": np.diff(x)}
 
 
-class MissingContactError(ValueError):
-    """R_g asked of an episode recorded without the contact term."""
-
-
-def _gym_terms(record: EpisodeRecord, first_step: int) -> dict[str, np.ndarray]:
+def _gym_raw(record: EpisodeRecord) -> dict[str, np.ndarray]:
+    """Unweighted v_x, C and F of each step."""
     if record.contact is None:
         raise MissingContactError(
             "the gym reward needs the contact term, and this episode was recorded without it "
             "(rollout_many(..., contact=False))"
         )
+    vx = _velocities(record)[:, 0]
+    action = np.asarray(record.action, dtype=np.float64)
+    change = np.sum((GYM.action_change_scale * np.abs(np.diff(action, axis=0))) ** 2, axis=1)
+    return {"forward": vx, "control": change,
+            "contact": np.array(record.contact[1:], dtype=np.float64)}
+
+
+def _kernel_inputs(velocity: np.ndarray, z: np.ndarray) -> dict[str, np.ndarray]:
+    """The value each kernel of ``KERNELS`` is applied to."""
+    return {"vx": velocity[..., 0], "vy": np.abs(velocity[..., 1]), "vz": velocity[..., 2], "z": z}
+
+
+def _kernels_raw(record: EpisodeRecord) -> dict[str, np.ndarray]:
+    z = np.asarray(record.core_pos, dtype=np.float64)[1:, 2]
+    inputs = _kernel_inputs(_velocities(record), z)
+    return {name: kernel(inputs[name]) for name, kernel in KERNELS.items()}
+
+
+_RAW = {"speed": _speed_raw, "gym": _gym_raw, "kernels": _kernels_raw}
+
+
+def _raw_terms(reward: str, record: EpisodeRecord) -> dict[str, np.ndarray]:
+    """The terms of each step before non-finite values are replaced."""
     with np.errstate(invalid="ignore", over="ignore"):
-        vx = _velocities(record)[:, 0]
-        action = np.asarray(record.action, dtype=np.float64)
-        change = np.sum((GYM.action_change_scale * np.abs(np.diff(action, axis=0))) ** 2, axis=1)
-    contact = np.array(record.contact[1:], dtype=np.float64)
+        return _RAW[check_reward(reward)](record)
+
+
+def _gym_terms(terms: dict[str, np.ndarray], first_step: int) -> dict[str, np.ndarray]:
+    """Weighted R_g terms: a non-finite contact term alone becomes 0, a step whose v_x or C is
+    still non-finite gets the penalty terms."""
+    vx, change, contact = terms["forward"], terms["control"], terms["contact"]
     contact[~np.isfinite(contact)] = 0.0
     bad = ~(np.isfinite(vx) & np.isfinite(change))
     if bad.any():
@@ -161,21 +185,11 @@ def _gym_terms(record: EpisodeRecord, first_step: int) -> dict[str, np.ndarray]:
     }
 
 
-def _kernel_inputs(velocity: np.ndarray, z: np.ndarray) -> dict[str, np.ndarray]:
-    """The value each kernel of ``KERNELS`` is applied to."""
-    return {"vx": velocity[..., 0], "vy": np.abs(velocity[..., 1]), "vz": velocity[..., 2], "z": z}
-
-
-def _kernels_terms(record: EpisodeRecord, first_step: int) -> dict[str, np.ndarray]:
-    with np.errstate(invalid="ignore", over="ignore"):
-        z = np.asarray(record.core_pos, dtype=np.float64)[1:, 2]
-        inputs = _kernel_inputs(_velocities(record), z)
-        terms = {name: kernel(inputs[name]) for name, kernel in KERNELS.items()}
-    _zero_non_finite("kernels", terms, first_step)
-    return terms
-
-
-_TERMS = {"speed": _speed_terms, "gym": _gym_terms, "kernels": _kernels_terms}
+def non_finite_terms(reward: str, record: EpisodeRecord) -> int:
+    """How many of the reward's step terms in ``record`` are non-finite (and so replaced by 0 or
+    by the gym penalty in :func:`step_terms`)."""
+    return int(sum(np.count_nonzero(~np.isfinite(values))
+                   for values in _raw_terms(reward, record).values()))
 
 
 def step_terms(reward: str, record: EpisodeRecord, *, first_step: int = 1) -> dict[str, np.ndarray]:
@@ -191,7 +205,11 @@ def step_terms(reward: str, record: EpisodeRecord, *, first_step: int = 1) -> di
     0 with a ``RuntimeWarning``. Warnings name steps counted from ``first_step`` (the number of the
     record's first step, for a transition cut from a longer episode). Never raises on bad physics.
     """
-    return _TERMS[check_reward(reward)](record, first_step)
+    terms = _raw_terms(reward, record)
+    if reward == "gym":
+        return _gym_terms(terms, first_step)
+    _zero_non_finite(reward, terms, first_step)
+    return terms
 
 
 def step_rewards(reward: str, record: EpisodeRecord, *, first_step: int = 1) -> np.ndarray:

@@ -47,6 +47,7 @@ def rollout(
     policy: Controller | np.ndarray,
     sim: SpiderSim | None = None,
     steps: int = EPISODE_STEPS,
+    each_substep: Callable[[mujoco.MjData], None] | None = None,
 ) -> EpisodeRecord:
     """Run one episode from spawn and return its record.
 
@@ -55,6 +56,7 @@ def rollout(
             ``(steps, 8)`` action sequence (open loop).
         sim: the simulation to use (a new one with the default servo set if omitted).
         steps: control steps in the episode.
+        each_substep: called with the data after every physics step (inspection only).
     """
     sim = sim if sim is not None else SpiderSim()
     actions = None if callable(policy) else _check_actions(policy, steps)
@@ -62,7 +64,8 @@ def rollout(
     sim.reset()
     recorder.read(0, sim)
     for k in range(1, steps + 1):
-        sim.step(actions[k - 1] if actions is not None else policy(sim.observation()))
+        sim.step(actions[k - 1] if actions is not None else policy(sim.observation()),
+                 each_substep)
         recorder.action[k] = sim.action
         recorder.read(k, sim)
     return recorder.record()

@@ -13,6 +13,8 @@ import platform
 import subprocess
 import sys
 import time
+from collections.abc import Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from importlib import metadata
 from pathlib import Path
 from typing import Any
@@ -20,18 +22,17 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from cpgmlp import trainers
 from cpgmlp.conditions import Condition, parse_condition
 from cpgmlp.episode import FEET, NUM_HINGES, EpisodeRecord
 from cpgmlp.profiles import profile
 from cpgmlp.rewards import check_reward, episodic_all
 from cpgmlp.robot import hinge_names
-from cpgmlp.trainers.base import DEFAULT_BUDGETS, RunSpec, TrainingResult, seed_everything
+from cpgmlp.trainers.base import RunSpec, TrainingResult, seed_everything
 
 SUMMARY = "summary.json"
 CURVE = "curve.csv"
 FINAL_EPISODE = "final_episode.csv"
-GENOME = "champion.npy"
-MODEL = "model.zip"
 PACKAGES = ("cpgmlp", "numpy", "scipy", "mujoco", "gymnasium", "cma", "stable-baselines3", "torch")
 
 
@@ -146,59 +147,69 @@ def versions() -> dict[str, str]:
     return found
 
 
+SOURCE_PATHS = ("src", "notebooks", "rules", "Snakefile", "config", "pyproject.toml",
+                "environment.lock")
+"""What a result depends on in the checkout; a change there, untracked files included, makes
+the commit ``-dirty``."""
+
+
 def git_commit() -> str | None:
-    """The source tree's commit (with ``-dirty`` if modified), or None outside a checkout."""
+    """The source tree's commit, with ``-dirty`` if a file of :data:`SOURCE_PATHS` is modified
+    or untracked; None outside a checkout."""
     here = Path(__file__).resolve().parent
     try:
-        commit = subprocess.run(
-            ["git", "rev-parse", "HEAD"], cwd=here, capture_output=True, text=True, check=True
-        ).stdout.strip()
+        top = subprocess.run(["git", "rev-parse", "--show-toplevel"], cwd=here,
+                             capture_output=True, text=True, check=True).stdout.strip()
+        commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=top, capture_output=True,
+                                text=True, check=True).stdout.strip()
         dirty = subprocess.run(
-            ["git", "status", "--porcelain", "--untracked-files=no"],
-            cwd=here, capture_output=True, text=True, check=True,
+            ["git", "status", "--porcelain", "--untracked-files=all", "--", *SOURCE_PATHS],
+            cwd=top, capture_output=True, text=True, check=True,
         ).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
         return None
     return commit + ("-dirty" if dirty else "")
 
 
-def provenance(wall_time: float) -> dict[str, Any]:
-    """Where, when and with what a run was made."""
+def cpu_model() -> str:
+    """The CPU's model name (from /proc/cpuinfo on Linux), else what ``platform`` knows."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
+def blas() -> str:
+    """numpy's BLAS library and version."""
+    info = np.show_config(mode="dicts")["Build Dependencies"]["blas"]
+    return f"{info.get('name', '?')} {info.get('version', '?')}"
+
+
+def provenance(wall_time: float, attempts: int = 1, command: str | None = None) -> dict[str, Any]:
+    """Where, when and with what a run was made; ``wall_time`` sums its ``attempts``."""
     return {
         "wall_time_s": wall_time,
+        "attempts": attempts,
         "versions": versions(),
         "git_commit": git_commit(),
         "host": platform.node(),
-        "command": " ".join([Path(sys.argv[0]).name, *sys.argv[1:]]),
+        "cpu": cpu_model(),
+        "blas": blas(),
+        "command": command or " ".join([Path(sys.argv[0]).name, *sys.argv[1:]]),
     }
-
-
-def _trainer(name: str):
-    if name == "cma":
-        from cpgmlp.trainers import cma
-
-        return cma
-    if name == "ppo":
-        from cpgmlp.trainers import ppo
-
-        return ppo
-    raise ValueError(f"unknown trainer {name!r}; expected cma or ppo")
 
 
 def default_budget(trainer: str) -> int:
     """The paper's budget: 10,000 evaluations (cma) or 2,000,000 timesteps (ppo)."""
-    return DEFAULT_BUDGETS[trainer]
+    return trainers.get(trainer).default_budget
 
 
 def minimum_budget(condition: Condition) -> int:
     """One CMA-ES generation, or one PPO rollout of its 8 environments."""
-    if condition.trainer == "cma":
-        from cpgmlp.trainers.cma import popsize
-
-        return popsize(condition.num_params)
-    from cpgmlp.trainers.ppo import HYPERPARAMETERS
-
-    return HYPERPARAMETERS.rollout_size
+    return trainers.get(condition.trainer).minimum_budget(condition.num_params)
 
 
 def make_spec(
@@ -224,18 +235,20 @@ def make_spec(
     budget = default_budget(trainer) if budget is None else budget
     minimum = minimum_budget(condition)
     if isinstance(budget, bool) or not isinstance(budget, int | np.integer) or budget < minimum:
-        unit = "evaluations (one generation)" if trainer == "cma" else \
-            "timesteps (one rollout of the 8 environments)"
-        raise ValueError(f"budget {budget!r} is below {minimum} {unit} for {condition.name}")
+        info = trainers.get(trainer)
+        raise ValueError(f"budget {budget!r} is below {minimum} {info.unit} "
+                         f"({info.minimum_unit}) for {condition.name}")
     return RunSpec(reward=reward, trainer=trainer, arch=arch, seed=int(seed), budget=int(budget),
                    profile=profile(profile_name, servo), workers=workers,
                    checkpoint_every=checkpoint_every)
 
 
-def summary(spec: RunSpec, result: TrainingResult, wall_time: float) -> dict[str, Any]:
-    """The ``summary.json`` payload of a finished run."""
+def summary(spec: RunSpec, result: TrainingResult, seconds: list[float],
+            checks: dict[str, Any], command: str | None = None) -> dict[str, Any]:
+    """The ``summary.json`` payload of a finished run: ``seconds`` of each attempt, ``checks``
+    the final episode's physics checks (:func:`cpgmlp.diagnostics.inspect`)."""
     condition = parse_condition(f"{spec.trainer}-{spec.arch}")
-    unit = "evaluations" if spec.trainer == "cma" else "timesteps"
+    unit = trainers.get(spec.trainer).unit
     return {
         "reward": spec.reward,
         "trainer": spec.trainer,
@@ -255,8 +268,9 @@ def summary(spec: RunSpec, result: TrainingResult, wall_time: float) -> dict[str
         "quirks": list(spec.profile.quirks),
         "servo": spec.profile.servo,
         "metrics": episodic_all(result.final_episode),
+        "physics_checks": checks,
         **{key: value for key, value in result.extra.items() if _is_json(value)},
-        **provenance(wall_time),
+        **provenance(sum(seconds), len(seconds), command),
     }
 
 
@@ -264,47 +278,102 @@ def _is_json(value: Any) -> bool:
     return isinstance(value, str | int | float | bool | type(None))
 
 
-def train_run(spec: RunSpec, out: Path, progress: bool = False) -> Path:
+ATTEMPTS = "attempts.json"
+"""Wall seconds of each attempt at a run, kept in ``<run>.partial`` until it finishes."""
+
+
+@contextmanager
+def _timed_attempt(partial: Path) -> Iterator[list[float]]:
+    """Time one attempt at a run into ``partial``'s ledger, also when it fails or is
+    interrupted (a killed process leaves its attempt at 0 s); yield the ledger's seconds."""
+    ledger = partial / ATTEMPTS
+    seconds = json.loads(ledger.read_text()) if ledger.is_file() else []
+    seconds.append(0.0)
+    start = time.perf_counter()
+    try:
+        yield seconds
+    finally:
+        seconds[-1] = time.perf_counter() - start
+        ledger.write_text(json.dumps(seconds) + "\n")
+
+
+def train_run(spec: RunSpec, out: Path, progress: bool = False,
+              command: str | None = None) -> Path:
     """Train ``spec`` into the run folder ``out``, resuming an interrupted attempt.
 
-    A failure to write (read-only folder, full disk) raises ``OSError`` naming the folder; the
-    run is then not published, and its checkpoints stay for a later attempt.
+    ``command`` is what made the run, for its summary (default: this process's command line).
+    The summary's wall time sums every attempt. A failure to write (read-only folder, full
+    disk) raises ``OSError`` naming the folder; the run is then not published, and its
+    checkpoints stay for a later attempt.
     """
     out = Path(out)
     ensure_not_finished(out)
-    trainer = _trainer(spec.trainer)
+    trainer = trainers.get(spec.trainer)
     partial = partial_dir(out)
     try:
         partial.mkdir(parents=True, exist_ok=True)
-        start = time.perf_counter()
-        seed_everything(spec.seed)
-        result = trainer.train(spec, partial, progress=progress)
-        _write_results(spec, result, partial, time.perf_counter() - start)
+        with _timed_attempt(partial) as seconds:
+            seed_everything(spec.seed)
+            result = trainer.train(spec, partial, progress=progress)
+        _write_results(spec, result, partial, seconds, command)
     except OSError as error:
         raise OSError(error.errno, f"cannot write the run folder {partial}: "
                                    f"{error.strerror or error}") from error
     return finish(partial, out)
 
 
-def _write_results(spec: RunSpec, result: TrainingResult, partial: Path, wall_time: float) -> None:
-    """The finished files, the summary last (its presence marks the run complete)."""
+def _write_results(spec: RunSpec, result: TrainingResult, partial: Path, seconds: list[float],
+                   command: str | None) -> None:
+    """The finished files, the summary last (its presence marks the run complete). The physics
+    checks replay the saved champion, so they describe exactly what a reader replays."""
+    trainer = trainers.get(spec.trainer)
     pd.DataFrame(result.curve).to_csv(partial / CURVE, index=False)
     write_episode(result.final_episode, partial / FINAL_EPISODE)
-    if spec.trainer == "cma":
-        np.save(partial / GENOME, result.champion)
-    else:
-        result.champion.save(partial / MODEL)
-    write_json_atomic(partial / SUMMARY, summary(spec, result, wall_time))
+    trainer.save_champion(result.champion, partial / trainer.champion_file)
+    checks = _inspect_champion(partial, spec.trainer, spec.arch, spec.profile.servo,
+                               episodic_all(result.final_episode))
+    (partial / ATTEMPTS).unlink()
+    write_json_atomic(partial / SUMMARY, summary(spec, result, seconds, checks, command))
+
+
+def _inspect_champion(folder: Path, trainer: str, arch: str, servo: str,
+                      metrics: dict[str, float]) -> dict[str, Any]:
+    """The physics checks of the champion saved in ``folder`` (:func:`cpgmlp.diagnostics.
+    inspect`), after checking that it replays to ``metrics`` bit for bit (``ValueError``)."""
+    from cpgmlp.diagnostics import inspect
+    from cpgmlp.physics import SpiderSim
+
+    policy = trainers.get(trainer).champion_policy(folder, arch)
+    replayed, checks = inspect(policy, SpiderSim(servo=servo))
+    if episodic_all(replayed) != metrics:
+        raise ValueError(f"{folder}: the champion replays to {episodic_all(replayed)}, not to "
+                         f"the recorded {metrics}; physics checks not written")
+    return checks
+
+
+def replay(out: Path, servo: str | None = None) -> EpisodeRecord:
+    """The final episode of a finished run's champion, replayed on its servo set (or ``servo``)
+    by its trainer's engine (CMA-ES: the batch engine; PPO: the env's simulation)."""
+    from cpgmlp.robot import build_model
+
+    record = read_summary(out)
+    return trainers.get(record["trainer"]).champion_episode(
+        Path(out), record["arch"], build_model(servo or record["servo"]))
 
 
 RUN_COLUMNS = ("reward", "trainer", "arch", "condition", "group", "subgroup", "seed", "params",
-               "speed", "gym", "kernels", "wall_time_s", "profile", "servo", "run")
+               "speed", "gym", "kernels", "wall_time_s", "profile", "servo", "flags", "run")
 """Columns of ``runs.csv``: one row per finished run."""
 
 
-def run_row(out: Path) -> dict[str, Any]:
-    """The ``runs.csv`` row of a finished run; ``ValueError`` naming the path if unusable."""
+def run_row(out: Path, expected: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """The ``runs.csv`` row of a finished run; ``ValueError`` naming the path if unusable or if
+    its summary differs from ``expected`` (summary keys and the values they must hold)."""
     record = read_summary(out)
+    mismatched = [f"{key} {record.get(key)!r} instead of {value!r}"
+                  for key, value in (expected or {}).items() if record.get(key) != value]
+    if mismatched:
+        raise ValueError(f"{str(Path(out) / SUMMARY)!r} has {', '.join(mismatched)}")
     try:
         condition = parse_condition(record["condition"])
         return {
@@ -314,20 +383,50 @@ def run_row(out: Path) -> dict[str, Any]:
             "params": int(record["params"]), **{k: float(record["metrics"][k])
                                                  for k in ("speed", "gym", "kernels")},
             "wall_time_s": float(record["wall_time_s"]), "profile": record["profile"],
-            "servo": record["servo"], "run": str(out),
+            "servo": record["servo"], "flags": physics_flags(record), "run": str(out),
         }
     except (KeyError, TypeError, ValueError) as error:
         raise ValueError(f"corrupt {str(Path(out) / SUMMARY)!r}: {error!r}") from None
 
 
-def collect_runs(folders: list[Path]) -> pd.DataFrame:
-    """One row per run folder; every missing or corrupt run is named in one ``ValueError``."""
+def collect_runs(folders: Sequence[Path],
+                 expected: Sequence[Mapping[str, Any]] | None = None) -> pd.DataFrame:
+    """One row per run folder; ``expected`` holds, per folder, the summary values it must
+    have. Every missing, corrupt or mismatched run is named in one ``ValueError``."""
     rows, problems = [], []
-    for folder in folders:
+    for i, folder in enumerate(folders):
         try:
-            rows.append(run_row(Path(folder)))
+            rows.append(run_row(Path(folder), None if expected is None else expected[i]))
         except ValueError as error:
             problems.append(str(error))
     if problems:
         raise ValueError(f"{len(problems)} unusable run(s): " + "; ".join(problems))
     return pd.DataFrame(rows, columns=list(RUN_COLUMNS))
+
+
+UNCHECKED = "unchecked"
+"""The ``flags`` of a run whose summary has no physics checks."""
+
+
+def physics_flags(record: dict[str, Any]) -> str:
+    """The physics flags of a run's summary, joined by ``;`` ("" if none)."""
+    checks = record.get("physics_checks")
+    return UNCHECKED if checks is None else ";".join(checks["flags"])
+
+
+def add_physics_checks(out: Path) -> dict[str, Any]:
+    """Replay a finished run's champion, check that it gives the recorded metrics bit for bit,
+    and write its physics checks into ``summary.json`` (for runs made before the checks
+    existed). ``ValueError`` if the replay differs; the summary is then left untouched."""
+    out = Path(out)
+    record = read_summary(out)
+    checks = _inspect_champion(out, record["trainer"], record["arch"], record["servo"],
+                               record["metrics"])
+    updated: dict[str, Any] = {}
+    for key, value in record.items():
+        if key != "physics_checks":
+            updated[key] = value
+        if key == "metrics":
+            updated["physics_checks"] = checks
+    write_json_atomic(out / SUMMARY, updated)
+    return checks

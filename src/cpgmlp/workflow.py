@@ -106,6 +106,14 @@ def check_config(config: Mapping[str, Any]) -> list[Run]:
     return runs
 
 
+def expected_summary(run: Run, profile: str, servo: str,
+                     budgets: Mapping[str, int]) -> dict[str, Any]:
+    """What the summary of ``run`` must hold under a config: its own reward, trainer,
+    architecture and seed, and the config's profile, servo set and budget."""
+    return {"reward": run.reward, "trainer": run.trainer, "arch": run.arch, "seed": run.seed,
+            "profile": profile, "servo": servo, "budget": budgets[run.trainer]}
+
+
 def run_folder(data_root: str | Path, reward: str, trainer: str, arch: str,
                seed: int | str) -> Path:
     """``<data_root>/runs/<reward>/<trainer>-<arch>/seed-<seed>`` (also a wildcard pattern)."""
@@ -146,6 +154,12 @@ def reviewer_out(reward: str, trainer: str, arch: str, seed: int, budget: int, p
     """The train notebook's default run folder: ``<root>/<profile>-<servo>-<budget>/`` then the
     usual ``<reward>/<trainer>-<arch>/seed-<n>``."""
     return run_dir(Path(root) / f"{profile}-{servo}-{budget}", reward, trainer, arch, seed)
+
+
+def notebook_command(notebook: str, **parameters: Any) -> str:
+    """How a notebook run is recorded: papermill with the notebook and its parameters."""
+    return " ".join(["papermill", notebook,
+                     *(f"-p {name} {value}" for name, value in parameters.items())])
 
 
 def notebook_budget(trainer: str, budget: int | None) -> int:

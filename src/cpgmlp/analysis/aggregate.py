@@ -8,17 +8,15 @@ import pandas as pd
 
 from cpgmlp.analysis.labels import GROUPS, SUBGROUPS, arch_key
 from cpgmlp.rewards import REWARDS
+from cpgmlp.runs import RUN_COLUMNS
+from cpgmlp.trainers import TRAINERS
 
-TEXT_COLUMNS = ("reward", "trainer", "arch", "condition", "group", "subgroup", "run")
+TEXT_COLUMNS = ("reward", "trainer", "arch", "condition", "group", "subgroup", "profile",
+                "servo", "flags", "run")
 INTEGER_COLUMNS = ("seed", "params")
 FLOAT_COLUMNS = (*REWARDS, "wall_time_s")
-RUN_COLUMNS = (
-    "reward", "trainer", "arch", "condition", "group", "subgroup", "seed", "params",
-    *REWARDS, "wall_time_s", "run",
-)
-"""The columns of ``runs.csv``, in order."""
 
-_ALLOWED = {"reward": REWARDS, "trainer": ("cma", "ppo"), "group": GROUPS, "subgroup": SUBGROUPS}
+_ALLOWED = {"reward": REWARDS, "trainer": TRAINERS, "group": GROUPS, "subgroup": SUBGROUPS}
 
 
 def check_runs(runs: pd.DataFrame, source: str = "runs table") -> pd.DataFrame:
@@ -47,5 +45,6 @@ def check_runs(runs: pd.DataFrame, source: str = "runs table") -> pd.DataFrame:
 
 def load_runs(csv: str | Path) -> pd.DataFrame:
     """The run table of ``csv``, checked by :func:`check_runs`."""
-    frame = pd.read_csv(csv, dtype={name: str for name in TEXT_COLUMNS})
+    frame = pd.read_csv(csv, dtype={name: str for name in TEXT_COLUMNS},
+                        keep_default_na=False, na_values={name: [""] for name in FLOAT_COLUMNS})
     return check_runs(frame, source=str(csv))

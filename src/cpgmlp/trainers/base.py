@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import random
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -50,6 +52,56 @@ class TrainingResult:
     used: int
     stop_reason: str
     extra: dict[str, Any] = field(default_factory=dict)
+
+
+class MissingChampionError(ValueError):
+    """A run folder without its champion file."""
+
+
+@dataclass(frozen=True)
+class Trainer:
+    """What the rest of the package knows of a trainer; each trainer module defines one as
+    ``TRAINER``, and :func:`cpgmlp.trainers.get` finds it by name.
+
+    Attributes:
+        name: the trainer's name in conditions and run folders (``cma``, ``ppo``).
+        unit: what its budget counts (``evaluations``, ``timesteps``).
+        default_budget: the paper's budget.
+        minimum_unit: what its smallest budget is (``one generation``, ...).
+        champion_file: the champion's file name in a run folder.
+        minimum_budget: the smallest budget for a controller of ``num_params`` parameters.
+        train: ``train(spec, workdir, progress)``, resuming ``workdir``'s checkpoint.
+        save_champion: ``save_champion(champion, path)``.
+        load_policy: ``load_policy(path, arch)``, the saved champion as
+            :func:`cpgmlp.rollout.rollout` takes it (a controller or an open-loop sequence).
+        replay: ``replay(path, arch, model)``, the saved champion's episode on the engine the
+            trainer evaluates with.
+    """
+
+    name: str
+    unit: str
+    default_budget: int
+    minimum_unit: str
+    champion_file: str
+    minimum_budget: Callable[[int], int]
+    train: Callable[..., TrainingResult]
+    save_champion: Callable[[Any, Path], None]
+    load_policy: Callable[[Path, str], Any]
+    replay: Callable[[Path, str, Any], EpisodeRecord]
+
+    def champion_policy(self, folder: Path, arch: str) -> Any:
+        """The champion of the run folder ``folder``; :class:`MissingChampionError` naming the
+        file if it is not there."""
+        path = Path(folder) / self.champion_file
+        if not path.is_file():
+            raise MissingChampionError(
+                f"run folder {str(folder)!r} has no champion file {self.champion_file}")
+        return self.load_policy(path, arch)
+
+    def champion_episode(self, folder: Path, arch: str, model: Any) -> EpisodeRecord:
+        """The episode of the run folder's champion on ``model``, as the trainer evaluates it."""
+        self.champion_policy(folder, arch)  # names a missing champion file
+        return self.replay(Path(folder) / self.champion_file, arch, model)
 
 
 def seed_everything(seed: int) -> None:

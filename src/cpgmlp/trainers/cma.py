@@ -25,8 +25,8 @@ from cpgmlp.controllers import CPG, MLP, architecture
 from cpgmlp.episode import EpisodeRecord
 from cpgmlp.rewards import episodic
 from cpgmlp.robot import build_model
-from cpgmlp.rollout import rollout_many
-from cpgmlp.trainers.base import DEFAULT_BUDGETS, RunSpec, TrainingResult
+from cpgmlp.rollout import Controller, rollout_many
+from cpgmlp.trainers.base import DEFAULT_BUDGETS, RunSpec, Trainer, TrainingResult
 
 X0 = 0.5
 SIGMA0 = 0.5
@@ -35,6 +35,7 @@ OPTIONS: dict[str, Any] = {"tolfun": 0, "tolflatfitness": 10}
 QUIET = {"verbose": -9, "verb_disp": 0, "verb_log": 0}
 """Output-only options: no screen output, no ``outcmaes/`` files."""
 CHECKPOINT = "checkpoint.pkl"
+CHAMPION_FILE = "champion.npy"
 DEFAULT_BUDGET = DEFAULT_BUDGETS["cma"]
 
 
@@ -161,3 +162,40 @@ def train(spec: RunSpec, workdir: Path, progress: bool = False) -> TrainingResul
         extra={"popsize": es.popsize, "generations": es.countiter,
                "champion_fitness": state.champion_fitness},
     )
+
+
+def genome_policy(arch: str, genome: np.ndarray) -> np.ndarray | Controller:
+    """One genome as :func:`cpgmlp.rollout.rollout` runs it: a CPG's open-loop action sequence,
+    an MLP's closed-loop controller."""
+    controller = architecture(arch)
+    if isinstance(controller, CPG):
+        return controller.actions(genome)
+    return controller.policy(genome)
+
+
+def _save_champion(genome: np.ndarray, path: Path) -> None:
+    np.save(path, genome)
+
+
+def _load_genome(path: Path, arch: str) -> np.ndarray:
+    genome = np.load(path, allow_pickle=False)
+    expected = (architecture(arch).num_params,)
+    if genome.shape != expected:
+        raise ValueError(f"genome in {str(path)!r} has shape {genome.shape}, expected {expected} "
+                         f"for {arch}")
+    return genome
+
+
+def _load_policy(path: Path, arch: str) -> np.ndarray | Controller:
+    return genome_policy(arch, _load_genome(path, arch))
+
+
+def _replay(path: Path, arch: str, model: mujoco.MjModel) -> EpisodeRecord:
+    return evaluate_genomes(architecture(arch), _load_genome(path, arch), model)[0]
+
+
+TRAINER = Trainer(
+    name="cma", unit="evaluations", default_budget=DEFAULT_BUDGET,
+    minimum_unit="one generation", champion_file=CHAMPION_FILE, minimum_budget=popsize,
+    train=train, save_champion=_save_champion, load_policy=_load_policy, replay=_replay,
+)

@@ -8,22 +8,23 @@ Learning curve and checkpoints: at the first rollout boundary at or after each t
 budget (see :func:`evaluation_points`), the current policy plays one deterministic episode
 (:func:`deterministic_policy`, the Gaussian mean clipped to [-1, 1]) on a separate simulation, a
 row ``{"timesteps", "speed", "gym", "kernels"}`` is appended to the curve, and ``model.zip`` and
-``checkpoint.json`` (run identity, timesteps, curve) are written to the work directory. These
-evaluations draw no random numbers and touch no training environment, so the trained policy is the
-same with or without them.
+``checkpoint.pkl`` are written to the work directory. These evaluations draw no random numbers
+and touch no training environment, so the trained policy is the same with or without them.
 
-Resume: :func:`train` continues a work directory's checkpoint of the same run up to the budget.
-This is not bit-identical to an uninterrupted run: SB3 saves neither the environments' states
-nor the random generators, so every environment restarts an episode from spawn (and, under the
-``gym-reward-stall`` quirk, un-stalls for its first episode after the resume), and the random
-generators are reseeded with ``seed + timesteps``.
+Resume: ``checkpoint.pkl`` holds, in one file written atomically, the run's identity, the
+curve, the model (with its optimiser), the 8 training environments as they are (simulations,
+episode steps, quirk states, monitors) and the state of every random generator (Python's,
+numpy's, torch's). :func:`train` continues it to the budget, bit for bit as an uninterrupted run.
 """
 
 from __future__ import annotations
 
 import functools
+import io
 import json
 import os
+import pickle
+import random
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -39,15 +40,16 @@ from tqdm import tqdm
 
 from cpgmlp.controllers import MLP, architecture, ppo_policy_kwargs
 from cpgmlp.env import SpiderEnv
+from cpgmlp.episode import EpisodeRecord
 from cpgmlp.physics import SpiderSim
 from cpgmlp.rewards import episodic_all
 from cpgmlp.rollout import Controller, rollout
-from cpgmlp.trainers.base import RunSpec, TrainingResult
+from cpgmlp.trainers.base import DEFAULT_BUDGETS, RunSpec, Trainer, TrainingResult
 
 MODEL_FILE = "model.zip"
 """The checkpointed (finally: champion) model in the work directory."""
-CHECKPOINT_FILE = "checkpoint.json"
-"""Run identity, timesteps and learning curve of the checkpoint in the work directory."""
+CHECKPOINT_FILE = "checkpoint.pkl"
+"""Everything to continue a run exactly (see the module docstring), in the work directory."""
 CURVE_POINTS = 10
 """Learning-curve evaluations per run: one per tenth of the budget."""
 
@@ -197,10 +199,8 @@ class _CurveCheckpoint(BaseCallback):
         record = rollout(deterministic_policy(self.model), self.sim)
         self.curve.append({"timesteps": steps, **episodic_all(record)})
         _write_atomic(self.workdir / MODEL_FILE, self.model.save)
-        state = {"run": _identity(self.spec), "timesteps": steps, "curve": self.curve}
-        _write_atomic(
-            self.workdir / CHECKPOINT_FILE, lambda path: path.write_text(json.dumps(state))
-        )
+        checkpoint = _checkpoint(self.spec, self.model, self.curve)
+        _write_atomic(self.workdir / CHECKPOINT_FILE, lambda path: path.write_bytes(checkpoint))
 
 
 class _ProgressBar(BaseCallback):
@@ -233,21 +233,42 @@ class _ProgressBar(BaseCallback):
         self.bar.close()
 
 
+def _random_states() -> dict[str, Any]:
+    return {"python": random.getstate(), "numpy": np.random.get_state(),
+            "torch": torch.get_rng_state()}
+
+
+def _set_random_states(states: dict[str, Any]) -> None:
+    random.setstate(states["python"])
+    np.random.set_state(states["numpy"])
+    torch.set_rng_state(states["torch"])
+
+
+def _checkpoint(spec: RunSpec, model: PPO, curve: list[dict[str, float]]) -> bytes:
+    """Everything :func:`_resume` needs to continue ``model``'s training exactly."""
+    archive = io.BytesIO()
+    model.save(archive)
+    return pickle.dumps({"run": _identity(spec), "timesteps": model.num_timesteps,
+                         "curve": curve, "model": archive.getvalue(),
+                         "envs": model.get_env(), "random": _random_states()})
+
+
 def _resume(spec: RunSpec, workdir: Path) -> tuple[PPO, list[dict[str, float]]] | None:
-    """The checkpointed model and curve in ``workdir``, if any; ``ValueError`` if of another run."""
-    model_path, state_path = workdir / MODEL_FILE, workdir / CHECKPOINT_FILE
-    if not (model_path.is_file() and state_path.is_file()):
+    """The checkpointed model (with its environments and random states restored) and curve in
+    ``workdir``, if any; ``ValueError`` if it is of another run."""
+    path = workdir / CHECKPOINT_FILE
+    if not path.is_file():
         return None
-    state = json.loads(state_path.read_text())
+    state = pickle.loads(path.read_bytes())
     if state["run"] != _identity(spec):
         raise ValueError(
             f"{str(workdir)!r} holds a checkpoint of another run: {state['run']} "
             f"instead of {_identity(spec)}"
         )
-    model = PPO.load(model_path, env=make_env(spec), device="cpu")
-    model.set_random_seed(spec.seed + model.num_timesteps)
-    curve = [row for row in state["curve"] if row["timesteps"] <= model.num_timesteps]
-    return model, curve
+    model = PPO.load(io.BytesIO(state["model"]), env=state["envs"], device="cpu",
+                     force_reset=False)
+    _set_random_states(state["random"])
+    return model, state["curve"]
 
 
 def train(spec: RunSpec, workdir: Path, progress: bool = False) -> TrainingResult:
@@ -286,3 +307,23 @@ def train(spec: RunSpec, workdir: Path, progress: bool = False) -> TrainingResul
         stop_reason="budget",
         extra={"resumed_from": start if resumed is not None else None},
     )
+
+
+def _save_champion(model: PPO, path: Path) -> None:
+    model.save(path)
+
+
+def _load_policy(path: Path, arch: str) -> Controller:
+    return deterministic_policy(load_champion(path))
+
+
+def _replay(path: Path, arch: str, model: Any) -> EpisodeRecord:
+    return rollout(_load_policy(path, arch), SpiderSim(model))
+
+
+TRAINER = Trainer(
+    name="ppo", unit="timesteps", default_budget=DEFAULT_BUDGETS["ppo"],
+    minimum_unit="one rollout of the 8 environments", champion_file=MODEL_FILE,
+    minimum_budget=lambda num_params: HYPERPARAMETERS.rollout_size,
+    train=train, save_champion=_save_champion, load_policy=_load_policy, replay=_replay,
+)

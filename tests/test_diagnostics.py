@@ -1,0 +1,72 @@
+"""Physics checks: MuJoCo's warnings and motion no servo-driven gait makes are caught."""
+
+import numpy as np
+import pytest
+
+from cpgmlp.diagnostics import BOUNDS, WARNINGS, flags, inspect
+from cpgmlp.physics import SpiderSim
+from cpgmlp.robot import build_model
+from cpgmlp.rollout import rollout
+
+TIME = np.arange(1, 201) * 0.05
+
+
+def square_wave(frequency: float) -> np.ndarray:
+    """Bang-bang commands on every hinge, phases spread over half a period."""
+    return np.sign(np.sin(2 * np.pi * frequency * TIME[:, None] + np.linspace(0, np.pi, 8)))
+
+
+def checks_of(**changes):
+    base = {"mujoco_warnings": {}, "max_penetration_m": 0.001, "max_self_contacts": 0,
+            "max_core_height_m": 0.08, "max_step_speed_m_s": 0.5, "mean_speed_m_s": 0.2,
+            "non_finite_terms": {"speed": 0, "gym": 0, "kernels": 0}}
+    return {**base, **changes}
+
+
+def test_inspection_replays_the_rollout_bit_for_bit():
+    actions = square_wave(2.0)
+    record, _ = inspect(actions, SpiderSim())
+    reference = rollout(actions, SpiderSim())
+    for field in ("core_pos", "action", "contact", "feet"):
+        np.testing.assert_array_equal(getattr(record, field), getattr(reference, field))
+
+
+def test_a_robot_at_rest_raises_no_flag():
+    _, checks = inspect(np.zeros((200, 8)), SpiderSim())
+    assert checks["flags"] == [] and checks["mujoco_warnings"] == {}
+    assert 0 < checks["max_penetration_m"] < 1e-3  # resting contact, MuJoCo's soft constraints
+    assert checks["max_core_height_m"] == pytest.approx(0.075, abs=1e-3)
+    assert checks["mean_speed_m_s"] < 1e-3 and checks["max_self_contacts"] == 0
+
+
+def test_a_legacy_square_wave_gait_is_plausible_and_the_early_set_launches_it():
+    _, legacy = inspect(square_wave(2.0), SpiderSim(build_model("legacy")))
+    assert legacy["flags"] == []
+    _, early = inspect(square_wave(2.0), SpiderSim(build_model("early")))
+    # Light, weakly damped servos: legs driven into each other throw the robot half a metre up.
+    assert early["max_core_height_m"] > 0.4 and early["max_self_contacts"] > 20
+    assert {"penetration", "core-height"} <= set(early["flags"])
+
+
+def test_mujoco_warnings_are_counted_and_flagged():
+    sim = SpiderSim(build_model("legacy"))
+    sim.model.actuator_gainprm[:, 0] = 1e9  # servos far too stiff for the timestep
+    sim.model.actuator_biasprm[:, 1] = -1e9
+    _, checks = inspect(np.ones((200, 8)), sim)
+    assert checks["mujoco_warnings"]["badqacc"] >= 1
+    assert "mujoco-badqacc" in checks["flags"]
+    assert set(WARNINGS.values()) >= {"badqacc", "badqpos", "badqvel", "contactfull"}
+
+
+@pytest.mark.parametrize(("change", "flag"), [
+    ({"max_penetration_m": BOUNDS.penetration_m * 1.01}, "penetration"),
+    ({"max_core_height_m": BOUNDS.core_height_m * 1.01}, "core-height"),
+    ({"max_step_speed_m_s": BOUNDS.step_speed_m_s * 1.01}, "step-speed"),
+    ({"mean_speed_m_s": BOUNDS.mean_speed_m_s * 1.01}, "mean-speed"),
+    ({"mean_speed_m_s": float("nan")}, "mean-speed"),
+    ({"non_finite_terms": {"speed": 0, "gym": 3, "kernels": 0}}, "non-finite"),
+    ({"mujoco_warnings": {"badqacc": 2}}, "mujoco-badqacc"),
+])
+def test_each_bound_raises_its_flag(change, flag):
+    assert flags(checks_of()) == []
+    assert flags(checks_of(**change)) == [flag]
