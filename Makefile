@@ -16,15 +16,21 @@ LOCK := environment.lock
 # torch is always installed first and by exact version: left free, pip would pick a multi-GB CUDA build.
 TORCH := torch==2.13.0
 
-.PHONY: help venv test lint lock smoke smoke-slurm clean
+.PHONY: help system venv test lint lock smoke smoke-slurm clean
 
 help:
+	@echo "make system install Debian's libosmesa6 for rendering (as root), or say how"
 	@echo "make test   build .venv from $(LOCK) if needed, then ruff and pytest"
 	@echo "make lint   ruff check src tests bench"
 	@echo "make smoke  the embedded default reproduction (smoke profile) through snakemake"
 	@echo "make smoke-slurm  the same through SLURM (scripts/local-slurm.sh start first)"
 	@echo "make lock   re-resolve every dependency into $(LOCK) in a throw-away venv"
 	@echo "make clean  remove build artefacts (never .venv, data/ or report/)"
+
+# Debian's libosmesa6 for offscreen rendering: installed when run as root on Debian, otherwise
+# the one command to run is printed (everything but rendering works without it).
+system:
+	bash scripts/system-packages.sh
 
 venv: $(STAMP)
 
@@ -37,13 +43,13 @@ $(STAMP): $(LOCK) pyproject.toml
 lint: $(STAMP)
 	$(BIN)/ruff check src tests bench
 
-test: $(STAMP)
+test: system $(STAMP)
 	$(BIN)/ruff check src tests bench
 	$(BIN)/python -m pytest
 
 # The whole workflow on config/smoke.yaml (48 tiny runs, every rule) to report/index.html, on
 # every core (profiles/default), then a check that the report holds every table and figure.
-smoke: $(STAMP)
+smoke: system $(STAMP)
 	$(BIN)/snakemake --profile profiles/default --configfile config/smoke.yaml
 	$(BIN)/python -m cpgmlp.workflow check-report report
 
@@ -55,7 +61,7 @@ SLURM_SMOKE := --profile profiles/slurm --configfile config/smoke.yaml \
 	--slurm-status-command squeue --slurm-init-seconds-before-status-checks 2 --latency-wait 5 \
 	--groups train_cma=smoke train_ppo=smoke --group-components smoke=24 \
 	--resources mem_mb=8000 cpus_per_task=1 --set-resource-scopes cpus_per_task=local
-smoke-slurm: $(STAMP)
+smoke-slurm: system $(STAMP)
 	$(BIN)/snakemake $(SLURM_SMOKE)
 	$(BIN)/python -m cpgmlp.workflow check-report report
 

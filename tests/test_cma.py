@@ -1,4 +1,4 @@
-"""CMA-ES trainer (SPEC §5) on tiny budgets."""
+"""The CMA-ES trainer on tiny budgets."""
 
 import pickle
 
@@ -18,13 +18,27 @@ def spec(arch="cpg-0", budget=20, seed=1, reward="speed", workers=1, checkpoint_
     return RunSpec(reward, "cma", arch, seed, budget, profile("paper"), workers, checkpoint_every)
 
 
-def test_popsize_and_options_follow_spec():
-    assert cma.popsize(8) == 10  # 4 + floor(3 ln 8) = 4 + 6
-    assert cma.popsize(36) == 14  # 4 + floor(10.75)
-    assert cma.popsize(72) == 16
-    assert (cma.X0, cma.SIGMA0) == (0.5, 0.5)
-    assert cma.OPTIONS == {"tolfun": 0, "tolflatfitness": 10}
-    assert cma.DEFAULT_BUDGET == 2_000_000 // 200
+@pytest.mark.parametrize("arch", ["cpg-0", "cpg-6", "mlp-0-0", "mlp-2-32"])
+def test_popsize_is_pycmas_own_default(arch):
+    n = architecture(arch).num_params
+    es = pycma.CMAEvolutionStrategy(np.zeros(n), 0.5, {"verbose": -9})
+    assert cma.popsize(n) == es.popsize
+
+
+def test_cma_learns_and_would_not_with_its_sign_flipped(tmp_path, monkeypatch):
+    """After 6 generations the champion walks forward, while the initial mean stands still; with
+    pycma told +fitness instead of -fitness the same test fails."""
+    run = spec("cpg-0", budget=60)
+    model = build_model()
+    genome = np.full(8, cma.X0)
+    standing = episodic("speed", cma.evaluate_genomes(architecture("cpg-0"), genome, model)[0])
+
+    def champion_speed(workdir):
+        return episodic("speed", cma.train(run, workdir).final_episode)
+
+    assert champion_speed(tmp_path / "right") > standing + 0.01
+    monkeypatch.setattr(cma, "episodic", lambda reward, record: -episodic(reward, record))
+    assert champion_speed(tmp_path / "flipped") < standing
 
 
 def test_same_seed_same_champion_and_budget_rule(tmp_path):

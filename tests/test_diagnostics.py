@@ -48,7 +48,8 @@ def test_a_legacy_square_wave_gait_is_plausible_and_the_early_set_launches_it():
     assert {"penetration", "core-height"} <= set(early["flags"])
 
 
-def test_mujoco_warnings_are_counted_and_flagged():
+def test_mujoco_warnings_are_counted_and_flagged(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # MuJoCo writes its warnings to MUJOCO_LOG.TXT here
     sim = SpiderSim(build_model("legacy"))
     sim.model.actuator_gainprm[:, 0] = 1e9  # servos far too stiff for the timestep
     sim.model.actuator_biasprm[:, 1] = -1e9

@@ -4,9 +4,11 @@ import itertools
 from dataclasses import replace
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
 import pytest
 import torch
+from stable_baselines3.common.vec_env import DummyVecEnv
 
 from cpgmlp.episode import EPISODE_STEPS
 from cpgmlp.physics import SpiderSim
@@ -57,6 +59,33 @@ def test_hyperparameters_are_the_spec():
         else:
             assert getattr(model, name) == value, name
     assert model.n_envs == 8 and model.seed == 3
+
+
+class Target(gym.Env):
+    """A task PPO learns in a few rollouts: reward -mean((action - 0.5)^2), 200 steps."""
+
+    observation_space = gym.spaces.Box(-1.0, 1.0, (8,), np.float32)
+    action_space = gym.spaces.Box(-1.0, 1.0, (8,), np.float32)
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self.steps = 0
+        return np.zeros(8, np.float32), {}
+
+    def step(self, action):
+        self.steps += 1
+        reward = -float(np.mean((np.clip(action, -1, 1) - 0.5) ** 2))
+        return np.zeros(8, np.float32), reward, False, self.steps >= EPISODE_STEPS, {}
+
+
+def test_ppo_with_the_papers_settings_learns_a_simple_target():
+    env = DummyVecEnv([Target] * ppo.HYPERPARAMETERS.n_envs)
+    model = ppo.make_model(make_spec(arch="mlp-1-4"), env=env)
+    policy = ppo.deterministic_policy(model)
+    before = np.abs(policy(np.zeros(8, np.float32)) - 0.5).mean()
+    model.learn(4 * ROLLOUT)
+    after = np.abs(policy(np.zeros(8, np.float32)) - 0.5).mean()
+    assert after < 0.8 * before  # 0.5 -> 0.37: steadily nearer the target
 
 
 def test_same_seed_twice_is_bit_identical_and_evaluations_do_not_perturb(paper_run, tmp_path):

@@ -107,11 +107,12 @@ def _monitored_env(reward: str, quirks: tuple[str, ...], servo: str) -> Monitor:
     return Monitor(SpiderEnv(reward=reward, quirks=quirks, servo=servo))
 
 
-def make_model(spec: RunSpec) -> PPO:
-    """A fresh PPO model of ``spec`` on :func:`make_env`, seeded with ``spec.seed``."""
+def make_model(spec: RunSpec, env: DummyVecEnv | None = None) -> PPO:
+    """A fresh PPO model of ``spec`` on ``env`` (default :func:`make_env`), seeded with
+    ``spec.seed``."""
     return PPO(
         "MlpPolicy",
-        make_env(spec),
+        env if env is not None else make_env(spec),
         policy_kwargs=_policy_kwargs(spec.arch),
         seed=spec.seed,
         verbose=0,
