@@ -51,4 +51,4 @@ budgets:
   cma: 10000     # evaluations (2,000,000 control steps / 200)
   ppo: 2000000   # timesteps
 data_root: data
-report_root: report
+report_root: report/paper

@@ -77,6 +77,17 @@ properties:
     description: folder of index.html, tables/ and figures/
     type: string
     minLength: 1
+  train:
+    description: >
+      optional, default true; false: train nothing, report on the runs of the grid that are
+      finished under data_root (the others are shown as not run), e.g. the committed results/
+    type: boolean
+  calibration_root:
+    description: >
+      optional: folder of the servo calibration runs (<calibration_root>/<servo>/runs/...),
+      whose comparison with the paper the report then shows
+    type: string
+    minLength: 1
 $defs:
   condition_list:
     type: array

@@ -20,4 +20,4 @@ budgets:
   cma: 30          # evaluations: 3 generations of popsize 10 (cpg-0), 2 of 14-15 (cpg-6, mlp-2-2)
   ppo: 2048        # timesteps: one rollout of the 8 environments x 256 steps
 data_root: data/smoke
-report_root: report
+report_root: report/smoke

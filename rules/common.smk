@@ -24,6 +24,13 @@ except ValueError as error:
 
 DATA = config["data_root"]
 REPORT = config["report_root"]
+# train: false reports on the finished runs only and trains nothing (e.g. the committed results/).
+TRAIN = config.get("train", True)
+if not TRAIN:
+    RUNS = wf.finished_runs(RUNS, DATA)
+    if not RUNS:
+        raise WorkflowError(f"config {config['name']!r} trains nothing and no run of its grid "
+                            f"is finished under {DATA}")
 # The interpreter running snakemake: its venv has papermill, nbconvert, the kernel and cpgmlp.
 PYTHON = sys.executable
 NOTEBOOKS = Path(workflow.basedir) / "notebooks"
@@ -74,6 +81,7 @@ def grid_parameters():
         "profile": config["profile"],
         "servo": config["servo"],
         "budgets": dict(config["budgets"]),
+        "only_finished": not TRAIN,
     }
 
 

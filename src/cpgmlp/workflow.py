@@ -10,8 +10,8 @@ declares and the folders a notebook reads are the same by construction. Layout u
     <data_root>/workflow/{logs, benchmarks, notebooks}/           what the workflow keeps
     <report_root>/{index.html, tables/, figures/}
 
-``python -m cpgmlp.workflow check-report [REPORT_ROOT]`` exits 1 naming every table or figure
-missing from a rendered report.
+``python -m cpgmlp.workflow check-report [REPORT_ROOT]`` (default ``report/smoke``) exits 1
+naming every table or figure missing from a rendered report.
 """
 
 from __future__ import annotations
@@ -79,6 +79,15 @@ def conditions_of(rewards: Iterable[str], conditions: ConditionsByReward) -> dic
     return {reward: list(conditions.get(reward, [])) for reward in rewards}
 
 
+def conditions_text(config: Mapping[str, Any]) -> str:
+    """A config's conditions as the report lists them (per reward when they differ)."""
+    per_reward = conditions_of(config["rewards"], config["conditions"])
+    if not isinstance(config["conditions"], Mapping):
+        names = next(iter(per_reward.values()))
+        return f"{len(names)}: " + ", ".join(names)
+    return "; ".join(f"{reward}: " + ", ".join(names) for reward, names in per_reward.items())
+
+
 def expand_runs(rewards: Iterable[str], conditions: ConditionsByReward,
                 seeds: Iterable[int]) -> list[Run]:
     """Every (reward, condition, seed) of a config, reward-major; ``ValueError`` naming a bad
@@ -104,6 +113,13 @@ def check_config(config: Mapping[str, Any]) -> list[Run]:
     except ValueError as error:
         raise ValueError(f"config {name!r}: {error}") from None
     return runs
+
+
+def finished_runs(runs: Iterable[Run], data_root: str | Path) -> list[Run]:
+    """The runs whose folder under ``data_root`` holds a finished run."""
+    from cpgmlp.runs import is_finished
+
+    return [run for run in runs if is_finished(run.folder(data_root))]
 
 
 def expected_summary(run: Run, profile: str, servo: str,
@@ -205,10 +221,24 @@ REPORT_FIGURES = ("robot", "performance_vs_params", "impact_vs_params", "violins
                   "diversity_pca")
 """Figures in ``<report_root>/figures/``, each as ``.png`` and ``.pdf``."""
 REPORT_SECTIONS = ("config", "table-1", "table-2-left", "table-2-right", "table-tests",
+                   "physics-checks",
                    "fig-robot", "fig-performance", "fig-impact", "fig-violins", "fig-diversity",
                    "table-gait-pca", "table-cross-performance", "quirks", "errata", "provenance",
                    "wall-time")
 """The ``id`` of every section ``index.html`` must hold."""
+
+
+def physics_check_summary(runs: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Per group, how many runs' champions raise a physics flag (or were never checked), and
+    the flagged runs themselves."""
+    from cpgmlp.runs import UNCHECKED
+
+    flagged = runs["flags"].fillna("").ne("") & runs["flags"].ne(UNCHECKED)
+    counts = runs.assign(flagged=flagged, unchecked=runs["flags"].eq(UNCHECKED)).groupby(
+        "group", sort=False).agg(runs=("run", "size"), flagged=("flagged", "sum"),
+                                 unchecked=("unchecked", "sum")).reset_index()
+    columns = ["reward", "group", "arch", "seed", "speed", "gym", "kernels", "flags"]
+    return counts, runs.loc[flagged, columns].reset_index(drop=True)
 
 
 def report_files(report_root: str | Path) -> list[Path]:
@@ -448,7 +478,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not args or args[0] != "check-report" or len(args) > 2:
         print("usage: python -m cpgmlp.workflow check-report [REPORT_ROOT]", file=sys.stderr)
         return 2
-    root = args[1] if len(args) == 2 else "report"
+    root = args[1] if len(args) == 2 else "report/smoke"
     problems = check_report(root)
     for problem in problems:
         print(problem, file=sys.stderr)

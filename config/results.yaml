@@ -1,0 +1,20 @@
+# results: the report on the committed runs at the paper's budget (results/), training nothing.
+# Validated by config/schema.yaml (every key required but train and calibration_root).
+name: results
+description: "The committed runs at the paper's budget (results/): the paper's champion cells of Table 2 with the servo set the calibration chose, seeds 1-3; cells without runs are marked not run."
+smoke: false
+profile: paper
+servo: legacy
+rewards: [speed, gym, kernels]
+conditions:
+  speed: [cma-cpg-6, cma-mlp-2-8, ppo-mlp-2-64]
+  gym: [cma-cpg-4, cma-mlp-0-0, ppo-mlp-0-0]
+  kernels: [cma-cpg-6, ppo-mlp-2-8]
+seeds: [1, 2, 3]
+budgets:
+  cma: 10000     # evaluations, the paper's
+  ppo: 2000000   # timesteps, the paper's
+data_root: results/calibration/legacy
+report_root: report/results
+train: false
+calibration_root: results/calibration

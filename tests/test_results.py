@@ -1,0 +1,40 @@
+"""The committed runs at the paper's budget (results/): every champion replays to its recorded
+metrics bit for bit, and a fresh clone reports on them without training anything."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from cpgmlp.rewards import episodic_all
+from cpgmlp.runs import SUMMARY, read_summary, replay
+
+ROOT = Path(__file__).resolve().parents[1]
+RUNS = sorted(path.parent for path in (ROOT / "results").glob(f"**/runs/*/*/seed-*/{SUMMARY}"))
+SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
+
+
+def test_results_hold_runs():
+    assert RUNS, "no committed runs under results/"
+
+
+@pytest.mark.parametrize("run", RUNS, ids=lambda path: str(path.relative_to(ROOT / "results")))
+def test_every_committed_champion_replays_bit_for_bit(run):
+    summary = read_summary(run)
+    assert episodic_all(replay(run)) == summary["metrics"]
+    assert "physics_checks" in summary
+    assert not (run / "checkpoint.pkl").exists()
+
+
+def test_a_fresh_clone_reports_on_the_results_without_training(tmp_path):
+    clone = tmp_path / "elsewhere" / "cpgmlp"
+    subprocess.run(["git", "clone", "-q", str(ROOT), str(clone)], check=True)
+    assert list((clone / "results").glob(f"**/{SUMMARY}")), "results/ is not committed"
+    result = subprocess.run([SNAKEMAKE, "-n", "--quiet", "rules", "--configfile",
+                             "config/results.yaml"], cwd=clone, capture_output=True, text=True,
+                            check=False)
+    assert result.returncode == 0, result.stderr[-2000:]
+    output = result.stdout + result.stderr
+    assert "train_cma" not in output and "train_ppo" not in output, output[-2000:]
+    assert "report" in output
