@@ -1,6 +1,7 @@
 """The committed runs at the paper's budget (results/): every champion replays to its recorded
 metrics bit for bit, and a fresh clone reports on them without training anything."""
 
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -35,6 +36,7 @@ def test_a_fresh_clone_reports_on_the_results_without_training(tmp_path):
                              "config/results.yaml"], cwd=clone, capture_output=True, text=True,
                             check=False)
     assert result.returncode == 0, result.stderr[-2000:]
-    output = result.stdout + result.stderr
-    assert "train_cma" not in output and "train_ppo" not in output, output[-2000:]
-    assert "report" in output
+    table = (result.stdout + result.stderr).split("Job stats:")[-1]
+    jobs = dict(re.findall(r"^(\w+)\s+(\d+)\s*$", table, re.M))
+    assert "report" in jobs and "aggregate" in jobs, table
+    assert "train_cma" not in jobs and "train_ppo" not in jobs, table
