@@ -59,3 +59,14 @@ def test_off_cells_name_the_factor():
     cells = calibration_cells(pd.DataFrame(runs("early", {1: 2.0})))
     far = off_cells(cells[cells["table"] == "summary"], "early")
     assert len(far) == 5 and far["factor"].tolist() == pytest.approx([2.0] * 5)
+
+
+def test_candidates_are_compared_on_the_cells_both_have():
+    legacy = [row for row in runs("legacy", {1: 1.0}) if row["arch"] == "cpg-6"]
+    early = [row for row in runs("early", {1: 2.0})
+             if (row["reward"], row["arch"]) == ("speed", "cpg-6")]
+    cells = calibration_cells(pd.DataFrame(legacy + early))
+    table = scores(cells[cells["table"] == "summary"]).set_index(["servo", "family"])
+    assert table.loc[("legacy", "all"), "cells"] == 1 == table.loc[("early", "all"), "cells"]
+    assert table.loc[("early", "all"), "score"] == pytest.approx(math.log(2.0))
+    assert decide(scores(cells.iloc[:0])).chosen == "legacy"

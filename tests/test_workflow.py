@@ -334,19 +334,24 @@ def test_side_by_side_sets_ours_beside_the_papers():
     comparison = pd.DataFrame([
         {"table": "summary", "group": "CMA/CPG", "column": "R_s", "value_ours": 0.5,
          "arch_ours": "c4", "bold_ours": True, "star_ours": True, "value_paper": 0.63,
-         "arch_paper": "c6", "bold_paper": False, "star_paper": False, "same_arch": False},
+         "arch_paper": "c6", "bold_paper": False, "star_paper": False, "n_ours": 3,
+         "same_arch": False},
         {"table": "summary", "group": "PPO/MLP", "column": "R_s", "value_ours": float("nan"),
          "arch_ours": float("nan"), "bold_ours": float("nan"), "star_ours": float("nan"),
          "value_paper": 0.93, "arch_paper": "m2_64", "bold_paper": True, "star_paper": True,
-         "same_arch": False},
+         "n_ours": 0, "same_arch": False},
         {"table": "cross", "group": "CMA/CPG", "column": "Rs/Rg", "value_ours": 0.1,
          "arch_ours": "c0", "bold_ours": False, "star_ours": False, "value_paper": 0.64,
-         "arch_paper": "c4", "bold_paper": True, "star_paper": False, "same_arch": False},
+         "arch_paper": "c4", "bold_paper": True, "star_paper": False, "n_ours": 3,
+         "same_arch": False},
     ])
     frame = wf.side_by_side(comparison, "summary")
     assert frame.loc[("CMA/CPG", "median"), ("R_s", "ours")] == "<b>0.50*</b>"
     assert frame.loc[("CMA/CPG", "arch"), ("R_s", "paper")] == "c6"
-    assert frame.loc[("PPO/MLP", "median"), ("R_s", "ours")] == "–"
+    assert frame.loc[("PPO/MLP", "median"), ("R_s", "ours")] == "not run"
+    assert frame.loc[("PPO/MLP", "n"), ("R_s", "ours")] == "0"
+    assert frame.loc[("CMA/CPG", "n"), ("R_s", "ours")] == "3"
+    assert frame.loc[("CMA/CPG", "n"), ("R_s", "paper")] == "10"
     assert frame.loc[("PPO/MLP", "median"), ("R_s", "paper")] == "<b>0.93*</b>"
     assert list(frame.columns.get_level_values(0).unique()) == ["R_s"]
 

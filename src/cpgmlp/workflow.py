@@ -385,17 +385,22 @@ def wall_time_by_group(benchmarks: pd.DataFrame) -> pd.DataFrame:
 def side_by_side(comparison: pd.DataFrame, table: str, digits: int = 2) -> pd.DataFrame:
     """One half of Table 2 with each cell ours beside the paper's, for the report (HTML).
 
-    ``comparison`` is :func:`cpgmlp.analysis.compare_with_paper`. Rows: per group ``median`` and
-    ``arch``; columns: per Table 2 column ``ours`` and ``paper``. A bold cell is ``<b>…</b>``, a
-    starred median ends in ``*``, a cell we lack is ``–``.
+    ``comparison`` is :func:`cpgmlp.analysis.compare_with_paper`. Rows: per group ``median``,
+    ``arch`` and ``n`` (our runs; the paper's 10 seeds); columns: per Table 2 column ``ours`` and
+    ``paper``. A bold cell is ``<b>…</b>``, a starred median ends in ``*``, a cell we have no
+    run of says ``not run``.
     """
     part = comparison[comparison["table"] == table]
     columns = list(dict.fromkeys(part["column"]))
     groups = list(dict.fromkeys(part["group"]))
-    index = pd.MultiIndex.from_product([groups, ["median", "arch"]])
+    index = pd.MultiIndex.from_product([groups, ["median", "arch", "n"]])
     header = pd.MultiIndex.from_product([columns, ["ours", "paper"]])
     frame = pd.DataFrame("–", index=index, columns=header)
     for cell in part.itertuples():
+        frame.loc[(cell.group, "n"), (cell.column, "paper")] = str(len(PAPER_SEEDS))
+        frame.loc[(cell.group, "n"), (cell.column, "ours")] = str(cell.n_ours)
+        if not cell.n_ours:
+            frame.loc[(cell.group, "median"), (cell.column, "ours")] = "not run"
         for side in ("ours", "paper"):
             value = getattr(cell, f"value_{side}")
             if value is None or (isinstance(value, float) and math.isnan(value)):

@@ -6,9 +6,9 @@ left: ``c6`` on R_s, ``c4`` on R_g, ``c6`` on R_k, ``m2_8`` on R_s, ``m0_0`` on 
 set; every run's final episode also fills the cross-performance cells (Table 2, right) whose
 champion is the same architecture trained on the same reward.
 
-The rule, computed by :func:`decide`: a set's score is the median over its cells of
-``|log(our median / the paper's median)|`` (cells whose paper value is positive; a cell of ours
-that is not positive counts as infinitely far). The set with the lowest score becomes the
+The rule, computed by :func:`decide`: a set's score is the median over the cells of
+``|log(our median / the paper's median)|`` (cells whose paper value is positive and that both
+candidates have; a cell of ours that is not positive counts as infinitely far). The set with the lowest score becomes the
 default, unless the two candidates' per-seed scores overlap (they are within each other's seed
 spread): then ``legacy`` stays. A set is close on a cell when it is within a factor of
 :data:`FACTOR` of the paper's value.
@@ -35,6 +35,8 @@ CANDIDATES = ("legacy", "early")
 KEEP = "legacy"
 """The default kept when the candidates are within each other's seed spread."""
 FAMILIES = ("CMA/CPG", "CMA/MLP", "all")
+SCORE_COLUMNS = ("servo", "family", "score", "seed_min", "seed_max", "seeds", "cells",
+                 "within_factor")
 
 _COLUMNS = {column.name: column for column in (*SUMMARY_COLUMNS, *CROSS_COLUMNS)
             if not column.metric.startswith("impact_")}
@@ -92,7 +94,15 @@ def _score(log_ratios: Sequence[float]) -> float:
 def scores(cells: pd.DataFrame) -> pd.DataFrame:
     """Per servo set and family (CMA/CPG cells, CMA/MLP cells, all): the score, its range over
     seeds (each seed's score over the cells it has), the cells scored and how many of them are
-    within :data:`FACTOR` of the paper."""
+    within :data:`FACTOR` of the paper. The candidates are scored on the cells they all have,
+    so that they are compared on the same cells."""
+    keys = ["group", "column"]
+    candidates = cells[cells["servo"].isin(CANDIDATES)]
+    present = candidates["servo"].nunique()
+    shared = candidates.groupby(keys)["servo"].nunique()
+    shared = set(shared[shared == present].index)
+    in_shared = [tuple(key) in shared for key in cells[keys].itertuples(index=False)]
+    cells = cells[~cells["servo"].isin(CANDIDATES) | pd.Series(in_shared, index=cells.index)]
     rows = []
     for servo, by_servo in cells.groupby("servo", sort=False):
         for family in FAMILIES:
@@ -107,7 +117,7 @@ def scores(cells: pd.DataFrame) -> pd.DataFrame:
                 "seed_min": min(per_seed.values()), "seed_max": max(per_seed.values()),
                 "seeds": len(per_seed), "cells": len(scored), "within_factor": close,
             })
-    return pd.DataFrame(rows)
+    return pd.DataFrame(rows, columns=SCORE_COLUMNS)
 
 
 def _per_seed_scores(cells: pd.DataFrame) -> dict[int, float]:
@@ -132,7 +142,8 @@ def decide(table: pd.DataFrame, family: str = "all") -> Decision:
     rows = table[(table["family"] == family) & table["servo"].isin(CANDIDATES)].set_index("servo")
     missing = [servo for servo in CANDIDATES if servo not in rows.index]
     if missing:
-        return Decision(family, KEEP, f"no runs of {', '.join(missing)}: {KEEP} stays")
+        return Decision(family, KEEP, f"no cell run with {' and '.join(CANDIDATES)} alike "
+                                      f"({', '.join(missing)} lacks them): {KEEP} stays")
     best, other = sorted(CANDIDATES, key=lambda servo: rows.loc[servo, "score"])
     a, b = rows.loc[best], rows.loc[other]
     text = (f"{best} scores {a['score']:.3f} (seeds {a['seed_min']:.3f}–{a['seed_max']:.3f}, "
@@ -160,3 +171,23 @@ def load_calibration_runs(root: str | Path) -> pd.DataFrame:
     if not folders:
         raise ValueError(f"no finished calibration runs under {str(root)!r}")
     return collect_runs(folders)
+
+
+def cell_table(cells: pd.DataFrame, runs: pd.DataFrame | None = None) -> pd.DataFrame:
+    """Per cell, each set's per-seed values, median and ratio to the paper, for the report;
+    with ``runs``, also how many of the cell's runs raise a physics flag."""
+    rows = []
+    for cell in cells.itertuples(index=False):
+        row = {"group": cell.group, "column": cell.column, "arch": cell.arch,
+               "servo": cell.servo, "paper": cell.paper,
+               "ours (per seed)": ", ".join(f"{value:.3g}" for value in cell.values),
+               "median": cell.median,
+               "× paper": cell.median / cell.paper if cell.paper > 0 else math.nan}
+        if runs is not None:
+            chosen = runs[(runs["servo"] == cell.servo) & (runs["reward"] == cell.trained_on)
+                          & (runs["group"] == cell.group)
+                          & (runs["arch"].map(paper_label) == cell.arch)]
+            flagged = chosen["flags"].fillna("").ne("") & chosen["flags"].ne("unchecked")
+            row["flagged runs"] = f"{int(flagged.sum())} of {len(chosen)}"
+        rows.append(row)
+    return pd.DataFrame(rows)

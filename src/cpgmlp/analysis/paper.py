@@ -22,12 +22,17 @@ def compare_with_paper(ours: pd.DataFrame, paper: pd.DataFrame | None = None) ->
     """Our :func:`table2` joined to every cell of the paper's, in the paper's order.
 
     Columns: ``table, group, column``, then ``value, arch, bold, star`` suffixed ``_ours`` and
-    ``_paper`` (our architecture as a paper label), and ``same_arch``. A cell we lack is NaN.
+    ``_paper`` (our architecture as a paper label), ``n_ours`` (our runs of the cell's
+    architecture; 0 for a cell we lack, whose other values are NaN) and ``same_arch``.
     """
     paper = paper_table2() if paper is None else paper
-    ours = ours.assign(arch=ours["arch"].map(paper_label)).drop(columns="n", errors="ignore")
-    joined = paper.merge(ours, on=KEYS, how="left", suffixes=("_paper", "_ours"))
+    ours = ours.assign(arch=ours["arch"].map(paper_label))
+    if "n" not in ours:
+        ours = ours.assign(n=pd.NA)
+    joined = paper.merge(ours.rename(columns={"n": "n_ours"}), on=KEYS, how="left",
+                         suffixes=("_paper", "_ours"))
+    joined["n_ours"] = joined["n_ours"].fillna(0).astype(int)
     joined["same_arch"] = joined["arch_ours"] == joined["arch_paper"]
     fields = [f"{name}_{side}" for side in ("ours", "paper")
               for name in ("value", "arch", "bold", "star")]
-    return joined[[*KEYS, *fields, "same_arch"]]
+    return joined[[*KEYS, *fields, "n_ours", "same_arch"]]
