@@ -8,10 +8,10 @@ champion is the same architecture trained on the same reward.
 
 The rule, computed by :func:`decide`: a set's score is the median over the cells of
 ``|log(our median / the paper's median)|`` (cells whose paper value is positive and that both
-candidates have; a cell of ours that is not positive counts as infinitely far). The set with the lowest score becomes the
-default, unless the two candidates' per-seed scores overlap (they are within each other's seed
-spread): then ``legacy`` stays. A set is close on a cell when it is within a factor of
-:data:`FACTOR` of the paper's value.
+candidates have; a cell of ours that is not positive counts as infinitely far). The set with the
+lowest score becomes the default, unless the two candidates' per-seed scores overlap (they are
+within each other's seed spread): then ``legacy`` stays. A set is close on a cell when it is
+within a factor of :data:`FACTOR` of the paper's value.
 """
 
 from __future__ import annotations
