@@ -154,6 +154,23 @@ def _check(args: argparse.Namespace) -> None:
                   f"m/s, peak {checks['max_step_speed_m_s']:.2f} m/s)")
 
 
+def _calibration(args: argparse.Namespace) -> None:
+    from cpgmlp.analysis import calibration
+
+    with _bad_input():
+        runs = calibration.load_calibration_runs(args.root)
+    cells = calibration.calibration_cells(runs)
+    table = calibration.cell_table(cells, runs)
+    scored = calibration.scores(cells)
+    print(table.to_markdown(index=False, floatfmt=".3g"))
+    print()
+    print(scored.to_markdown(index=False, floatfmt=".3f"))
+    print()
+    for family in calibration.FAMILIES:
+        decision = calibration.decide(scored, family)
+        print(f"- {family}: {decision.chosen}. {decision.reason}.")
+
+
 CMA_ONLY = ("workers", "checkpoint_every")
 """``train`` options that only CMA-ES reads."""
 
@@ -238,6 +255,12 @@ def _parser() -> argparse.ArgumentParser:
                             "checking that the champion replays to the recorded metrics)")
     check.add_argument("--json", action="store_true", help="one JSON object per run")
     check.set_defaults(run=_check)
+
+    calibrate = commands.add_parser(
+        "calibration", help="the servo calibration: each set's runs beside the paper's cells")
+    calibrate.add_argument("root", type=Path, nargs="?", default=Path("results/calibration"),
+                           help="folder of <servo>/runs/... (default: results/calibration)")
+    calibrate.set_defaults(run=_calibration)
     return parser
 
 
