@@ -1,5 +1,5 @@
 # calibration-legacy: CMA-ES on the paper's champion cells of Table 2 (left) with the `legacy` servo
-# set, at the paper's budget. The runs are committed under results/; see docs/calibration.md.
+# set, at the paper's budget. The runs are committed under results/; docs/methods.md §11.
 # Validated by config/schema.yaml (every key required; see its descriptions).
 name: calibration-legacy
 description: "Servo calibration, set legacy: CMA-ES at the paper's budget on the champion cells of Table 2, seeds 1-3 (15 runs)."

@@ -1,12 +1,12 @@
-# corrected: The paper's grid with the quirks of the released code switched off (SPEC §8): 1,050 runs, full budgets.
+# corrected: The paper's grid with the quirks of the released code switched off (docs/methods.md §8): 1,050 runs, full budgets.
 # Validated by config/schema.yaml (every key required; see its descriptions).
 name: corrected
-description: "The paper's grid with the quirks of the released code switched off (SPEC §8): 1,050 runs, full budgets."
+description: "The paper's grid with the quirks of the released code switched off (docs/methods.md §8): 1,050 runs, full budgets."
 smoke: false
 profile: corrected
 servo: legacy
 rewards: [speed, gym, kernels]
-# SPEC §6: 35 conditions per reward.
+# docs/methods.md §6: 35 conditions per reward.
 conditions:
   # CMA/CPG: c0, c2, c4, c6
   - cma-cpg-0

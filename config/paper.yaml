@@ -1,12 +1,12 @@
-# paper: The paper's grid: 35 conditions x 3 rewards x 10 seeds = 1,050 runs, full budgets, every quirk of the released code on (SPEC §8).
+# paper: The paper's grid: 35 conditions x 3 rewards x 10 seeds = 1,050 runs, full budgets, every quirk of the released code on (docs/methods.md §8).
 # Validated by config/schema.yaml (every key required; see its descriptions).
 name: paper
-description: "The paper's grid: 35 conditions x 3 rewards x 10 seeds = 1,050 runs, full budgets, every quirk of the released code on (SPEC §8)."
+description: "The paper's grid: 35 conditions x 3 rewards x 10 seeds = 1,050 runs, full budgets, every quirk of the released code on (docs/methods.md §8)."
 smoke: false
 profile: paper
 servo: legacy
 rewards: [speed, gym, kernels]
-# SPEC §6: 35 conditions per reward.
+# docs/methods.md §6: 35 conditions per reward.
 conditions:
   # CMA/CPG: c0, c2, c4, c6
   - cma-cpg-0

@@ -1,4 +1,4 @@
-"""Tests of cpgmlp.conditions: the grid of SPEC §6, names, runs and Table 1."""
+"""Tests of cpgmlp.conditions: the grid of docs/methods.md §6, names, runs and Table 1."""
 
 from __future__ import annotations
 
@@ -26,7 +26,7 @@ PPO_MLP = ["mlp-0-0", *[f"mlp-1-{w}" for w in WIDTHS], *[f"mlp-2-{w}" for w in W
 
 
 def spec_params(trainer: str, arch: str) -> int:
-    """SPEC §4's parameter counts, written out."""
+    """docs/methods.md §4's parameter counts, written out."""
     kind, *numbers = arch.split("-")
     if kind == "cpg":
         return {0: 8, 2: 18, 4: 30, 6: 36}[int(numbers[0])]

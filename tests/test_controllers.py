@@ -1,4 +1,4 @@
-"""Tests of cpgmlp.controllers against values worked out by hand from SPEC §4."""
+"""Tests of cpgmlp.controllers against values worked out by hand from docs/methods.md §4."""
 
 from __future__ import annotations
 
@@ -8,7 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from cpgmlp.controllers import CPG, MLP, architecture, ppo_num_params, ppo_policy_kwargs
+from cpgmlp.controllers import CPG, MLP, architecture
+from cpgmlp.trainers.ppo_policy import ppo_num_params, ppo_policy_kwargs
 
 S = math.sqrt(2) / 2
 H = 0.05
@@ -19,7 +20,7 @@ WIDTHS = (1, 2, 4, 8, 16, 32, 64, 128)
 
 
 def spec_distance(i: int, j: int) -> int:
-    """Module-tree distance of SPEC §4 (hinge 2l is leg l's hip, 2l + 1 its knee)."""
+    """Module-tree distance of docs/methods.md §4 (hinge 2l is leg l's hip, 2l + 1 its knee)."""
     (leg_i, knee_i), (leg_j, knee_j) = divmod(i, 2), divmod(j, 2)
     if not knee_i and not knee_j:
         return 2

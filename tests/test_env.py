@@ -1,4 +1,4 @@
-"""SpiderEnv, the rollout engine and their agreement (SPEC §2, §3, §8)."""
+"""SpiderEnv, the rollout engine and their agreement (docs/methods.md §2, §3, §8)."""
 
 import gymnasium as gym
 import mujoco

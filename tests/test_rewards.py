@@ -1,4 +1,4 @@
-"""Tests of cpgmlp.rewards against values worked out by hand from SPEC §3 and §8."""
+"""Tests of cpgmlp.rewards against values worked out by hand from docs/methods.md §3 and §8."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The spider45 model against SPEC §1."""
+"""The spider45 model against docs/methods.md §1."""
 
 import itertools
 import math
@@ -258,3 +258,10 @@ def test_simulated_numbers_are_the_rounded_mjcf_ones(model):
     assert not np.allclose(model.body("core").quat,
                            [math.cos(math.pi / 8), 0, 0, math.sin(math.pi / 8)], rtol=0, atol=1e-7)
     np.testing.assert_array_equal(model.jnt_range[1:], [[-1.5708, 1.5708]] * 8)
+
+
+def test_the_models_timestep_is_the_episode_timing(model):
+    from cpgmlp.episode import CONTROL_PERIOD, PHYSICS_TIMESTEP, SUBSTEPS
+
+    assert model.opt.timestep == PHYSICS_TIMESTEP == 0.002
+    assert model.opt.timestep * SUBSTEPS == CONTROL_PERIOD == 0.05

@@ -16,6 +16,7 @@ from cpgmlp.gl import RenderingUnavailable
 from cpgmlp.profiles import PROFILES
 from cpgmlp.robot import DEFAULT_SERVO, SERVO_SETS
 from cpgmlp.trainers import TRAINERS
+from cpgmlp.trainers import get as get_trainer
 
 
 class UsageError(ValueError):
@@ -171,16 +172,18 @@ def _calibration(args: argparse.Namespace) -> None:
         print(f"- {family}: {decision.chosen}. {decision.reason}.")
 
 
-CMA_ONLY = ("workers", "checkpoint_every")
-"""``train`` options that only CMA-ES reads."""
+TRAINER_OPTIONS = ("workers", "checkpoint_every")
+"""``train`` options that some trainers read (:attr:`cpgmlp.trainers.Trainer.options`)."""
 
 
 def _train(args: argparse.Namespace) -> None:
     from cpgmlp.runs import ensure_not_finished, make_spec, train_run
 
-    given = [f"--{name.replace('_', '-')}" for name in CMA_ONLY if getattr(args, name) is not None]
-    if args.trainer != "cma" and given:
-        raise UsageError(f"{', '.join(given)} only apply to --trainer cma, not {args.trainer}")
+    for option in TRAINER_OPTIONS:
+        if getattr(args, option) is not None and option not in get_trainer(args.trainer).options:
+            readers = [name for name in TRAINERS if option in get_trainer(name).options]
+            raise UsageError(f"--{option.replace('_', '-')} only applies to --trainer "
+                             f"{' or '.join(readers)}, not {args.trainer}")
     with _bad_input():
         spec = make_spec(args.reward, args.trainer, args.arch, args.seed, args.budget,
                          profile_name=args.profile, servo=args.servo,

@@ -1,4 +1,5 @@
-"""The experimental grid of SPEC §6: conditions (trainer x architecture), runs and Table 1.
+"""The experimental grid (docs/methods.md §6): conditions (trainer x architecture), runs and
+Table 1.
 
 A condition is named ``<trainer>-<arch>``: ``cma-cpg-4``, ``cma-mlp-2-8``, ``ppo-mlp-0-0``. Per
 reward the grid holds 35 conditions; a run is a (reward, condition, seed) triple.
@@ -11,21 +12,20 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-from cpgmlp.controllers import CPG, MLP, NEIGHBOURHOODS, architecture, ppo_num_params
+from cpgmlp import trainers
+from cpgmlp.controllers import CPG, MLP, NEIGHBOURHOODS, architecture
 from cpgmlp.rewards import REWARDS, check_reward
 
 if TYPE_CHECKING:
     import pandas
 
-TRAINERS = ("cma", "ppo")
-"""Trainer names: CMA-ES (pycma) and PPO (stable-baselines3)."""
+TRAINERS = trainers.TRAINERS
 WIDTHS = (1, 2, 4, 8, 16, 32, 64, 128)
 """Hidden-layer widths of the grid's MLPs."""
 CMA_EXCLUDED = frozenset({"mlp-1-128", "mlp-2-64", "mlp-2-128"})
 """MLP architectures the grid does not train with CMA-ES."""
 
 _CONDITION_FORMS = "cma-cpg-<k>, cma-mlp-<d>-<w>, ppo-mlp-<d>-<w>"
-_GROUP_TRAINER = {"cma": "CMA", "ppo": "PPO"}
 
 
 def paper_label(arch: str) -> str:
@@ -54,10 +54,12 @@ class Condition:
             controller = architecture(self.arch)
         except ValueError as error:
             raise ValueError(f"condition {name!r}: {error}") from None
-        if self.trainer == "ppo" and isinstance(controller, CPG):
+        kind = "cpg" if isinstance(controller, CPG) else "mlp"
+        trainer = trainers.get(self.trainer)
+        if kind not in trainer.kinds:
             raise ValueError(
-                f"PPO trains MLPs only, so {name!r} is not a condition; "
-                f"valid forms: {_CONDITION_FORMS}"
+                f"{trainer.label} trains {' and '.join(k.upper() + 's' for k in trainer.kinds)} "
+                f"only, so {name!r} is not a condition; valid forms: {_CONDITION_FORMS}"
             )
 
     @property
@@ -96,21 +98,19 @@ class Condition:
     @property
     def group(self) -> str:
         """``CMA/CPG``, ``CMA/MLP`` or ``PPO/MLP``."""
-        return f"{_GROUP_TRAINER[self.trainer]}/{self.kind.upper()}"
+        return f"{trainers.get(self.trainer).label}/{self.kind.upper()}"
 
     @property
     def subgroup(self) -> str:
         """Colour sub-group: ``CC`` for CPGs, else trainer initial, ``M`` and depth (``PM2``)."""
         if self.kind == "cpg":
             return "CC"
-        return f"{_GROUP_TRAINER[self.trainer][0]}M{self.depth}"
+        return f"{trainers.get(self.trainer).label[0]}M{self.depth}"
 
     @property
     def num_params(self) -> int:
         """Trained parameters: the genome length for CMA-ES, the SB3 policy's size for PPO."""
-        if self.trainer == "ppo":
-            return ppo_num_params(self.depth, self.width)
-        return self.controller.num_params
+        return trainers.get(self.trainer).count_params(self.arch)
 
     @property
     def label(self) -> str:
@@ -253,7 +253,7 @@ def format_table1() -> str:
             "",
             "Table 1b: MLP parameters (PPO counts actor, critic and log-std)",
             _text_table(["name", "d", "w", "CMA-ES", "PPO"], mlp),
-            "-: not trained with this trainer in the grid (SPEC §6)",
+            "-: not trained with this trainer in the grid (docs/methods.md §6)",
         ]
     )
 

@@ -1,4 +1,5 @@
-"""Controllers of SPEC §4: the CPG, the MLP trained by CMA-ES, and the size of PPO's policy.
+"""Controllers (docs/methods.md §4): the CPG and the MLP that CMA-ES trains (PPO's policy lives
+in ``cpgmlp.trainers.ppo_policy``).
 
 A controller maps a flat float64 genome (what CMA-ES optimises) to behaviour. :class:`CPG` is open
 loop: a genome gives a fixed ``(steps, 8)`` action sequence. :class:`MLP` is closed loop: a genome
@@ -62,7 +63,7 @@ def _connected_pairs(neighbourhood: int) -> tuple[tuple[int, int], ...]:
 
 @dataclass(frozen=True)
 class CPG:
-    """Central pattern generator of SPEC §4 with neighbourhood range ``k`` (c0, c2, c4, c6).
+    """Central pattern generator (docs/methods.md §4.1), neighbourhood range ``k`` (c0, c2, c4, c6).
 
     Per hinge: dx_i/dt = w_i·y_i + Σ_{j∈N(i)} w_ij·x_j (w_ji = -w_ij), dy_i/dt = -w_i·x_i, from
     x = √2/2, y = -√2/2. Genome: the 8 w_i, then w_ij per connected pair i < j, row-major.
@@ -167,7 +168,7 @@ def _rk4_step(state: np.ndarray, w: np.ndarray, coupling: np.ndarray, h: float) 
 # --------------------------------------------------------------------------------------------- MLP
 
 
-def _check_mlp_shape(depth: int, width: int) -> None:
+def check_mlp_shape(depth: int, width: int) -> None:
     """``ValueError`` unless (depth, width) is m0 (0, 0) or depth 1 or 2 with width >= 1."""
     for label, value in (("depth", depth), ("width", width)):
         if not _is_int(value):
@@ -182,7 +183,8 @@ def _check_mlp_shape(depth: int, width: int) -> None:
 
 @dataclass(frozen=True)
 class MLP:
-    """Multi-layer perceptron m^d_w of SPEC §4: 8 -> [w]*d -> 8, tanh hidden, output clipped.
+    """Multi-layer perceptron m^d_w (docs/methods.md §4.2): 8 -> [w]*d -> 8, tanh hidden, output
+    clipped.
 
     Computed in float64. Genome: per layer in order, ``W`` (out x in, row-major) then ``b``.
     """
@@ -191,7 +193,7 @@ class MLP:
     width: int
 
     def __post_init__(self) -> None:
-        _check_mlp_shape(self.depth, self.width)
+        check_mlp_shape(self.depth, self.width)
 
     @property
     def name(self) -> str:
@@ -270,38 +272,6 @@ def _is_int(value: Any) -> bool:
 
 def _is_layers(value: Any) -> bool:
     return isinstance(value, list | tuple) and len(value) > 0 and isinstance(value[0], tuple)
-
-
-# --------------------------------------------------------------------------------------------- PPO
-
-
-def ppo_policy_kwargs(depth: int, width: int) -> dict[str, Any]:
-    """``policy_kwargs`` of SB3's ``MlpPolicy`` for m^d_w: tanh, orthogonal init, log-std 0."""
-    import torch
-
-    _check_mlp_shape(depth, width)
-    return {
-        "net_arch": {"pi": [width] * depth, "vf": [width] * depth},
-        "activation_fn": torch.nn.Tanh,
-        "ortho_init": True,
-        "log_std_init": 0.0,
-    }
-
-
-@functools.cache
-def ppo_num_params(depth: int, width: int) -> int:
-    """Parameters of a real SB3 ``ActorCriticPolicy`` for m^d_w: actor, critic and log-std.
-
-    Building it leaves torch's global random state untouched, so seeded runs stay reproducible.
-    """
-    import gymnasium
-    import torch
-    from stable_baselines3.common.policies import ActorCriticPolicy
-
-    space = gymnasium.spaces.Box(-1.0, 1.0, (NUM_HINGES,), np.float32)
-    with torch.random.fork_rng(devices=[]):
-        policy = ActorCriticPolicy(space, space, lambda _: 0.0, **ppo_policy_kwargs(depth, width))
-    return sum(parameter.numel() for parameter in policy.parameters())
 
 
 # ------------------------------------------------------------------------------------------- names

@@ -1,4 +1,4 @@
-"""``SpiderEnv``: the spider45 robot as a Gymnasium environment (SPEC §2, §3, §8)."""
+"""``SpiderEnv``: the spider45 robot as a Gymnasium environment (docs/methods.md §2, §3, §8)."""
 
 from __future__ import annotations
 
@@ -34,7 +34,7 @@ class SpiderEnv(gym.Env[np.ndarray, np.ndarray]):
     no velocities, orientation or time. The action of step k sees the observation before it.
 
     ## Rewards
-    Chosen by ``reward`` (SPEC §3); the weighted terms of each step are in ``info`` as
+    Chosen by ``reward`` (docs/methods.md §3); the weighted terms of each step are in ``info`` as
     ``reward_<term>`` and add up to the step reward (before quirks):
 
     - ``"speed"``: ``forward`` = x_k - x_{k-1} of the core (m).
@@ -50,7 +50,7 @@ class SpiderEnv(gym.Env[np.ndarray, np.ndarray]):
     ## Arguments
     - ``reward``: ``"speed" | "gym" | "kernels"``.
     - ``quirks``: names from ``cpgmlp.rewards.QUIRKS`` (``gym-reward-stall``,
-      ``timeout-as-terminal``, ``reward-lag``) replicating the released code (SPEC §8).
+      ``timeout-as-terminal``, ``reward-lag``) replicating the released code (docs/methods.md §8).
     - ``servo``: servo constants set, ``"legacy" | "optuna" | "early"``.
 
     ``info`` also holds ``core_position`` (x, y, z), ``x_position`` and ``step``.
@@ -98,8 +98,8 @@ class SpiderEnv(gym.Env[np.ndarray, np.ndarray]):
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         if self._last is None:
             raise RuntimeError("SpiderEnv.step called before reset")
-        applied = np.clip(np.asarray(action, dtype=float), -1.0, 1.0)
-        self.sim.step(applied)
+        self.sim.step(np.asarray(action, dtype=float))
+        applied = self.sim.action.copy()
         sample = self.sim.sample()
         self._step += 1
         previous, previous_action = self._last

@@ -1,4 +1,4 @@
-"""Episode timing and the episode record every reward and analysis reads (SPEC §2).
+"""Episode timing and the episode record every reward and analysis reads (docs/methods.md §2).
 
 A record holds ``n + 1`` rows: row 0 is the reset state, row ``k`` the state read after control
 step ``k``. ``action[0]`` is zero (the action "before" the episode), ``action[k]`` the clipped

@@ -1,4 +1,4 @@
-"""One spider in MuJoCo, stepped once per control step and read exactly as SPEC §2 says.
+"""One spider in MuJoCo, stepped once per control step and read exactly as docs/methods.md §2 says.
 
 Reading protocol: at reset, after ``mj_forward``; after each control step's 25th ``mj_step``, with
 no extra ``mj_forward``, call ``mj_rnePostConstraint`` and read the core body's ``xpos``, the foot
@@ -23,6 +23,22 @@ ACTION_SCALE = math.pi / 2
 """Radians of control per unit of action; also the observation's angle scale."""
 
 
+def clip_action(action: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """The control law's first half: the action clipped to [-1, 1] (docs/methods.md §2)."""
+    return np.clip(action, -1.0, 1.0, out=out)
+
+
+def servo_targets(action: np.ndarray) -> np.ndarray:
+    """The control law's second half: a clipped action as servo targets, ``action * pi/2``."""
+    return action * ACTION_SCALE
+
+
+def observation(hinge_angles: np.ndarray) -> np.ndarray:
+    """The observation of hinge angles (radians): divided by pi/2, clipped to [-1, 1], float32
+    (docs/methods.md §2); also of a population's ``(P, 8)`` angles."""
+    return np.clip(hinge_angles / ACTION_SCALE, -1.0, 1.0).astype(np.float32)
+
+
 @dataclass(frozen=True)
 class Sample:
     """What is read after a reset or a control step."""
@@ -33,7 +49,7 @@ class Sample:
 
 
 class SpiderSim:
-    """A spider simulation, stepped per control step and read per SPEC §2.
+    """A spider simulation, stepped per control step and read per docs/methods.md §2.
 
     ``reset`` and ``step`` leave the data ready to read: :meth:`read` writes the core position
     and foot points into caller arrays (no allocation in the hot loop), :meth:`sample` returns
@@ -84,9 +100,8 @@ class SpiderSim:
         ``each_substep``, if given, is called with the data after every physics step (for
         inspection only: the 25 single steps give the same state as one ``nstep=25`` call).
         """
-        np.minimum(action, 1.0, out=self.action)
-        np.maximum(self.action, -1.0, out=self.action)
-        self._ctrl[self.actuators] = self.action * ACTION_SCALE
+        clip_action(action, out=self.action)
+        self._ctrl[self.actuators] = servo_targets(self.action)
         if each_substep is None:
             mujoco.mj_step(self.model, self.data, nstep=SUBSTEPS)
         else:
@@ -116,6 +131,5 @@ class SpiderSim:
         return Sample(core_pos, feet, contact)
 
     def observation(self) -> np.ndarray:
-        """Hinge angles divided by pi/2, clipped to [-1, 1], float32."""
-        angles = self._qpos[self.qpos_index] / ACTION_SCALE
-        return np.clip(angles, -1.0, 1.0).astype(np.float32)
+        """Hinge angles divided by pi/2, clipped to [-1, 1], float32 (:func:`observation`)."""
+        return observation(self._qpos[self.qpos_index])

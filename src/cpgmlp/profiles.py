@@ -1,4 +1,5 @@
-"""Named profiles: which quirks of the released code (SPEC §8) and which servo set a run uses."""
+"""Named profiles: which quirks of the released code (docs/methods.md §8) and which servo set a
+run uses."""
 
 from __future__ import annotations
 

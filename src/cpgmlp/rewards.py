@@ -1,4 +1,4 @@
-"""The three rewards of SPEC §3 and the reward quirks of SPEC §8.
+"""The three rewards of docs/methods.md §3 and the reward quirks of docs/methods.md §8.
 
 Every reward is a pure function of an :class:`~cpgmlp.episode.EpisodeRecord`: ``step_terms`` gives
 the weighted terms of the step reward of each control step ``k = 1..n``, ``step_rewards`` their sum,
@@ -21,7 +21,7 @@ from cpgmlp.episode import CONTROL_PERIOD, EpisodeRecord
 REWARDS = ("speed", "gym", "kernels")
 """Reward names: R_s, R_g, R_k."""
 QUIRKS = ("gym-reward-stall", "timeout-as-terminal", "reward-lag")
-"""Switches replicating the released code's behaviour (SPEC §8)."""
+"""Switches replicating the released code's behaviour (docs/methods.md §8)."""
 
 
 @dataclass(frozen=True)
@@ -201,7 +201,7 @@ def step_terms(reward: str, record: EpisodeRecord, *, first_step: int = 1) -> di
       v_x = -100, C = 100, F = 100 (step reward -150.05) and a ``RuntimeWarning``.
     - kernels: ``vx``, ``vy``, ``vz``, ``z`` per ``KERNELS``.
 
-    SPEC says nothing of non-finite values for speed and kernels: here a non-finite term is set to
+    The released code defines no penalty for speed and kernels: here a non-finite term is set to
     0 with a ``RuntimeWarning``. Warnings name steps counted from ``first_step`` (the number of the
     record's first step, for a transition cut from a longer episode). Never raises on bad physics.
     """
@@ -254,7 +254,8 @@ def rest_reward(reward: str, core_pos0: np.ndarray) -> float:
 
 
 class StepRewardQuirks:
-    """The step reward an environment returns, given the true one, under the quirks of SPEC §8.
+    """The step reward an environment returns, given the true one, under the quirks of the
+    released code (docs/methods.md §8).
 
     - ``reward-lag``: step k returns the true reward of step k-1; the first step of an episode
       returns ``rest_reward``.

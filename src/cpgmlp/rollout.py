@@ -1,4 +1,4 @@
-"""The evaluation engine: episodes of controllers or of fixed action sequences (SPEC §2).
+"""The evaluation engine: episodes of controllers or of fixed action sequences (docs/methods.md §2).
 
 :func:`rollout` runs one episode on a :class:`~cpgmlp.physics.SpiderSim`; :func:`rollout_many`
 runs a population at once on a ``mujoco.batch.Batch`` thread pool, with identical results.
@@ -20,7 +20,7 @@ from cpgmlp.episode import (
     SUBSTEPS,
     EpisodeRecord,
 )
-from cpgmlp.physics import ACTION_SCALE, SpiderSim
+from cpgmlp.physics import SpiderSim, clip_action, observation, servo_targets
 
 Controller = Callable[[np.ndarray], np.ndarray]
 """Maps an observation (8 hinge angles / (pi/2)) to an action in [-1, 1]^8."""
@@ -129,7 +129,7 @@ def rollout_many(
     batch.read(recorder, 0)
     for k in range(1, steps + 1):
         action = actions[:, k - 1] if actions is not None else policy(batch.observation())
-        np.clip(action, -1.0, 1.0, out=recorder.action[:, k])
+        clip_action(action, out=recorder.action[:, k])
         batch.step(recorder.action[:, k])
         batch.read(recorder, k)
     return recorder.records()
@@ -175,12 +175,11 @@ class _PopulationBatch:
         self.batch.reset()
 
     def step(self, action: np.ndarray) -> None:
-        self._ctrl[:, self.sim.actuators] = action * ACTION_SCALE
+        self._ctrl[:, self.sim.actuators] = servo_targets(action)
         self.batch.step(nstep=SUBSTEPS)
 
     def observation(self) -> np.ndarray:
-        angles = self._qpos[:, self.sim.qpos_index] / ACTION_SCALE
-        return np.clip(angles, -1.0, 1.0).astype(np.float32)
+        return observation(self._qpos[:, self.sim.qpos_index])
 
     def read(self, recorder: _PopulationRecorder, k: int) -> None:
         recorder.core_pos[:, k] = self._xpos[:, self.sim.core]

@@ -23,6 +23,7 @@ import numpy as np
 import pandas as pd
 
 from cpgmlp import trainers
+from cpgmlp.atomic import write_json_atomic
 from cpgmlp.conditions import Condition, parse_condition
 from cpgmlp.episode import FEET, NUM_HINGES, EpisodeRecord
 from cpgmlp.profiles import profile
@@ -71,12 +72,6 @@ def finish(partial: Path, out: Path) -> Path:
         out.rmdir()  # an empty folder made by a workflow engine
     os.replace(partial, out)
     return out
-
-
-def write_json_atomic(path: Path, payload: dict[str, Any]) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(payload, indent=2, sort_keys=False) + "\n")
-    os.replace(tmp, path)
 
 
 def read_summary(out: Path) -> dict[str, Any]:
@@ -329,7 +324,7 @@ def _write_results(spec: RunSpec, result: TrainingResult, partial: Path, seconds
     trainer = trainers.get(spec.trainer)
     pd.DataFrame(result.curve).to_csv(partial / CURVE, index=False)
     write_episode(result.final_episode, partial / FINAL_EPISODE)
-    trainer.save_champion(result.champion, partial / trainer.champion_file)
+    trainer.save_champion(result.champion, partial)
     checks = _inspect_champion(partial, spec.trainer, spec.arch, spec.profile.servo,
                                episodic_all(result.final_episode))
     (partial / ATTEMPTS).unlink()

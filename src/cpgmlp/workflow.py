@@ -26,13 +26,13 @@ from typing import Any
 
 import pandas as pd
 
+from cpgmlp import trainers
 from cpgmlp.conditions import Condition
 from cpgmlp.conditions import runs as grid_runs
 from cpgmlp.runs import default_budget, make_spec, read_summary, run_dir
 
-SMOKE_BUDGETS = {"cma": 30, "ppo": 2048}
-"""The smoke budgets (CMA-ES evaluations: 2–3 generations; PPO timesteps: one rollout of the 8
-environments): the train notebook's default and ``config/smoke.yaml``'s."""
+SMOKE_BUDGETS = {name: trainers.get(name).smoke_budget for name in trainers.TRAINERS}
+"""The smoke budgets per trainer: the train notebook's default and ``config/smoke.yaml``'s."""
 
 PAPER_SEEDS = tuple(range(1, 11))
 
@@ -180,35 +180,19 @@ def notebook_command(notebook: str, **parameters: Any) -> str:
 
 def notebook_budget(trainer: str, budget: int | None) -> int:
     """The train notebook's budget: ``budget``, or the smoke budget of the trainer if None."""
-    if budget is None:
-        if trainer not in SMOKE_BUDGETS:
-            raise ValueError(f"unknown trainer {trainer!r}; expected cma or ppo")
-        return SMOKE_BUDGETS[trainer]
-    return budget
+    return trainers.get(trainer).smoke_budget if budget is None else budget
 
 
 # ------------------------------------------------------------------------- resources of a job
 
-CMA_SECONDS_PER_EVALUATION = 0.3
-"""Wall seconds per CMA-ES evaluation on one thread: a generous estimate (measured ≈ 0.16 s on a
-loaded 2-core machine; episodes of 200 control steps × 25 physics steps)."""
-PPO_TIMESTEPS_PER_SECOND = 300
-"""PPO training speed on one thread: a cautious estimate (measured ≈ 670 timesteps/s for mlp-2-32
-on a loaded 2-core machine; mlp-2-128 is slower)."""
 STARTUP_MINUTES = 5
-MEM_MB = {"cma": 1000, "ppo": 2000}
-"""Memory estimates per training job (measured peak RSS ≈ 260 MB cma, 480 MB ppo, plus the
-papermill process and the kernel)."""
+MEM_MB = {name: trainers.get(name).memory_mb for name in trainers.TRAINERS}
+"""Memory estimates per training job (:attr:`cpgmlp.trainers.Trainer.memory_mb`)."""
 
 
 def runtime_minutes(trainer: str, budget: int, threads: int = 1) -> int:
     """Estimated wall minutes of a training job (Snakemake's ``runtime`` resource)."""
-    if trainer == "cma":
-        seconds = budget * CMA_SECONDS_PER_EVALUATION / max(1, threads)
-    elif trainer == "ppo":
-        seconds = budget / PPO_TIMESTEPS_PER_SECOND
-    else:
-        raise ValueError(f"unknown trainer {trainer!r}; expected cma or ppo")
+    seconds = trainers.get(trainer).runtime_seconds(budget, threads)
     return STARTUP_MINUTES + math.ceil(seconds / 60)
 
 
@@ -277,7 +261,7 @@ QUIRK_DESCRIPTIONS = {
                   "first step of an episode returns the value at rest (0 for speed and gym; for "
                   "kernels the kernels at zero velocity).",
 }
-"""What each quirk switch of SPEC §8 does (keys: :data:`cpgmlp.rewards.QUIRKS`)."""
+"""What each quirk switch of docs/methods.md §8 does (keys: :data:`cpgmlp.rewards.QUIRKS`)."""
 
 NOT_REPLICATED = (
     "The released monitors sampled 196 times instead of 200 (floating-point drift of the sampling "
@@ -288,7 +272,7 @@ NOT_REPLICATED = (
     "pycma's seed 0 is time-based; the released code used it. Our seeds are 1–10, passed "
     "unchanged to pycma and to stable-baselines3.",
 )
-"""Known differences from the released code that no switch replicates (SPEC §8)."""
+"""Known differences from the released code that no switch replicates (docs/methods.md §8)."""
 
 ERRATA = (
     "The z kernel's c is 2000, not .002 (with .002 it would be a constant).",
@@ -301,13 +285,14 @@ ERRATA = (
     "Table 2's caption says column A/B is metric B of the runs trained on A; its numbers are "
     "metric A of the runs trained on B, which is what we report.",
 )
-"""Paper errata where we follow the released code or the paper's own Table 1 (SPEC §3, §7)."""
+"""Paper errata where we follow the released code or the paper's own Table 1 (docs/methods.md
+§3.5, §7)."""
 
 
 def is_smoke(config: Mapping[str, Any]) -> bool:
     """Whether a config's numbers are not results: flagged smoke, or budgets or seeds below the
     paper's."""
-    below = any(config["budgets"][t] < default_budget(t) for t in ("cma", "ppo"))
+    below = any(budget < default_budget(name) for name, budget in config["budgets"].items())
     return bool(config.get("smoke")) or below or len(config["seeds"]) < len(PAPER_SEEDS)
 
 

@@ -1,5 +1,6 @@
-"""Analysis of the grid's runs (SPEC §7): Parameter Impact, champions, Table 2 and its statistics,
-the paper comparison, gait diversity, figures and table files. Functions on pandas DataFrames."""
+"""Analysis of the grid's runs (docs/methods.md §7): Parameter Impact, champions, Table 2 and its
+statistics, the paper comparison, the servo calibration, gait diversity, figures and table files.
+Functions on pandas DataFrames."""
 
 from cpgmlp.analysis.aggregate import RUN_COLUMNS, check_runs, load_runs
 from cpgmlp.analysis.champions import champion_runs, champions
@@ -23,7 +24,7 @@ from cpgmlp.analysis.figures import (
 )
 from cpgmlp.analysis.impact import add_impact
 from cpgmlp.analysis.labels import GROUPS, SUBGROUPS, arch_key, paper_label
-from cpgmlp.analysis.paper import compare_with_paper, paper_table2
+from cpgmlp.analysis.paper import compare_with_paper, paper_numbers, paper_table2
 from cpgmlp.analysis.significance import column_tests, group_tests
 from cpgmlp.analysis.stats import bonferroni, mann_whitney, stars, vargha_delaney
 from cpgmlp.analysis.table2 import table2
@@ -58,6 +59,7 @@ __all__ = [
     "load_runs",
     "mann_whitney",
     "paper_label",
+    "paper_numbers",
     "paper_table2",
     "performance_figure",
     "stars",

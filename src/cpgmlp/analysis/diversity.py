@@ -1,4 +1,5 @@
-"""Gait diversity (SPEC §7): a sinusoid fitted to each foot's height, 16 values per run, PCA.
+"""Gait diversity (docs/methods.md §7.6): a sinusoid fitted to each foot's height, 16 values per
+run, PCA.
 
 Per foot (front, left, back, right) the z of the foot point at rows k = 1…200 (t = 0.05 k), the
 first int(0.1 n) samples dropped, is fitted with A·sin(ωt + φ) + c by ``curve_fit``'s defaults

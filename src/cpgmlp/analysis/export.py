@@ -9,8 +9,7 @@ import pandas as pd
 
 from cpgmlp.analysis.columns import CROSS, SUMMARY
 from cpgmlp.analysis.labels import GROUPS, latex_column, latex_label
-
-METHOD_NAMES = {"asymptotic": "asymptotic p with continuity correction", "exact": "exact p"}
+from cpgmlp.analysis.stats import METHOD_NAMES
 
 
 def _cell(text: str, bold: bool) -> str:

@@ -1,4 +1,5 @@
-"""The paper's figures from the run table (SPEC §7), drawn on Agg canvases, saved as PNG and PDF.
+"""The paper's figures from the run table (docs/methods.md §7.5), drawn on Agg canvases, saved
+as PNG and PDF.
 
 Every function takes DataFrames and an output path (its suffix is replaced by ``.png`` and
 ``.pdf``), writes both files and returns the figure. No pyplot state is touched.

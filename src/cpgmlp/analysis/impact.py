@@ -1,4 +1,4 @@
-"""Normalisation and Parameter Impact (SPEC §7).
+"""Normalisation and Parameter Impact (docs/methods.md §7).
 
 For each reward r, ``norm_<r>`` is metric r min–max scaled over the runs trained on r, and
 ``impact_<r>`` = ``norm_<r>`` / log10(params). Both are defined only on runs trained on r (NaN

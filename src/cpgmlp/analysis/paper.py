@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from importlib.resources import files
 
 import pandas as pd
@@ -16,6 +17,12 @@ def paper_table2() -> pd.DataFrame:
     with files("cpgmlp").joinpath("data", "paper_table2.csv").open() as handle:
         paper = pd.read_csv(handle, dtype={"arch": str})
     return paper.astype({"bold": bool, "star": bool})
+
+
+def paper_numbers() -> dict[str, list[float]]:
+    """The paper's other numbers (packaged as ``cpgmlp/data/paper_numbers.json``), by name."""
+    with files("cpgmlp").joinpath("data", "paper_numbers.json").open() as handle:
+        return {name: entry["values"] for name, entry in json.load(handle).items()}
 
 
 def compare_with_paper(ours: pd.DataFrame, paper: pd.DataFrame | None = None) -> pd.DataFrame:

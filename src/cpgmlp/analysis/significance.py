@@ -1,4 +1,5 @@
-"""Mann–Whitney tests between the groups' champion architectures, one tidy row per test (SPEC §7).
+"""Mann–Whitney tests between the groups' champion architectures, one tidy row per test
+(docs/methods.md §7.4).
 
 For each column, every pair of groups present is tested on the runs of each group's champion
 architecture; the p-values of a column are Bonferroni-corrected over its pairs (the three pairs of

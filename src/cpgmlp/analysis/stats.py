@@ -10,9 +10,17 @@ from statsmodels.stats.multitest import multipletests
 
 METHODS = ("asymptotic", "exact")
 """Mann–Whitney p-value methods; "asymptotic" (normal approximation with continuity correction)
-is what the paper's tooling used for 10 vs 10 (SPEC §7)."""
+is what the paper's tooling used for 10 vs 10 (docs/methods.md §7)."""
 STAR_THRESHOLDS = ((1e-4, "****"), (1e-3, "***"), (1e-2, "**"), (5e-2, "*"))
 """p ≤ threshold earns the stars; above .05 is "ns"."""
+METHOD_NAMES = {"asymptotic": "asymptotic p with continuity correction", "exact": "exact p"}
+TEST_METHOD = (
+    "two-sided Mann–Whitney U on the runs of each group's best architecture of the column, "
+    "asymptotic with continuity correction (scipy method='asymptotic', use_continuity=True, what "
+    "the paper's tooling used), Bonferroni over the 3 pairs (p × 3, capped at 1); stars ns > .05 "
+    "≥ * > .01 ≥ ** > .001 ≥ *** > 1e-4 ≥ ****"
+)
+"""The statistical method, as every table and figure caption states it."""
 
 
 def mann_whitney(a: Sequence[float], b: Sequence[float],

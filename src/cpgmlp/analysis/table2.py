@@ -4,7 +4,7 @@ One row per (table, group, column), as the paper's table2.csv: the champion arch
 ``value``, its ``arch`` (project name), its number of runs ``n``, ``bold`` for the highest median of
 the column (every group tied at the top is bold) and ``star`` for a bold summary cell whose group is
 significantly better than every other group present: corrected p ≤ 0.05 in each of its tests
-(SPEC §7). The cross table has no stars, as in the paper.
+(docs/methods.md §7). The cross table has no stars, as in the paper.
 """
 
 from __future__ import annotations

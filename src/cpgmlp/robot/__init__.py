@@ -1,4 +1,5 @@
-"""The spider45 modular robot: module tree, physical constants and MuJoCo model (SPEC §1)."""
+"""The spider45 modular robot: module tree, physical constants and MuJoCo model
+(docs/methods.md §1)."""
 
 from cpgmlp.robot.build import build_model, build_spec, hinge_names, mjcf, write_xml
 from cpgmlp.robot.modules import LEGS, Brick, Core, Hinge, Module, hinge_distances, spider45

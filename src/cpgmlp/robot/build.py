@@ -1,4 +1,4 @@
-"""Compile a module tree into a MuJoCo model with the MjSpec API (SPEC §1).
+"""Compile a module tree into a MuJoCo model with the MjSpec API (docs/methods.md §1).
 
 Body partition (the gym reward's contact term is summed per body): the floor is its own body; the
 robot has a root body (free joint, no geom), the core, per hinge a massless ``<name>_wrapper`` at
@@ -14,6 +14,7 @@ from pathlib import Path
 
 import mujoco
 
+from cpgmlp.episode import PHYSICS_TIMESTEP
 from cpgmlp.robot import parts
 from cpgmlp.robot.modules import HINGE_AXES, Brick, Core, Hinge, Module, hinges, spider45
 
@@ -105,7 +106,7 @@ def build_spec(root: Core | None = None, servo: str = parts.DEFAULT_SERVO) -> mu
     spec = mujoco.MjSpec()
     spec.modelname = "spider45"
     spec.compiler.degree = False
-    spec.option.timestep = parts.TIMESTEP
+    spec.option.timestep = PHYSICS_TIMESTEP
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.option.gravity = list(parts.GRAVITY)
     spec.worldbody.add_light(

@@ -111,7 +111,7 @@ class Hinge(Module):
 
 
 def spider45() -> Core:
-    """The spider: four legs of hip hinge, brick, knee hinge, foot brick (SPEC §1).
+    """The spider: four legs of hip hinge, brick, knee hinge, foot brick (docs/methods.md §1).
 
     The 45° yaw that puts the legs on the diagonals is applied by the builder to the core.
     """

@@ -1,4 +1,4 @@
-"""Every physical constant of the modules and of the world (SPEC §1), in one place.
+"""Every physical constant of the modules and of the world (docs/methods.md §1), in one place.
 
 Lengths are metres along a module's outward axis ``x`` (its attachment face at ``x = 0``); box
 sizes are half-extents (along ``x``, tangential, vertical), as in MJCF.
@@ -66,7 +66,6 @@ def servo_set(name: str) -> ServoSet:
         ) from None
 
 
-TIMESTEP = 0.002
 GRAVITY = (0.0, 0.0, -9.81)
 FLOOR_HALF_SIZE = 25.0
 SPAWN_HEIGHT = 0.075

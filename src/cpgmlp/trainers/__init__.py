@@ -1,25 +1,52 @@
 """Trainers: CMA-ES (pycma) and PPO (stable-baselines3), one run each (paper, Section 2.3).
 
-Each trainer is one module defining a :class:`~cpgmlp.trainers.base.Trainer` as ``TRAINER``;
-:func:`get` imports it on first use (PPO imports torch).
+Each trainer is one module of functions and one :class:`~cpgmlp.trainers.base.Trainer` below,
+which says what the rest of the package needs to know of it; :func:`get` finds it by name. The
+module is imported only when a run is trained or replayed (PPO imports torch).
 """
 
 from __future__ import annotations
 
-import importlib
+from cpgmlp.controllers import architecture
+from cpgmlp.trainers.base import DEFAULT_BUDGETS, MissingChampionError, Trainer
+from cpgmlp.trainers.ppo_policy import ppo_num_params
 
-from cpgmlp.trainers.base import MissingChampionError, Trainer
 
-_MODULES = {"cma": "cpgmlp.trainers.cma", "ppo": "cpgmlp.trainers.ppo"}
-TRAINERS = tuple(_MODULES)
+def _ppo_params(arch: str) -> int:
+    controller = architecture(arch)
+    return ppo_num_params(controller.depth, controller.width)
+
+
+CMA = Trainer(
+    name="cma", label="CMA", kinds=("cpg", "mlp"), unit="evaluations",
+    default_budget=DEFAULT_BUDGETS["cma"], smoke_budget=30, minimum_unit="one generation",
+    champion_file="champion.npy", count_params=lambda arch: architecture(arch).num_params,
+    # measured ≈ 0.16 s per evaluation on a loaded 2-core machine (200 × 25 physics steps)
+    seconds_per_unit=0.3, memory_mb=1000, threaded=True, options=("workers", "checkpoint_every"),
+    module="cpgmlp.trainers.cma",
+)
+PPO = Trainer(
+    name="ppo", label="PPO", kinds=("mlp",), unit="timesteps",
+    default_budget=DEFAULT_BUDGETS["ppo"], smoke_budget=2048,
+    minimum_unit="one rollout of the 8 environments", champion_file="model.zip",
+    count_params=_ppo_params,
+    # measured ≈ 670 timesteps/s for mlp-2-32 on a loaded 2-core machine; mlp-2-128 is slower
+    seconds_per_unit=1 / 300, memory_mb=2000, threaded=False, options=(),
+    module="cpgmlp.trainers.ppo",
+)
+"""The smoke budgets are 2–3 CMA-ES generations and one PPO rollout; the memory estimates are
+about twice the measured peak (≈ 260 MB cma, 480 MB ppo) plus the papermill kernel."""
+
+_BY_NAME = {trainer.name: trainer for trainer in (CMA, PPO)}
+TRAINERS = tuple(_BY_NAME)
 """Trainer names: CMA-ES (pycma) and PPO (stable-baselines3)."""
 
 
 def get(name: str) -> Trainer:
     """The trainer called ``name``; ``ValueError`` naming it if there is none."""
-    if name not in _MODULES:
+    if name not in _BY_NAME:
         raise ValueError(f"unknown trainer {name!r}; valid trainers: {', '.join(TRAINERS)}")
-    return importlib.import_module(_MODULES[name]).TRAINER
+    return _BY_NAME[name]
 
 
-__all__ = ["TRAINERS", "MissingChampionError", "Trainer", "get"]
+__all__ = ["CMA", "PPO", "TRAINERS", "MissingChampionError", "Trainer", "get"]

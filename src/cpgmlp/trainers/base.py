@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import importlib
 import random
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from types import ModuleType
 from typing import Any
 
 import numpy as np
@@ -60,48 +62,81 @@ class MissingChampionError(ValueError):
 
 @dataclass(frozen=True)
 class Trainer:
-    """What the rest of the package knows of a trainer; each trainer module defines one as
-    ``TRAINER``, and :func:`cpgmlp.trainers.get` finds it by name.
+    """What the rest of the package knows of a trainer, without importing its libraries.
+
+    :data:`cpgmlp.trainers.TRAINERS` lists one per trainer; the work is done by the functions
+    of its ``module``, imported on first use: ``train(spec, workdir, progress)`` (resuming
+    ``workdir``'s checkpoint), ``minimum_budget(num_params)``, ``save_champion(champion,
+    path)``, ``load_policy(path, arch)`` (the saved champion as :func:`cpgmlp.rollout.rollout`
+    takes it) and ``replay(path, arch, model)`` (its episode on the trainer's own engine).
 
     Attributes:
         name: the trainer's name in conditions and run folders (``cma``, ``ppo``).
+        label: its name in the paper's group labels (``CMA`` of ``CMA/CPG``).
+        kinds: the controller kinds it trains (``cpg``, ``mlp``).
         unit: what its budget counts (``evaluations``, ``timesteps``).
         default_budget: the paper's budget.
+        smoke_budget: the smoke profile's budget (a few seconds of training).
         minimum_unit: what its smallest budget is (``one generation``, ...).
         champion_file: the champion's file name in a run folder.
-        minimum_budget: the smallest budget for a controller of ``num_params`` parameters.
-        train: ``train(spec, workdir, progress)``, resuming ``workdir``'s checkpoint.
-        save_champion: ``save_champion(champion, path)``.
-        load_policy: ``load_policy(path, arch)``, the saved champion as
-            :func:`cpgmlp.rollout.rollout` takes it (a controller or an open-loop sequence).
-        replay: ``replay(path, arch, model)``, the saved champion's episode on the engine the
-            trainer evaluates with.
+        count_params: the parameters it trains for an architecture (Table 1).
+        seconds_per_unit: a generous estimate of wall seconds per budget unit on one thread.
+        memory_mb: a generous estimate of a training job's memory.
+        threaded: whether more threads make one run faster.
+        options: the :class:`RunSpec` fields beyond the common ones that it reads.
+        module: the module holding its functions.
     """
 
     name: str
+    label: str
+    kinds: tuple[str, ...]
     unit: str
     default_budget: int
+    smoke_budget: int
     minimum_unit: str
     champion_file: str
-    minimum_budget: Callable[[int], int]
-    train: Callable[..., TrainingResult]
-    save_champion: Callable[[Any, Path], None]
-    load_policy: Callable[[Path, str], Any]
-    replay: Callable[[Path, str, Any], EpisodeRecord]
+    count_params: Callable[[str], int]
+    seconds_per_unit: float
+    memory_mb: int
+    threaded: bool
+    options: tuple[str, ...]
+    module: str
+
+    @property
+    def implementation(self) -> ModuleType:
+        """The trainer's module (imported on first use)."""
+        return importlib.import_module(self.module)
+
+    def train(self, spec: RunSpec, workdir: Path, progress: bool = False) -> TrainingResult:
+        return self.implementation.train(spec, workdir, progress=progress)
+
+    def minimum_budget(self, num_params: int) -> int:
+        """The smallest budget for a controller of ``num_params`` parameters."""
+        return self.implementation.minimum_budget(num_params)
+
+    def save_champion(self, champion: Any, folder: Path) -> None:
+        """Save ``champion`` as the run folder's champion file."""
+        self.implementation.save_champion(champion, Path(folder) / self.champion_file)
 
     def champion_policy(self, folder: Path, arch: str) -> Any:
         """The champion of the run folder ``folder``; :class:`MissingChampionError` naming the
         file if it is not there."""
+        return self.implementation.load_policy(self._champion_path(folder), arch)
+
+    def champion_episode(self, folder: Path, arch: str, model: Any) -> EpisodeRecord:
+        """The episode of the run folder's champion on ``model``, as the trainer evaluates it."""
+        return self.implementation.replay(self._champion_path(folder), arch, model)
+
+    def runtime_seconds(self, budget: int, threads: int = 1) -> float:
+        """A generous estimate of a run's training time."""
+        return budget * self.seconds_per_unit / (max(1, threads) if self.threaded else 1)
+
+    def _champion_path(self, folder: Path) -> Path:
         path = Path(folder) / self.champion_file
         if not path.is_file():
             raise MissingChampionError(
                 f"run folder {str(folder)!r} has no champion file {self.champion_file}")
-        return self.load_policy(path, arch)
-
-    def champion_episode(self, folder: Path, arch: str, model: Any) -> EpisodeRecord:
-        """The episode of the run folder's champion on ``model``, as the trainer evaluates it."""
-        self.champion_policy(folder, arch)  # names a missing champion file
-        return self.replay(Path(folder) / self.champion_file, arch, model)
+        return path
 
 
 def seed_everything(seed: int) -> None:

@@ -1,4 +1,4 @@
-"""CMA-ES training of CPG and MLP genomes with pycma (SPEC §5).
+"""CMA-ES training of CPG and MLP genomes with pycma (docs/methods.md §5).
 
 x0 = 0.5 for every gene, sigma0 = 0.5, no bounds, ``tolfun = 0`` and ``tolflatfitness = 10``,
 every other option pycma's default (pycma's screen and file output are switched off, which does
@@ -10,7 +10,6 @@ change any result.
 
 from __future__ import annotations
 
-import os
 import pickle
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -21,22 +20,21 @@ import mujoco
 import numpy as np
 from tqdm.auto import tqdm
 
+from cpgmlp.atomic import write_bytes_atomic
 from cpgmlp.controllers import CPG, MLP, architecture
 from cpgmlp.episode import EpisodeRecord
 from cpgmlp.rewards import episodic
 from cpgmlp.robot import build_model
 from cpgmlp.rollout import Controller, rollout_many
-from cpgmlp.trainers.base import DEFAULT_BUDGETS, RunSpec, Trainer, TrainingResult
+from cpgmlp.trainers.base import RunSpec, TrainingResult
 
 X0 = 0.5
 SIGMA0 = 0.5
 OPTIONS: dict[str, Any] = {"tolfun": 0, "tolflatfitness": 10}
-"""The options SPEC §5 sets; all others are pycma's defaults."""
+"""The options docs/methods.md §5 sets; all others are pycma's defaults."""
 QUIET = {"verbose": -9, "verb_disp": 0, "verb_log": 0}
 """Output-only options: no screen output, no ``outcmaes/`` files."""
 CHECKPOINT = "checkpoint.pkl"
-CHAMPION_FILE = "champion.npy"
-DEFAULT_BUDGET = DEFAULT_BUDGETS["cma"]
 
 
 def popsize(num_params: int) -> int:
@@ -86,9 +84,7 @@ def _fresh(spec: RunSpec, num_params: int) -> _State:
 
 def _save(state: _State, path: Path) -> None:
     state.numpy_random = np.random.get_state()
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_bytes(pickle.dumps(state))
-    os.replace(tmp, path)
+    write_bytes_atomic(path, pickle.dumps(state))
 
 
 def _load(spec: RunSpec, path: Path) -> _State | None:
@@ -173,7 +169,7 @@ def genome_policy(arch: str, genome: np.ndarray) -> np.ndarray | Controller:
     return controller.policy(genome)
 
 
-def _save_champion(genome: np.ndarray, path: Path) -> None:
+def save_champion(genome: np.ndarray, path: Path) -> None:
     np.save(path, genome)
 
 
@@ -186,16 +182,16 @@ def _load_genome(path: Path, arch: str) -> np.ndarray:
     return genome
 
 
-def _load_policy(path: Path, arch: str) -> np.ndarray | Controller:
+def load_policy(path: Path, arch: str) -> np.ndarray | Controller:
+    """The genome saved at ``path`` as :func:`cpgmlp.rollout.rollout` runs it."""
     return genome_policy(arch, _load_genome(path, arch))
 
 
-def _replay(path: Path, arch: str, model: mujoco.MjModel) -> EpisodeRecord:
+def replay(path: Path, arch: str, model: mujoco.MjModel) -> EpisodeRecord:
+    """The episode of the genome saved at ``path``, on the batch engine CMA-ES evaluates with."""
     return evaluate_genomes(architecture(arch), _load_genome(path, arch), model)[0]
 
 
-TRAINER = Trainer(
-    name="cma", unit="evaluations", default_budget=DEFAULT_BUDGET,
-    minimum_unit="one generation", champion_file=CHAMPION_FILE, minimum_budget=popsize,
-    train=train, save_champion=_save_champion, load_policy=_load_policy, replay=_replay,
-)
+def minimum_budget(num_params: int) -> int:
+    """One generation."""
+    return popsize(num_params)

@@ -1,4 +1,5 @@
-"""PPO (stable-baselines3) on the spider: one run, its learning curve and checkpoints (SPEC §5).
+"""PPO (stable-baselines3) on the spider: one run, its learning curve and checkpoints
+(docs/methods.md §5.2).
 
 The model trains on 8 ``SpiderEnv`` in a ``DummyVecEnv`` (each in SB3's ``Monitor``, which only
 records episode returns) carrying the reward, quirks and servo set of the run's profile.
@@ -22,10 +23,8 @@ from __future__ import annotations
 import functools
 import io
 import json
-import os
 import pickle
 import random
-from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -38,13 +37,15 @@ from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv
 from tqdm import tqdm
 
-from cpgmlp.controllers import MLP, architecture, ppo_policy_kwargs
+from cpgmlp.atomic import write_atomic, write_bytes_atomic
+from cpgmlp.controllers import MLP, architecture
 from cpgmlp.env import SpiderEnv
 from cpgmlp.episode import EpisodeRecord
 from cpgmlp.physics import SpiderSim
 from cpgmlp.rewards import episodic_all
 from cpgmlp.rollout import Controller, rollout
-from cpgmlp.trainers.base import DEFAULT_BUDGETS, RunSpec, Trainer, TrainingResult
+from cpgmlp.trainers.base import RunSpec, TrainingResult
+from cpgmlp.trainers.ppo_policy import ppo_policy_kwargs
 
 MODEL_FILE = "model.zip"
 """The checkpointed (finally: champion) model in the work directory."""
@@ -56,7 +57,7 @@ CURVE_POINTS = 10
 
 @dataclass(frozen=True)
 class PPOHyperparameters:
-    """The PPO settings of SPEC §5; ``n_envs`` environments step together."""
+    """The PPO settings of docs/methods.md §5; ``n_envs`` environments step together."""
 
     n_envs: int = 8
     n_steps: int = 256
@@ -88,7 +89,7 @@ HYPERPARAMETERS = PPOHyperparameters()
 
 
 def _policy_kwargs(arch: str) -> dict[str, Any]:
-    """``MlpPolicy`` kwargs of the ``mlp-<depth>-<width>`` architecture (SPEC §4)."""
+    """``MlpPolicy`` kwargs of the ``mlp-<depth>-<width>`` architecture (docs/methods.md §4)."""
     controller = architecture(arch)
     if not isinstance(controller, MLP):
         raise ValueError(f"PPO trains MLP policies, not the architecture {arch!r}")
@@ -165,12 +166,6 @@ def _identity(spec: RunSpec) -> dict[str, Any]:
     return json.loads(json.dumps(identity))
 
 
-def _write_atomic(path: Path, write: Callable[[Path], None]) -> None:
-    partial = path.with_name(f"partial-{path.name}")
-    write(partial)
-    os.replace(partial, path)
-
-
 class _CurveCheckpoint(BaseCallback):
     """Evaluates, records and checkpoints at each pending tenth of the budget."""
 
@@ -199,9 +194,9 @@ class _CurveCheckpoint(BaseCallback):
         self.pending = [t for t in self.pending if t > steps]
         record = rollout(deterministic_policy(self.model), self.sim)
         self.curve.append({"timesteps": steps, **episodic_all(record)})
-        _write_atomic(self.workdir / MODEL_FILE, self.model.save)
+        write_atomic(self.workdir / MODEL_FILE, self.model.save)
         checkpoint = _checkpoint(self.spec, self.model, self.curve)
-        _write_atomic(self.workdir / CHECKPOINT_FILE, lambda path: path.write_bytes(checkpoint))
+        write_bytes_atomic(self.workdir / CHECKPOINT_FILE, checkpoint)
 
 
 class _ProgressBar(BaseCallback):
@@ -310,21 +305,20 @@ def train(spec: RunSpec, workdir: Path, progress: bool = False) -> TrainingResul
     )
 
 
-def _save_champion(model: PPO, path: Path) -> None:
+def save_champion(model: PPO, path: Path) -> None:
     model.save(path)
 
 
-def _load_policy(path: Path, arch: str) -> Controller:
+def load_policy(path: Path, arch: str) -> Controller:
+    """The model saved at ``path`` as its deterministic controller."""
     return deterministic_policy(load_champion(path))
 
 
-def _replay(path: Path, arch: str, model: Any) -> EpisodeRecord:
-    return rollout(_load_policy(path, arch), SpiderSim(model))
+def replay(path: Path, arch: str, model: Any) -> EpisodeRecord:
+    """The episode of the model saved at ``path``, on the env's simulation PPO trains on."""
+    return rollout(load_policy(path, arch), SpiderSim(model))
 
 
-TRAINER = Trainer(
-    name="ppo", unit="timesteps", default_budget=DEFAULT_BUDGETS["ppo"],
-    minimum_unit="one rollout of the 8 environments", champion_file=MODEL_FILE,
-    minimum_budget=lambda num_params: HYPERPARAMETERS.rollout_size,
-    train=train, save_champion=_save_champion, load_policy=_load_policy, replay=_replay,
-)
+def minimum_budget(num_params: int) -> int:
+    """One rollout of the 8 environments."""
+    return HYPERPARAMETERS.rollout_size
