@@ -95,4 +95,5 @@ $defs:
     uniqueItems: true
     items:
       type: string
-      pattern: "^(cma|ppo)-(cpg-[0-9]+|mlp-[0-9]+-[0-9]+)$"
+      # ARCH_PATTERN of cpgmlp.controllers, after the trainer (a test keeps them equal)
+      pattern: "^(cma|ppo)-(cpg-(0|[1-9][0-9]*)|mlp-(0|[1-9][0-9]*)-(0|[1-9][0-9]*))$"

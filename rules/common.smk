@@ -10,6 +10,7 @@ from snakemake.exceptions import WorkflowError
 from snakemake.utils import min_version, validate
 
 from cpgmlp import workflow as wf
+from cpgmlp.controllers import ARCH_PATTERN
 
 min_version("9.0")
 
@@ -39,7 +40,7 @@ PAPERMILL = "-m papermill --kernel python3 --no-progress-bar --log-output"
 
 wildcard_constraints:
     reward="|".join(config["rewards"]),
-    arch=r"cpg-\d+|mlp-\d+-\d+",
+    arch=ARCH_PATTERN,
     seed=r"\d+",
 
 

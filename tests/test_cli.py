@@ -101,7 +101,7 @@ def test_train_cma_then_evaluate_the_run_folder(tmp_path, capsys):
         ({"--trainer": "sgd"}, "'sgd'"),
         ({"--arch": "mlp-3-8"}, "'mlp-3-8'"),
         ({"--trainer": "ppo", "--arch": "cpg-4"}, "PPO"),
-        ({"--seed": "0"}, "seed must be an integer >= 1, got 0"),
+        ({"--seed": "0"}, "seed 0 is invalid: seeds are integers >= 1"),
         ({"--budget": "5"}, "budget 5 is below 14"),
         ({"--budget": "100", "--trainer": "ppo", "--arch": "mlp-1-8"}, "budget 100 is below"),
     ],

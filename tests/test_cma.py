@@ -6,6 +6,7 @@ import cma as pycma
 import numpy as np
 import pytest
 
+from cpgmlp import trainers
 from cpgmlp.controllers import architecture
 from cpgmlp.profiles import profile
 from cpgmlp.rewards import episodic, episodic_all
@@ -118,7 +119,7 @@ def test_checkpoint_of_another_run_is_refused(tmp_path):
 
 
 def test_seed_zero_and_small_budget_refused(tmp_path):
-    with pytest.raises(ValueError, match="seed must be >= 1, got 0"):
-        cma.train(spec(seed=0), tmp_path)
-    with pytest.raises(ValueError, match="budget 9 is below one generation of 10"):
-        cma.train(spec(budget=9), tmp_path)
+    with pytest.raises(ValueError, match=r"seed 0 is invalid.*time-based"):
+        trainers.CMA.train(spec(seed=0), tmp_path)
+    with pytest.raises(ValueError, match=r"budget 9 is below 10 evaluations \(one generation\)"):
+        trainers.CMA.train(spec(budget=9), tmp_path)

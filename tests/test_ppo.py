@@ -10,6 +10,7 @@ import pytest
 import torch
 from stable_baselines3.common.vec_env import DummyVecEnv
 
+from cpgmlp import trainers
 from cpgmlp.episode import EPISODE_STEPS
 from cpgmlp.physics import SpiderSim
 from cpgmlp.profiles import profile
@@ -164,9 +165,9 @@ def test_bad_architecture_names_the_value(arch):
 
 def test_bad_trainer_or_budget(tmp_path):
     with pytest.raises(ValueError, match="'cma'"):
-        ppo.train(make_spec(trainer="cma"), tmp_path)
+        trainers.PPO.train(make_spec(trainer="cma"), tmp_path)
     with pytest.raises(ValueError, match="budget"):
-        ppo.train(make_spec(budget=0), tmp_path)
+        trainers.PPO.train(make_spec(budget=0), tmp_path)
 
 
 def test_evaluation_points():

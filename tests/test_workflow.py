@@ -123,7 +123,13 @@ def test_conditions_per_reward():
         wf.check_config(config)
 
 
-def test_schema_enums_match_the_package():
+def test_schema_enums_and_names_match_the_package():
+    from cpgmlp.controllers import ARCH_PATTERN
+    from cpgmlp.trainers import TRAINERS
+
+    names = yaml.safe_load(SCHEMA.read_text())["$defs"]["condition_list"]["items"]["pattern"]
+    assert names == f"^({'|'.join(TRAINERS)})-({ARCH_PATTERN})$"
+    assert re.fullmatch(names, "cma-cpg-4") and not re.fullmatch(names, "cma-cpg-04")
     schema = yaml.safe_load(SCHEMA.read_text())["properties"]
     assert schema["rewards"]["items"]["enum"] == list(REWARDS)
     assert schema["profile"]["enum"] == list(PROFILES)

@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any
 from cpgmlp import trainers
 from cpgmlp.controllers import CPG, MLP, NEIGHBOURHOODS, architecture
 from cpgmlp.rewards import REWARDS, check_reward
+from cpgmlp.trainers.base import check_seed
 
 if TYPE_CHECKING:
     import pandas
@@ -149,12 +150,7 @@ def check_seeds(seeds: Iterable[Any]) -> tuple[int, ...]:
         raise ValueError(f"seeds must be a collection of integers, not {seeds!r}")
     checked: list[int] = []
     for seed in seeds:
-        if not isinstance(seed, numbers.Integral) or isinstance(seed, bool):
-            raise ValueError(f"seed {seed!r} is not an integer; seeds are integers >= 1")
-        if seed == 0:
-            raise ValueError("seed 0 is invalid: pycma treats seed 0 as time-based; use seeds >= 1")
-        if seed < 0:
-            raise ValueError(f"seed {seed} is invalid; seeds are integers >= 1")
+        check_seed(seed)
         if int(seed) in checked:
             raise ValueError(f"seed {seed} is repeated")
         checked.append(int(seed))

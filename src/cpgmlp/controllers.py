@@ -277,6 +277,9 @@ def _is_layers(value: Any) -> bool:
 # ------------------------------------------------------------------------------------------- names
 
 _NUMBER = r"(0|[1-9][0-9]*)"
+ARCH_PATTERN = rf"cpg-{_NUMBER}|mlp-{_NUMBER}-{_NUMBER}"
+"""The grammar of architecture names (no leading zeros): the one regular expression that the
+config schema, the workflow's wildcards and :func:`architecture` share."""
 _CPG_NAME = re.compile(rf"cpg-{_NUMBER}")
 _MLP_NAME = re.compile(rf"mlp-{_NUMBER}-{_NUMBER}")
 

@@ -24,12 +24,12 @@ import pandas as pd
 
 from cpgmlp import trainers
 from cpgmlp.atomic import write_json_atomic
-from cpgmlp.conditions import Condition, parse_condition
+from cpgmlp.conditions import parse_condition
 from cpgmlp.episode import FEET, NUM_HINGES, EpisodeRecord
 from cpgmlp.profiles import profile
 from cpgmlp.rewards import check_reward, episodic_all
 from cpgmlp.robot import hinge_names
-from cpgmlp.trainers.base import RunSpec, TrainingResult, seed_everything
+from cpgmlp.trainers.base import RunSpec, TrainingResult, check_seed, seed_everything
 
 SUMMARY = "summary.json"
 CURVE = "curve.csv"
@@ -202,11 +202,6 @@ def default_budget(trainer: str) -> int:
     return trainers.get(trainer).default_budget
 
 
-def minimum_budget(condition: Condition) -> int:
-    """One CMA-ES generation, or one PPO rollout of its 8 environments."""
-    return trainers.get(condition.trainer).minimum_budget(condition.num_params)
-
-
 def make_spec(
     reward: str,
     trainer: str,
@@ -220,20 +215,11 @@ def make_spec(
 ) -> RunSpec:
     """A validated :class:`RunSpec`; ``ValueError`` naming the first bad value, before any work."""
     check_reward(reward)
-    condition = parse_condition(f"{trainer}-{arch}")
-    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 1:
-        raise ValueError(f"seed must be an integer >= 1, got {seed!r} "
-                         "(pycma treats 0 as time-based)")
-    for name, value in (("workers", workers), ("checkpoint_every", checkpoint_every)):
-        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-            raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
-    budget = default_budget(trainer) if budget is None else budget
-    minimum = minimum_budget(condition)
-    if isinstance(budget, bool) or not isinstance(budget, int | np.integer) or budget < minimum:
-        info = trainers.get(trainer)
-        raise ValueError(f"budget {budget!r} is below {minimum} {info.unit} "
-                         f"({info.minimum_unit}) for {condition.name}")
-    return RunSpec(reward=reward, trainer=trainer, arch=arch, seed=int(seed), budget=int(budget),
+    parse_condition(f"{trainer}-{arch}")  # a trainer that cannot train this architecture
+    check_seed(seed)
+    trainer_ = trainers.get(trainer)
+    budget = trainer_.check_budget(trainer_.default_budget if budget is None else budget, arch)
+    return RunSpec(reward=reward, trainer=trainer, arch=arch, seed=int(seed), budget=budget,
                    profile=profile(profile_name, servo), workers=workers,
                    checkpoint_every=checkpoint_every)
 

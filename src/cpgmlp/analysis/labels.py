@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import re
 
+from cpgmlp.controllers import CPG, architecture
+
 GROUPS = ("CMA/CPG", "CMA/MLP", "PPO/MLP")
 """The three trainer/controller groups, in the paper's order."""
 SUBGROUPS = ("CC", "CM0", "CM1", "CM2", "PM0", "PM1", "PM2")
@@ -15,17 +17,12 @@ SUBGROUPS = ("CC", "CM0", "CM1", "CM2", "PM0", "PM1", "PM2")
 REWARD_SUFFIX = {"speed": "s", "gym": "g", "kernels": "k"}
 """The paper's subscript of each reward: R_s, R_g, R_k."""
 
-_ARCH = re.compile(r"cpg-(?P<k>\d+)|mlp-(?P<d>\d+)-(?P<w>\d+)")
-
-
 def arch_key(arch: str) -> tuple[int, int, int]:
     """Sort key of an architecture: CPGs by neighbourhood, then MLPs by depth and width."""
-    match = _ARCH.fullmatch(arch) if isinstance(arch, str) else None
-    if match is None:
-        raise ValueError(f"unknown architecture {arch!r}; valid forms: cpg-<k>, mlp-<d>-<w>")
-    if match["k"] is not None:
-        return (0, int(match["k"]), 0)
-    return (1, int(match["d"]), int(match["w"]))
+    controller = architecture(arch)
+    if isinstance(controller, CPG):
+        return (0, controller.neighbourhood, 0)
+    return (1, controller.depth, controller.width)
 
 
 def paper_label(arch: str) -> str:

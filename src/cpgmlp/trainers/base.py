@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib
+import numbers
 import random
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -20,9 +21,30 @@ DEFAULT_BUDGETS = {"cma": 10_000, "ppo": 2_000_000}
 timesteps."""
 
 
+def is_integer(value: Any) -> bool:
+    return isinstance(value, numbers.Integral) and not isinstance(value, bool)
+
+
+def check_seed(seed: Any) -> int:
+    """``seed`` if it is an integer >= 1, else a ``ValueError`` naming it (pycma treats seed 0
+    as time-based, so it would not reproduce)."""
+    if not is_integer(seed) or seed < 1:
+        zero = " (pycma treats seed 0 as time-based)" if is_integer(seed) and seed == 0 else ""
+        raise ValueError(f"seed {seed!r} is invalid: seeds are integers >= 1{zero}")
+    return int(seed)
+
+
+def check_count(name: str, value: Any, minimum: int = 1) -> int:
+    """``value`` if it is an integer >= ``minimum``, else a ``ValueError`` naming ``name``."""
+    if not is_integer(value) or value < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    return int(value)
+
+
 @dataclass(frozen=True)
 class RunSpec:
-    """One training run: a (reward, trainer, architecture, seed) cell of the grid.
+    """One training run: a (reward, trainer, architecture, seed) cell of the grid, its seed and
+    counts checked on creation (:func:`check_seed`, :func:`check_count`).
 
     ``budget`` counts evaluations for CMA-ES and timesteps for PPO; ``workers`` is the number of
     threads evaluating CMA-ES populations and ``checkpoint_every`` the generations between
@@ -37,6 +59,11 @@ class RunSpec:
     profile: Profile
     workers: int = 1
     checkpoint_every: int = 10
+
+    def __post_init__(self) -> None:
+        check_seed(self.seed)
+        for name in ("budget", "workers", "checkpoint_every"):
+            check_count(name, getattr(self, name))
 
 
 @dataclass
@@ -108,11 +135,23 @@ class Trainer:
         return importlib.import_module(self.module)
 
     def train(self, spec: RunSpec, workdir: Path, progress: bool = False) -> TrainingResult:
+        """Train ``spec`` in ``workdir`` (resuming its checkpoint), after checking its budget."""
+        if spec.trainer != self.name:
+            raise ValueError(f"the {self.name} trainer got a {spec.trainer!r} run")
+        self.check_budget(spec.budget, spec.arch)
         return self.implementation.train(spec, workdir, progress=progress)
 
     def minimum_budget(self, num_params: int) -> int:
         """The smallest budget for a controller of ``num_params`` parameters."""
         return self.implementation.minimum_budget(num_params)
+
+    def check_budget(self, budget: Any, arch: str) -> int:
+        """``budget`` if it is at least the minimum for ``arch``, else a ``ValueError``."""
+        minimum = self.minimum_budget(self.count_params(arch))
+        if not is_integer(budget) or budget < minimum:
+            raise ValueError(f"budget {budget!r} is below {minimum} {self.unit} "
+                             f"({self.minimum_unit}) for {self.name}-{arch}")
+        return int(budget)
 
     def save_champion(self, champion: Any, folder: Path) -> None:
         """Save ``champion`` as the run folder's champion file."""

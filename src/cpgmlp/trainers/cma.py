@@ -110,14 +110,7 @@ def train(spec: RunSpec, workdir: Path, progress: bool = False) -> TrainingResul
     numpy's global random state that pycma samples from, so a resumed run ends with the same
     champion as an uninterrupted one.
     """
-    if spec.seed < 1:
-        raise ValueError(f"seed must be >= 1, got {spec.seed} (pycma treats 0 as time-based)")
     controller = architecture(spec.arch)
-    if popsize(controller.num_params) > spec.budget:
-        raise ValueError(
-            f"budget {spec.budget} is below one generation of {popsize(controller.num_params)} "
-            f"evaluations for {spec.arch}"
-        )
     workdir = Path(workdir)
     workdir.mkdir(parents=True, exist_ok=True)
     checkpoint = workdir / CHECKPOINT

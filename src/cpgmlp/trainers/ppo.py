@@ -275,10 +275,6 @@ def train(spec: RunSpec, workdir: Path, progress: bool = False) -> TrainingResul
     (intra-op threads cost more than they save), one thread keeps results bit-reproducible, and
     the cores go to parallel runs. This sets torch's process-wide thread count.
     """
-    if spec.trainer != "ppo":
-        raise ValueError(f"PPO trainer got a {spec.trainer!r} run")
-    if spec.budget < 1:
-        raise ValueError(f"PPO budget must be at least 1 timestep, got {spec.budget}")
     torch.set_num_threads(1)
     workdir = Path(workdir)
     workdir.mkdir(parents=True, exist_ok=True)
