@@ -25,7 +25,7 @@ import torch
 from cpgmlp.conditions import GRID
 from cpgmlp.episode import EPISODE_STEPS, NUM_HINGES, SUBSTEPS
 from cpgmlp.physics import ACTION_SCALE
-from cpgmlp.profiles import profile
+from cpgmlp.quirks import profile
 from cpgmlp.robot import build_model
 from cpgmlp.rollout import rollout_many
 from cpgmlp.trainers import cma, ppo

@@ -8,7 +8,7 @@ import pytest
 
 from cpgmlp import trainers
 from cpgmlp.controllers import architecture
-from cpgmlp.profiles import profile
+from cpgmlp.quirks import profile
 from cpgmlp.rewards import episodic, episodic_all
 from cpgmlp.robot import build_model
 from cpgmlp.trainers import cma

@@ -13,8 +13,8 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 from cpgmlp import trainers
 from cpgmlp.episode import EPISODE_STEPS
 from cpgmlp.physics import SpiderSim
-from cpgmlp.profiles import profile
-from cpgmlp.rewards import QUIRKS, REWARDS, episodic_all
+from cpgmlp.quirks import QUIRKS, profile
+from cpgmlp.rewards import REWARDS, episodic_all
 from cpgmlp.rollout import rollout
 from cpgmlp.trainers import ppo
 from cpgmlp.trainers.base import RunSpec, TrainingResult

@@ -10,15 +10,13 @@ import pytest
 
 from cpgmlp import rewards
 from cpgmlp.episode import EpisodeRecord
+from cpgmlp.quirks import QUIRKS, check_quirks, ends_as_terminal
 from cpgmlp.rewards import (
     GYM,
     KERNELS,
-    QUIRKS,
     REWARDS,
     StepRewardQuirks,
-    check_quirks,
     check_reward,
-    ends_as_terminal,
     episodic,
     episodic_all,
     rest_reward,

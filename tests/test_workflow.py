@@ -18,8 +18,8 @@ from snakemake.utils import validate
 from cpgmlp import workflow as wf  # not "workflow": snakemake.utils.validate reads that global
 from cpgmlp.analysis import GROUPS, SUBGROUPS
 from cpgmlp.conditions import GRID, parse_condition
-from cpgmlp.profiles import PROFILES
-from cpgmlp.rewards import QUIRKS, REWARDS
+from cpgmlp.quirks import DESCRIPTIONS, PROFILES, QUIRKS
+from cpgmlp.rewards import REWARDS
 from cpgmlp.robot import SERVO_SETS
 from cpgmlp.runs import default_budget
 
@@ -317,7 +317,7 @@ def test_runtime_estimates():
 
 
 def test_quirks_are_all_described():
-    assert set(wf.QUIRK_DESCRIPTIONS) == set(QUIRKS)
+    assert set(DESCRIPTIONS) == set(QUIRKS)
 
 
 def test_check_report_names_what_is_missing(tmp_path):

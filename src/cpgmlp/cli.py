@@ -13,7 +13,7 @@ import numpy as np
 
 from cpgmlp import rewards
 from cpgmlp.gl import RenderingUnavailable
-from cpgmlp.profiles import PROFILES
+from cpgmlp.quirks import PROFILES
 from cpgmlp.robot import DEFAULT_SERVO, SERVO_SETS
 from cpgmlp.trainers import TRAINERS
 from cpgmlp.trainers import get as get_trainer

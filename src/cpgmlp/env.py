@@ -11,6 +11,7 @@ import numpy as np
 from cpgmlp import rewards
 from cpgmlp.episode import CONTROL_PERIOD, EPISODE_STEPS, FEET, NUM_HINGES, EpisodeRecord
 from cpgmlp.physics import Sample, SpiderSim
+from cpgmlp.quirks import check_quirks, ends_as_terminal
 from cpgmlp.robot import DEFAULT_SERVO
 
 ENV_ID = "cpgmlp/Spider-v0"
@@ -49,7 +50,7 @@ class SpiderEnv(gym.Env[np.ndarray, np.ndarray]):
 
     ## Arguments
     - ``reward``: ``"speed" | "gym" | "kernels"``.
-    - ``quirks``: names from ``cpgmlp.rewards.QUIRKS`` (``gym-reward-stall``,
+    - ``quirks``: names from ``cpgmlp.quirks.QUIRKS`` (``gym-reward-stall``,
       ``timeout-as-terminal``, ``reward-lag``) replicating the released code (docs/methods.md §8).
     - ``servo``: servo constants set, ``"legacy" | "optuna" | "early"``.
 
@@ -71,7 +72,7 @@ class SpiderEnv(gym.Env[np.ndarray, np.ndarray]):
         rewards.check_reward(reward)
         self.reward_name = reward
         self.quirks = tuple(quirks)
-        rewards.check_quirks(self.quirks)
+        check_quirks(self.quirks)
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"unknown render_mode {render_mode!r}; expected None or 'rgb_array'")
         self.render_mode = render_mode
@@ -79,7 +80,7 @@ class SpiderEnv(gym.Env[np.ndarray, np.ndarray]):
         self.observation_space = gym.spaces.Box(-1.0, 1.0, (NUM_HINGES,), np.float32)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (NUM_HINGES,), np.float32)
         self._returned = rewards.StepRewardQuirks(reward, self.quirks)
-        self._timeout_terminates = rewards.ends_as_terminal(self.quirks)
+        self._timeout_terminates = ends_as_terminal(self.quirks)
         self._renderer = None
         self._step = 0
         self._last: tuple[Sample, np.ndarray] | None = None

@@ -4,7 +4,7 @@ Every reward is a pure function of an :class:`~cpgmlp.episode.EpisodeRecord`: ``
 the weighted terms of the step reward of each control step ``k = 1..n``, ``step_rewards`` their sum,
 ``episodic`` the episode's value. Velocities are finite differences of the core position over one
 control period. :class:`StepRewardQuirks` turns the true step reward into the one the environment
-returns under the quirk switches; ``ends_as_terminal`` says how the time limit is reported.
+returns under the quirk switches (named in :mod:`cpgmlp.quirks`).
 """
 
 from __future__ import annotations
@@ -17,11 +17,10 @@ from types import MappingProxyType
 import numpy as np
 
 from cpgmlp.episode import CONTROL_PERIOD, EpisodeRecord
+from cpgmlp.quirks import check_quirks
 
 REWARDS = ("speed", "gym", "kernels")
 """Reward names: R_s, R_g, R_k."""
-QUIRKS = ("gym-reward-stall", "timeout-as-terminal", "reward-lag")
-"""Switches replicating the released code's behaviour (docs/methods.md §8)."""
 
 
 @dataclass(frozen=True)
@@ -72,22 +71,6 @@ def check_reward(name: str) -> str:
     if name not in REWARDS:
         raise ValueError(f"unknown reward {name!r}; valid rewards: {', '.join(REWARDS)}")
     return name
-
-
-def check_quirks(names: Iterable[str]) -> tuple[str, ...]:
-    """Return ``names`` as a tuple if every one is a quirk name, else raise ``ValueError``."""
-    if isinstance(names, str):
-        raise ValueError(f"quirks must be a collection of names, not the string {names!r}")
-    names = tuple(names)
-    for name in names:
-        if name not in QUIRKS:
-            raise ValueError(f"unknown quirk {name!r}; valid quirks: {', '.join(QUIRKS)}")
-    return names
-
-
-def ends_as_terminal(quirks: Iterable[str]) -> bool:
-    """Whether the episode's time limit is reported as ``terminated`` (``timeout-as-terminal``)."""
-    return "timeout-as-terminal" in check_quirks(quirks)
 
 
 def _velocities(record: EpisodeRecord) -> np.ndarray:

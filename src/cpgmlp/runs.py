@@ -26,7 +26,7 @@ from cpgmlp import trainers
 from cpgmlp.atomic import write_json_atomic
 from cpgmlp.conditions import parse_condition
 from cpgmlp.episode import FEET, NUM_HINGES, EpisodeRecord
-from cpgmlp.profiles import profile
+from cpgmlp.quirks import profile
 from cpgmlp.rewards import check_reward, episodic_all
 from cpgmlp.robot import hinge_names
 from cpgmlp.trainers.base import RunSpec, TrainingResult, check_seed, seed_everything

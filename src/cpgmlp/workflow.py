@@ -250,29 +250,7 @@ def check_report(report_root: str | Path) -> list[str]:
     return problems
 
 
-QUIRK_DESCRIPTIONS = {
-    "gym-reward-stall": "In PPO training with R_g, each environment's reward stops updating after "
-                        "its first episode: every later step returns the value of that first "
-                        "episode's last step. This starves PPO of signal on R_g and likely "
-                        "explains the paper's PPO/R_g value (−0.23).",
-    "timeout-as-terminal": "The 10 s time limit is reported as `terminated`, not `truncated`, "
-                           "so PPO does not bootstrap the value at the time limit.",
-    "reward-lag": "The step reward returned for step k is the one computed for step k − 1; the "
-                  "first step of an episode returns the value at rest (0 for speed and gym; for "
-                  "kernels the kernels at zero velocity).",
-}
-"""What each quirk switch of docs/methods.md §8 does (keys: :data:`cpgmlp.rewards.QUIRKS`)."""
 
-NOT_REPLICATED = (
-    "The released monitors sampled 196 times instead of 200 (floating-point drift of the sampling "
-    "clock; the last sample at 9.98 s), so for the same gait our R_g and R_k read about 2–2.5 % "
-    "higher than the paper's, and fitted gait frequencies about 2.4 % lower.",
-    "The released code read contact forces mid-step; we read them after the step "
-    "(after mj_rnePostConstraint).",
-    "pycma's seed 0 is time-based; the released code used it. Our seeds are 1–10, passed "
-    "unchanged to pycma and to stable-baselines3.",
-)
-"""Known differences from the released code that no switch replicates (docs/methods.md §8)."""
 
 ERRATA = (
     "The z kernel's c is 2000, not .002 (with .002 it would be a constant).",

@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from cpgmlp.episode import EpisodeRecord
-from cpgmlp.profiles import Profile
+from cpgmlp.quirks import Profile
 
 DEFAULT_BUDGETS = {"cma": 10_000, "ppo": 2_000_000}
 """The paper's budgets: CMA-ES evaluations (2,000,000 control steps / 200 per episode) and PPO
