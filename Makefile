@@ -51,7 +51,7 @@ test: system $(STAMP)
 # every core (profiles/default), then a check that the report holds every table and figure.
 smoke: system $(STAMP)
 	$(BIN)/snakemake --profile profiles/default --configfile config/smoke.yaml
-	$(BIN)/python -m cpgmlp.workflow check-report report/smoke
+	$(BIN)/python -m cpgmlp.report report/smoke
 
 # The smoke workflow through SLURM (profiles/slurm), e.g. on the local cluster of
 # scripts/local-slurm.sh. Without an accounting database the plugin must poll with squeue; the
@@ -63,7 +63,7 @@ SLURM_SMOKE := --profile profiles/slurm --configfile config/smoke.yaml \
 	--resources mem_mb=8000 cpus_per_task=1 --set-resource-scopes cpus_per_task=local
 smoke-slurm: system $(STAMP)
 	$(BIN)/snakemake $(SLURM_SMOKE)
-	$(BIN)/python -m cpgmlp.workflow check-report report/smoke
+	$(BIN)/python -m cpgmlp.report report/smoke
 
 # Resolve the newest versions allowed by pyproject.toml in a throw-away venv and pin them all.
 # The project is built from a copy, so no build/ or egg-info is left in the tree.

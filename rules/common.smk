@@ -9,6 +9,7 @@ from pathlib import Path
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import min_version, validate
 
+from cpgmlp import report as report_page  # not "report": Snakemake's report() flag
 from cpgmlp import workflow as wf
 from cpgmlp.controllers import ARCH_PATTERN
 

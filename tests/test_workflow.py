@@ -15,8 +15,9 @@ import pytest
 import yaml
 from snakemake.utils import validate
 
+from cpgmlp import report
 from cpgmlp import workflow as wf  # not "workflow": snakemake.utils.validate reads that global
-from cpgmlp.analysis import GROUPS, SUBGROUPS
+from cpgmlp.analysis import GROUPS, SUBGROUPS, align_gait, cross_performance_matrix
 from cpgmlp.conditions import GRID, parse_condition
 from cpgmlp.quirks import DESCRIPTIONS, PROFILES, QUIRKS
 from cpgmlp.rewards import REWARDS
@@ -69,7 +70,7 @@ def test_paper_and_corrected_configs_are_the_papers_grid():
         assert config["seeds"] == list(range(1, 11))
         assert config["budgets"] == {t: default_budget(t) for t in ("cma", "ppo")}
         assert config["profile"] == profile and config["servo"] == "legacy"
-        assert not wf.is_smoke(config)
+        assert not report.is_smoke(config)
         assert len(wf.check_config(config)) == 1050
     assert load("paper")["data_root"] != load("corrected")["data_root"]
 
@@ -82,8 +83,8 @@ def test_smoke_config_covers_every_group_and_subgroup_cheaply():
     assert {c.subgroup for c in conditions} == set(SUBGROUPS)
     assert config["rewards"] == list(REWARDS) and len(config["seeds"]) >= 2
     assert config["budgets"] == wf.SMOKE_BUDGETS
-    assert config["smoke"] and wf.is_smoke(config)
-    assert "not results" in wf.report_title(config)
+    assert config["smoke"] and report.is_smoke(config)
+    assert "not results" in report.report_title(config)
     assert len(wf.check_config(config)) == 48
 
 
@@ -321,19 +322,19 @@ def test_quirks_are_all_described():
 
 
 def test_check_report_names_what_is_missing(tmp_path):
-    problems = wf.check_report(tmp_path)
+    problems = report.check_report(tmp_path)
     assert f"missing {tmp_path / 'index.html'}" in problems
     assert f"missing {tmp_path / 'figures' / 'robot.pdf'}" in problems
-    for path in wf.report_files(tmp_path):
+    for path in report.report_files(tmp_path):
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text("x")
-    sections = "".join(f'<section id="{name}"></section>' for name in wf.REPORT_SECTIONS)
+    sections = "".join(f'<section id="{name}"></section>' for name in report.REPORT_SECTIONS)
     (tmp_path / "index.html").write_text(sections)
-    assert wf.check_report(tmp_path) == []
+    assert report.check_report(tmp_path) == []
     (tmp_path / "index.html").write_text(sections.replace('id="wall-time"', ""))
-    assert wf.check_report(tmp_path) == [f"{tmp_path / 'index.html'} lacks section id "
+    assert report.check_report(tmp_path) == [f"{tmp_path / 'index.html'} lacks section id "
                                                "'wall-time'"]
-    assert wf.main(["check-report", str(tmp_path)]) == 1
+    assert report.main([str(tmp_path)]) == 1
 
 
 def test_side_by_side_sets_ours_beside_the_papers():
@@ -351,7 +352,7 @@ def test_side_by_side_sets_ours_beside_the_papers():
          "arch_paper": "c4", "bold_paper": True, "star_paper": False, "n_ours": 3,
          "same_arch": False},
     ])
-    frame = wf.side_by_side(comparison, "summary")
+    frame = report.side_by_side(comparison, "summary")
     assert frame.loc[("CMA/CPG", "median"), ("R_s", "ours")] == "<b>0.50*</b>"
     assert frame.loc[("CMA/CPG", "arch"), ("R_s", "paper")] == "c6"
     assert frame.loc[("PPO/MLP", "median"), ("R_s", "ours")] == "not run"
@@ -378,7 +379,7 @@ def toy_runs():
 
 
 def test_cross_performance_matrix():
-    matrix = wf.cross_performance_matrix(toy_runs())
+    matrix = cross_performance_matrix(toy_runs())
     assert len(matrix) == 9
     assert list(matrix["trained_on"][:3]) == ["speed"] * 3
     assert list(matrix["group"][:3]) == list(GROUPS)
@@ -391,10 +392,10 @@ def test_align_gait_follows_the_run_table():
     gait = pd.DataFrame({"run": runs["run"][::-1]})
     for k, name in enumerate(gait_features()):
         gait[name] = k
-    features = wf.align_gait(runs, gait)
+    features = align_gait(runs, gait)
     assert features.index.equals(runs.index)
     with pytest.raises(ValueError, match="lack gait values"):
-        wf.align_gait(runs, gait.iloc[1:])
+        align_gait(runs, gait.iloc[1:])
 
 
 def gait_features():

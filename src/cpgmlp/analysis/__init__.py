@@ -5,9 +5,11 @@ Functions on pandas DataFrames."""
 from cpgmlp.analysis.aggregate import RUN_COLUMNS, check_runs, load_runs
 from cpgmlp.analysis.champions import champion_runs, champions
 from cpgmlp.analysis.columns import CROSS_COLUMNS, SUMMARY_COLUMNS, Column, column_values
+from cpgmlp.analysis.cross_performance import cross_performance_matrix
 from cpgmlp.analysis.diversity import (
     FEATURES,
     GaitPCA,
+    align_gait,
     best_runs,
     fit_sinusoid,
     foot_features,
@@ -39,6 +41,7 @@ __all__ = [
     "Column",
     "GaitPCA",
     "add_impact",
+    "align_gait",
     "arch_key",
     "best_runs",
     "bonferroni",
@@ -48,6 +51,7 @@ __all__ = [
     "column_tests",
     "column_values",
     "compare_with_paper",
+    "cross_performance_matrix",
     "diversity_figure",
     "fit_sinusoid",
     "foot_features",

@@ -108,3 +108,15 @@ def best_runs(runs: pd.DataFrame) -> pd.DataFrame:
     best = [frame[reward].idxmax()
             for (reward, _), frame in runs.groupby(["reward", "group"], sort=False)]
     return runs.loc[best]
+
+
+def align_gait(runs: pd.DataFrame, gait: pd.DataFrame) -> pd.DataFrame:
+    """The 16 gait values of ``gait.csv`` (column ``run`` plus :data:`FEATURES`) in the order and
+    with the index of ``runs``; ``ValueError`` naming a run without gait values."""
+    by_run = gait.set_index("run")
+    missing = [run for run in runs["run"] if run not in by_run.index]
+    if missing:
+        raise ValueError(f"{len(missing)} run(s) lack gait values, e.g. {missing[0]!r}")
+    features = by_run.loc[runs["run"], list(FEATURES)]
+    features.index = runs.index
+    return features

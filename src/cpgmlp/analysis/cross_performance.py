@@ -1,0 +1,26 @@
+"""Cross-performance of every condition: each metric of the runs trained on each reward
+(docs/methods.md §3.4, §7.3)."""
+
+from __future__ import annotations
+
+import pandas as pd
+
+from cpgmlp.analysis.labels import GROUPS, arch_key
+from cpgmlp.rewards import REWARDS
+
+
+def cross_performance_matrix(runs: pd.DataFrame) -> pd.DataFrame:
+    """Every condition's median over seeds of each metric, per reward it was trained on.
+
+    One row per (trained_on, condition): ``trained_on, group, subgroup, condition, arch, params,
+    n`` (runs) and the median ``speed``, ``gym``, ``kernels`` of its runs' final episodes. Column
+    ``speed`` of the rows trained on ``gym`` is Table 2's cross-performance Rs/Rg of every
+    condition, not only of each group's champion.
+    """
+    keys = ["reward", "group", "subgroup", "condition", "arch", "params"]
+    table = runs.groupby(keys, sort=False)[list(REWARDS)].median()
+    table.insert(0, "n", runs.groupby(keys, sort=False).size())
+    table = table.reset_index().rename(columns={"reward": "trained_on"})
+    order = table.apply(lambda row: (list(REWARDS).index(row["trained_on"]),
+                                     GROUPS.index(row["group"]), arch_key(row["arch"])), axis=1)
+    return table.loc[order.sort_values().index].reset_index(drop=True)

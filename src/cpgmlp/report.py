@@ -1,0 +1,184 @@
+"""The report page: what a rendered report holds and the HTML of its sections.
+
+``report.ipynb`` builds ``index.html`` from the analysis tables and figures with these helpers.
+``python -m cpgmlp.report [REPORT_ROOT]`` (default ``report/smoke``) exits 1 naming every table,
+figure or section missing from a rendered report.
+"""
+
+from __future__ import annotations
+
+import base64
+import math
+import sys
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from cpgmlp.runs import UNCHECKED, default_budget
+from cpgmlp.workflow import PAPER_SEEDS
+
+REPORT_TABLES = ("table1", "table2_summary", "table2_cross", "tests", "tests_exact",
+                 "paper_comparison", "cross_performance", "gait_pca")
+"""Tables in ``<report_root>/tables/``, each as ``.csv`` and ``.tex``."""
+REPORT_FIGURES = ("robot", "performance_vs_params", "impact_vs_params", "violins",
+                  "diversity_pca")
+"""Figures in ``<report_root>/figures/``, each as ``.png`` and ``.pdf``."""
+REPORT_SECTIONS = ("config", "table-1", "table-2-left", "table-2-right", "table-tests",
+                   "physics-checks",
+                   "fig-robot", "fig-performance", "fig-impact", "fig-violins", "fig-diversity",
+                   "table-gait-pca", "table-cross-performance", "quirks", "errata", "provenance",
+                   "wall-time")
+"""The ``id`` of every section ``index.html`` must hold."""
+
+
+def physics_check_summary(runs: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Per group, how many runs' champions raise a physics flag (or were never checked), and
+    the flagged runs themselves."""
+    flagged = runs["flags"].fillna("").ne("") & runs["flags"].ne(UNCHECKED)
+    counts = runs.assign(flagged=flagged, unchecked=runs["flags"].eq(UNCHECKED)).groupby(
+        "group", sort=False).agg(runs=("run", "size"), flagged=("flagged", "sum"),
+                                 unchecked=("unchecked", "sum")).reset_index()
+    columns = ["reward", "group", "arch", "seed", "speed", "gym", "kernels", "flags"]
+    return counts, runs.loc[flagged, columns].reset_index(drop=True)
+
+
+def report_files(report_root: str | Path) -> list[Path]:
+    """Every file a finished report consists of."""
+    root = Path(report_root)
+    return [root / "index.html",
+            *(root / "tables" / f"{name}{suffix}" for name in REPORT_TABLES
+              for suffix in (".csv", ".tex")),
+            *(root / "figures" / f"{name}{suffix}" for name in REPORT_FIGURES
+              for suffix in (".png", ".pdf"))]
+
+
+def check_report(report_root: str | Path) -> list[str]:
+    """What a rendered report lacks: missing or empty files, and section ids absent from
+    ``index.html``. An empty list means complete."""
+    problems = [f"missing {path}" for path in report_files(report_root)
+                if not path.is_file() or path.stat().st_size == 0]
+    index = Path(report_root) / "index.html"
+    if index.is_file():
+        html = index.read_text(errors="replace")
+        problems += [f"{index} lacks section id {name!r}" for name in REPORT_SECTIONS
+                     if f'id="{name}"' not in html]
+        if 'class="jp-InputArea' in html:
+            problems.append(f"{index} shows code cells (render with --no-input)")
+    return problems
+
+
+
+
+ERRATA = (
+    "The z kernel's c is 2000, not .002 (with .002 it would be a constant).",
+    "The gym control term penalises the change of action, not its magnitude, and both penalties "
+    "are squared sums, not L2 norms.",
+    "R_s is a mean speed Δx/T in m/s, not a sum; R_k is the sum of step rewards divided by T.",
+    "CMA-ES is not run with pure defaults: x0 = 0.5, σ0 = 0.5, tolfun = 0, tolflatfitness = 10.",
+    "The CPG neighbourhoods follow module-tree distance (Table 1's 18/30/36 parameters), not "
+    "Figure 2b's drawing (which would give 16/26/32).",
+    "Table 2's caption says column A/B is metric B of the runs trained on A; its numbers are "
+    "metric A of the runs trained on B, which is what we report.",
+)
+"""Paper errata where we follow the released code or the paper's own Table 1 (docs/methods.md
+§3.5, §7)."""
+
+
+def is_smoke(config: Mapping[str, Any]) -> bool:
+    """Whether a config's numbers are not results: flagged smoke, or budgets or seeds below the
+    paper's."""
+    below = any(budget < default_budget(name) for name, budget in config["budgets"].items())
+    return bool(config.get("smoke")) or below or len(config["seeds"]) < len(PAPER_SEEDS)
+
+
+def report_title(config: Mapping[str, Any]) -> str:
+    """The report's title: the config's name, and for a smoke config that its numbers are not
+    results."""
+    title = f"cpgmlp reproduction report: config {config['name']!r} (profile {config['profile']})"
+    if is_smoke(config):
+        title = f"SMOKE TEST, numbers are not results. {title}"
+    return title
+
+
+
+
+def side_by_side(comparison: pd.DataFrame, table: str, digits: int = 2) -> pd.DataFrame:
+    """One half of Table 2 with each cell ours beside the paper's, for the report (HTML).
+
+    ``comparison`` is :func:`cpgmlp.analysis.compare_with_paper`. Rows: per group ``median``,
+    ``arch`` and ``n`` (our runs; the paper's 10 seeds); columns: per Table 2 column ``ours`` and
+    ``paper``. A bold cell is ``<b>…</b>``, a starred median ends in ``*``, a cell we have no
+    run of says ``not run``.
+    """
+    part = comparison[comparison["table"] == table]
+    columns = list(dict.fromkeys(part["column"]))
+    groups = list(dict.fromkeys(part["group"]))
+    index = pd.MultiIndex.from_product([groups, ["median", "arch", "n"]])
+    header = pd.MultiIndex.from_product([columns, ["ours", "paper"]])
+    frame = pd.DataFrame("–", index=index, columns=header)
+    for cell in part.itertuples():
+        frame.loc[(cell.group, "n"), (cell.column, "paper")] = str(len(PAPER_SEEDS))
+        frame.loc[(cell.group, "n"), (cell.column, "ours")] = str(cell.n_ours)
+        if not cell.n_ours:
+            frame.loc[(cell.group, "median"), (cell.column, "ours")] = "not run"
+        for side in ("ours", "paper"):
+            value = getattr(cell, f"value_{side}")
+            if value is None or (isinstance(value, float) and math.isnan(value)):
+                continue
+            bold = bool(getattr(cell, f"bold_{side}"))
+            star = "*" if bool(getattr(cell, f"star_{side}")) else ""
+            frame.loc[(cell.group, "median"), (cell.column, side)] = \
+                _bold(f"{value:.{digits}f}{star}", bold)
+            frame.loc[(cell.group, "arch"), (cell.column, side)] = \
+                _bold(str(getattr(cell, f"arch_{side}")), bold)
+    return frame
+
+
+def table_html(frame: pd.DataFrame, section: str, title: str, caption: str = "",
+               index: bool = False, escape: bool = True) -> str:
+    """A report section holding one table: ``<section id=…><h2>…</h2><table>…<p>caption</p>``."""
+    table = frame.to_html(index=index, escape=escape, border=0, na_rep="–",
+                          float_format=_number)
+    note = f"<p>{caption}</p>" if caption else ""
+    return f'<section id="{section}"><h2>{title}</h2>{table}{note}</section>'
+
+
+def _number(value: float) -> str:
+    """A whole number as such (Int64 columns read back as float), else 4 significant digits."""
+    return f"{value:.0f}" if float(value).is_integer() else f"{value:.4g}"
+
+
+def figure_html(png: str | Path, section: str, title: str, caption: str = "") -> str:
+    """A report section holding one figure, the PNG embedded (the page is self-contained)."""
+
+    data = base64.b64encode(Path(png).read_bytes()).decode("ascii")
+    return (f'<section id="{section}"><h2>{title}</h2><figure>'
+            f'<img src="data:image/png;base64,{data}" alt="{title}" style="max-width:100%"/>'
+            f"<figcaption>{caption} (files: {Path(png).name}, "
+            f"{Path(png).with_suffix('.pdf').name})</figcaption></figure></section>")
+
+
+def _bold(text: str, bold: bool) -> str:
+    return f"<b>{text}</b>" if bold else text
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``[REPORT_ROOT]``: print what a rendered report lacks; exit 1 if anything."""
+    args = list(sys.argv[1:] if argv is None else argv)
+    if len(args) > 1 or any(arg.startswith("-") for arg in args):
+        print("usage: python -m cpgmlp.report [REPORT_ROOT]", file=sys.stderr)
+        return 2
+    root = args[0] if args else "report/smoke"
+    problems = check_report(root)
+    for problem in problems:
+        print(problem, file=sys.stderr)
+    if not problems:
+        print(f"{root}: complete ({len(report_files(root))} files, "
+              f"{len(REPORT_SECTIONS)} sections)")
+    return 1 if problems else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
