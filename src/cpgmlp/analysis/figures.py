@@ -30,6 +30,8 @@ SUBGROUP_COLOURS = {
 }
 PERFORMANCE_COLUMNS = SUMMARY_COLUMNS[:3]
 IMPACT_COLUMNS = SUMMARY_COLUMNS[3:]
+KDE_MIN_RUNS = 3
+"""Distinct points a group needs for its density contour."""
 KDE_THRESHOLD = 0.05
 """One contour at the 5 % iso-proportion level of all groups' joint density (levels=1)."""
 
@@ -113,6 +115,9 @@ def violin_figure(runs: pd.DataFrame, tests: pd.DataFrame, path: str | Path,
     axes = figure.subplots(nrows, ncols, squeeze=False).ravel()
     for ax, column in zip(axes, columns, strict=False):
         data = champion_runs(runs, column)
+        if data.empty:
+            _not_run(ax, column)
+            continue
         groups = _groups(data)
         sns.violinplot(data=data, x="group", y="value", order=groups, hue="group",
                        hue_order=groups, palette=GROUP_COLOURS, cut=0, inner="point", ax=ax)
@@ -124,6 +129,12 @@ def violin_figure(runs: pd.DataFrame, tests: pd.DataFrame, path: str | Path,
     for ax in axes[len(columns):]:
         ax.set_visible(False)
     return _save(figure, path)
+
+
+def _not_run(ax: Axes, column: Column) -> None:
+    """An empty panel for a column no run fills (a results config with a partial grid)."""
+    ax.text(0.5, 0.5, "not run", ha="center", va="center", transform=ax.transAxes)
+    ax.set(xticks=[], yticks=[], ylabel=_math(column.name))
 
 
 def _draw_stars(ax: Axes, tests: pd.DataFrame, groups: list[str], values: pd.Series) -> None:
@@ -145,9 +156,14 @@ def diversity_figure(runs: pd.DataFrame, pca: GaitPCA, path: str | Path) -> Figu
     groups = _groups(points)
     figure = _figure(6.0, 5.0)
     ax = figure.subplots()
-    sns.kdeplot(data=points, x="PC1", y="PC2", hue="group", hue_order=groups,
-                palette=GROUP_COLOURS, common_norm=True, levels=1, thresh=KDE_THRESHOLD,
-                warn_singular=False, ax=ax)
+    # A density needs a spread of points: groups of fewer than KDE_MIN_RUNS distinct points (a
+    # partial grid) are drawn as points only.
+    distinct = points.drop_duplicates(["PC1", "PC2"]).groupby("group").size()
+    dense = [group for group in groups if distinct.get(group, 0) >= KDE_MIN_RUNS]
+    if dense:
+        sns.kdeplot(data=points[points["group"].isin(dense)], x="PC1", y="PC2", hue="group",
+                    hue_order=dense, palette=GROUP_COLOURS, common_norm=True, levels=1,
+                    thresh=KDE_THRESHOLD, warn_singular=False, ax=ax)
     sns.scatterplot(data=points, x="PC1", y="PC2", hue="group", hue_order=groups,
                     palette=GROUP_COLOURS, s=10, alpha=0.4, legend=False, ax=ax)
     best = points.loc[best_runs(runs.loc[points.index]).index]
