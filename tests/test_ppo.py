@@ -220,8 +220,8 @@ class Interrupted(Exception):
     pass
 
 
-def test_resume_from_a_checkpoint_finishes_at_the_budget(tmp_path, monkeypatch):
-    spec = make_spec(arch="mlp-0-0")
+def train_until_the_first_checkpoint(spec, workdir, monkeypatch):
+    """Train ``spec`` in ``workdir`` and stop it right after its first checkpoint, as a kill."""
     record = ppo._CurveCheckpoint._record_if_due
 
     def record_then_stop(self):
@@ -231,8 +231,13 @@ def test_resume_from_a_checkpoint_finishes_at_the_budget(tmp_path, monkeypatch):
 
     monkeypatch.setattr(ppo._CurveCheckpoint, "_record_if_due", record_then_stop)
     with pytest.raises(Interrupted):
-        ppo.train(spec, tmp_path)
+        ppo.train(spec, workdir)
     monkeypatch.undo()
+
+
+def test_resume_from_a_checkpoint_finishes_at_the_budget(tmp_path, monkeypatch):
+    spec = make_spec(arch="mlp-0-0")
+    train_until_the_first_checkpoint(spec, tmp_path, monkeypatch)
     interrupted = ppo.load_champion(tmp_path / ppo.MODEL_FILE)
     assert interrupted.num_timesteps == ROLLOUT
 
@@ -249,17 +254,7 @@ def test_resume_from_a_checkpoint_finishes_at_the_budget(tmp_path, monkeypatch):
 def test_a_killed_and_resumed_run_is_bit_identical_to_an_uninterrupted_one(paper_run, tmp_path,
                                                                           monkeypatch):
     spec, _, uninterrupted = paper_run
-    record = ppo._CurveCheckpoint._record_if_due
-
-    def record_then_die(self):
-        record(self)
-        if self.curve:
-            raise Interrupted
-
-    monkeypatch.setattr(ppo._CurveCheckpoint, "_record_if_due", record_then_die)
-    with pytest.raises(Interrupted):
-        ppo.train(spec, tmp_path)
-    monkeypatch.undo()
+    train_until_the_first_checkpoint(spec, tmp_path, monkeypatch)
     torch.manual_seed(12345)  # whatever ran in between: the checkpoint restores every generator
     np.random.seed(12345)
     resumed = ppo.train(spec, tmp_path)
