@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from cpgmlp import runs
+from cpgmlp.analysis import RUN_COLUMNS, UNCHECKED, collect_runs
 from cpgmlp.physics import SpiderSim
 from cpgmlp.rollout import rollout
 
@@ -69,15 +70,15 @@ def test_episode_table_round_trips_exactly(tmp_path):
 
 
 def test_collect_runs_names_missing_and_corrupt_runs(finished_run, tmp_path):
-    table = runs.collect_runs([finished_run])
-    assert list(table.columns) == list(runs.RUN_COLUMNS)
+    table = collect_runs([finished_run])
+    assert list(table.columns) == list(RUN_COLUMNS)
     assert table.loc[0, "condition"] == "cma-cpg-0" and table.loc[0, "group"] == "CMA/CPG"
     corrupt = tmp_path / "corrupt"
     corrupt.mkdir()
     (corrupt / runs.SUMMARY).write_text("{not json")
     missing = tmp_path / "missing"
     with pytest.raises(ValueError, match="2 unusable") as error:
-        runs.collect_runs([finished_run, corrupt, missing])
+        collect_runs([finished_run, corrupt, missing])
     assert "corrupt" in str(error.value) and "missing" in str(error.value)
 
 
@@ -94,7 +95,7 @@ def test_summary_holds_the_champions_physics_checks(finished_run):
     checks = summary["physics_checks"]
     assert checks["flags"] == [] and checks["mujoco_warnings"] == {}
     assert set(checks["non_finite_terms"]) == {"speed", "gym", "kernels"}
-    assert runs.collect_runs([finished_run]).loc[0, "flags"] == ""
+    assert collect_runs([finished_run]).loc[0, "flags"] == ""
 
 
 def test_physics_checks_are_added_to_an_older_summary_only_if_it_replays(finished_run, tmp_path):
@@ -105,7 +106,7 @@ def test_physics_checks_are_added_to_an_older_summary_only_if_it_replays(finishe
     summary = runs.read_summary(old)
     checks = summary.pop("physics_checks")
     runs.write_json_atomic(old / runs.SUMMARY, summary)
-    assert runs.collect_runs([old]).loc[0, "flags"] == runs.UNCHECKED
+    assert collect_runs([old]).loc[0, "flags"] == UNCHECKED
     assert runs.add_physics_checks(old) == checks
     assert runs.read_summary(old) == runs.read_summary(finished_run)
     tampered = {**summary, "metrics": {**summary["metrics"], "gym": 1.0}}
@@ -118,10 +119,10 @@ def test_physics_checks_are_added_to_an_older_summary_only_if_it_replays(finishe
 def test_collect_runs_names_a_run_made_otherwise_than_expected(finished_run):
     expected = {"reward": "gym", "trainer": "cma", "arch": "cpg-0", "seed": 2,
                 "profile": "paper", "servo": "legacy", "budget": 10}
-    assert len(runs.collect_runs([finished_run], [expected])) == 1
+    assert len(collect_runs([finished_run], [expected])) == 1
     for key, value in (("servo", "early"), ("budget", 10_000), ("seed", 3), ("arch", "cpg-2")):
         with pytest.raises(ValueError, match=f"has {key} .* instead of {value!r}"):
-            runs.collect_runs([finished_run], [{**expected, key: value}])
+            collect_runs([finished_run], [{**expected, key: value}])
 
 
 def test_provenance_names_the_machine_and_every_attempt(finished_run):

@@ -16,7 +16,8 @@ from typing import Any
 
 import pandas as pd
 
-from cpgmlp.runs import UNCHECKED, default_budget
+from cpgmlp.analysis.aggregate import UNCHECKED
+from cpgmlp.runs import default_budget
 from cpgmlp.workflow import PAPER_SEEDS
 
 REPORT_TABLES = ("table1", "table2_summary", "table2_cross", "tests", "tests_exact",

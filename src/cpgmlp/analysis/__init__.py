@@ -2,7 +2,7 @@
 statistics, the paper comparison, the servo calibration, gait diversity, figures and table files.
 Functions on pandas DataFrames."""
 
-from cpgmlp.analysis.aggregate import RUN_COLUMNS, check_runs, load_runs
+from cpgmlp.analysis.aggregate import RUN_COLUMNS, UNCHECKED, check_runs, collect_runs, load_runs
 from cpgmlp.analysis.champions import champion_runs, champions
 from cpgmlp.analysis.columns import CROSS_COLUMNS, SUMMARY_COLUMNS, Column, column_values
 from cpgmlp.analysis.cross_performance import cross_performance_matrix
@@ -38,6 +38,7 @@ __all__ = [
     "RUN_COLUMNS",
     "SUBGROUPS",
     "SUMMARY_COLUMNS",
+    "UNCHECKED",
     "Column",
     "GaitPCA",
     "add_impact",
@@ -48,6 +49,7 @@ __all__ = [
     "champion_runs",
     "champions",
     "check_runs",
+    "collect_runs",
     "column_tests",
     "column_values",
     "compare_with_paper",

@@ -1,14 +1,19 @@
-"""Reading the aggregated run table ``data/aggregate/runs.csv`` (one row per run), with checks."""
+"""The run table ``runs.csv``, one row per finished run: made from the run folders
+(:func:`collect_runs`, which checks each against what its config expects) and read back with
+checks (:func:`load_runs`)."""
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
 import pandas as pd
 
 from cpgmlp.analysis.labels import GROUPS, SUBGROUPS, arch_key
+from cpgmlp.conditions import parse_condition
 from cpgmlp.rewards import REWARDS
-from cpgmlp.runs import RUN_COLUMNS
+from cpgmlp.runs import SUMMARY, read_summary
 from cpgmlp.trainers import TRAINERS
 
 TEXT_COLUMNS = ("reward", "trainer", "arch", "condition", "group", "subgroup", "profile",
@@ -48,3 +53,56 @@ def load_runs(csv: str | Path) -> pd.DataFrame:
     frame = pd.read_csv(csv, dtype={name: str for name in TEXT_COLUMNS},
                         keep_default_na=False, na_values={name: [""] for name in FLOAT_COLUMNS})
     return check_runs(frame, source=str(csv))
+
+
+RUN_COLUMNS = ("reward", "trainer", "arch", "condition", "group", "subgroup", "seed", "params",
+               "speed", "gym", "kernels", "wall_time_s", "profile", "servo", "flags", "run")
+"""Columns of ``runs.csv``: one row per finished run."""
+
+
+def run_row(out: Path, expected: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """The ``runs.csv`` row of a finished run; ``ValueError`` naming the path if unusable or if
+    its summary differs from ``expected`` (summary keys and the values they must hold)."""
+    record = read_summary(out)
+    mismatched = [f"{key} {record.get(key)!r} instead of {value!r}"
+                  for key, value in (expected or {}).items() if record.get(key) != value]
+    if mismatched:
+        raise ValueError(f"{str(Path(out) / SUMMARY)!r} has {', '.join(mismatched)}")
+    try:
+        condition = parse_condition(record["condition"])
+        return {
+            "reward": record["reward"], "trainer": record["trainer"], "arch": record["arch"],
+            "condition": condition.name, "group": condition.group,
+            "subgroup": condition.subgroup, "seed": int(record["seed"]),
+            "params": int(record["params"]), **{k: float(record["metrics"][k])
+                                                 for k in ("speed", "gym", "kernels")},
+            "wall_time_s": float(record["wall_time_s"]), "profile": record["profile"],
+            "servo": record["servo"], "flags": physics_flags(record), "run": str(out),
+        }
+    except (KeyError, TypeError, ValueError) as error:
+        raise ValueError(f"corrupt {str(Path(out) / SUMMARY)!r}: {error!r}") from None
+
+
+def collect_runs(folders: Sequence[Path],
+                 expected: Sequence[Mapping[str, Any]] | None = None) -> pd.DataFrame:
+    """One row per run folder; ``expected`` holds, per folder, the summary values it must
+    have. Every missing, corrupt or mismatched run is named in one ``ValueError``."""
+    rows, problems = [], []
+    for i, folder in enumerate(folders):
+        try:
+            rows.append(run_row(Path(folder), None if expected is None else expected[i]))
+        except ValueError as error:
+            problems.append(str(error))
+    if problems:
+        raise ValueError(f"{len(problems)} unusable run(s): " + "; ".join(problems))
+    return pd.DataFrame(rows, columns=list(RUN_COLUMNS))
+
+
+UNCHECKED = "unchecked"
+"""The ``flags`` of a run whose summary has no physics checks."""
+
+
+def physics_flags(record: dict[str, Any]) -> str:
+    """The physics flags of a run's summary, joined by ``;`` ("" if none)."""
+    checks = record.get("physics_checks")
+    return UNCHECKED if checks is None else ";".join(checks["flags"])

@@ -165,7 +165,8 @@ def off_cells(cells: pd.DataFrame, servo: str) -> pd.DataFrame:
 def load_calibration_runs(root: str | Path) -> pd.DataFrame:
     """The run table of every servo set's calibration runs under ``root``
     (``<root>/<servo>/runs/...``), one row per finished run."""
-    from cpgmlp.runs import SUMMARY, collect_runs
+    from cpgmlp.analysis.aggregate import collect_runs
+    from cpgmlp.runs import SUMMARY
 
     folders = sorted(path.parent for path in Path(root).glob(f"*/runs/*/*/seed-*/{SUMMARY}"))
     if not folders:
