@@ -1,0 +1,227 @@
+"""The sections of the report page, each as HTML from the analysis tables, figures and runs.
+
+``report.ipynb`` displays them in order (:func:`page`); :mod:`cpgmlp.report` holds the HTML
+helpers and the check of a rendered report.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+from collections.abc import Mapping, Sequence
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from cpgmlp import report, workflow
+from cpgmlp.analysis import paper_numbers
+from cpgmlp.analysis.stats import TEST_METHOD
+from cpgmlp.quirks import DESCRIPTIONS, NOT_REPLICATED, QUIRKS
+from cpgmlp.quirks import profile as named_profile
+from cpgmlp.runs import git_commit, versions
+
+FIGURES = {
+    "robot": ("fig-robot", "The robot: spider45",
+              "The paper's Figure 1, rendered offscreen by MuJoCo (cpgmlp render)."),
+    "performance_vs_params": ("fig-performance", "Performance against the number of parameters",
+                              "One row per reward (runs trained on it), one panel per group, "
+                              "colour = sub-group; median over seeds with min–max band; dotted "
+                              "lines: the group's best-median architecture."),
+    "impact_vs_params": ("fig-impact", "Parameter Impact against the number of parameters",
+                         "I_r = normalised R_r / log10(params), as the performance figure."),
+    "violins": ("fig-violins", "Each group's best architecture, with the tests' stars",
+                "Violins of the runs of each group's best architecture per column; brackets: "
+                "Bonferroni-corrected Mann–Whitney U (asymptotic)."),
+    "diversity_pca": ("fig-diversity", "Gait diversity: PCA of the 16 gait values",
+                      "Per group one KDE contour at the 5 % level of the joint density; points: "
+                      "every run; large markers: the best run per (group, reward)."),
+}
+"""Each figure's section id, heading and caption, in the report's order."""
+
+
+def settings(config: Mapping[str, Any], config_files: Sequence[str], runs: pd.DataFrame,
+             expected: Sequence[workflow.Run], report_root: str | Path) -> str:
+    """The title, what the config is for, a link to docs/methods.md and the settings."""
+    title = report.report_title(config)
+    methods = os.path.relpath(Path("docs") / "methods.md", report_root)
+    banner = ('<p style="background:#fdd;padding:0.5em;font-weight:bold">Smoke test: tiny '
+              "budgets and few seeds exercise every step of the workflow; its numbers are not "
+              "results.</p>" if report.is_smoke(config) else "")
+    rows = {"config": config["name"], "config files": ", ".join(config_files),
+            "profile": config["profile"],
+            "quirks on": ", ".join(named_profile(config["profile"]).quirks) or "none",
+            "servo set": config["servo"], "rewards": ", ".join(config["rewards"]),
+            "conditions": workflow.conditions_text(config),
+            "seeds": ", ".join(map(str, config["seeds"])),
+            "budgets": f'cma {config["budgets"]["cma"]} evaluations, '
+                       f'ppo {config["budgets"]["ppo"]} timesteps',
+            "runs": f"{len(runs)} of {len(expected)} expected"}
+    table = pd.DataFrame({"setting": list(rows), "value": list(rows.values())})
+    return (f"<script>document.title = {json.dumps(title)};</script>"
+            f'<section id="config"><h1>{title}</h1>{banner}<p>{config["description"]}</p>'
+            f'<p>How each number is computed: <a href="{methods}">docs/methods.md</a>.</p>'
+            f"{table.to_html(index=False, border=0)}</section>")
+
+
+def table1(table: pd.DataFrame) -> str:
+    return report.table_html(
+        table, "table-1", "Table 1: parameters per architecture",
+        "Computed from the implementations (cpgmlp.conditions.table1). CMA-ES trains the genome; "
+        "the PPO count includes the critic and the log-std. –: not trained with that trainer.")
+
+
+def table2(comparison: pd.DataFrame) -> str:
+    """Both halves of Table 2, ours beside the paper's."""
+    same = comparison.groupby("table")["same_arch"].agg(["sum", "size"])
+    legend = ("Each cell: ours beside the paper's (median over seeds of the group's best "
+              "architecture, and that architecture; n: its runs). Bold: the best group of the "
+              f"column; *: better than both other groups, {TEST_METHOD}, corrected p ≤ 0.05.")
+    left = report.table_html(
+        report.side_by_side(comparison, "summary"), "table-2-left",
+        "Table 2, left: performance R and Parameter Impact I of the runs trained on each reward",
+        f'{legend} Same architecture as the paper in {same.loc["summary", "sum"]} of '
+        f'{same.loc["summary", "size"]} cells.', index=True, escape=False)
+    right = report.table_html(
+        report.side_by_side(comparison, "cross"), "table-2-right",
+        "Table 2, right: cross-performance, column A/B = metric A of the runs trained on B",
+        "The paper's caption says the reverse; its numbers are this way. Bold: the highest "
+        f'median of the column. Same architecture as the paper in {same.loc["cross", "sum"]} of '
+        f'{same.loc["cross", "size"]} cells.', index=True, escape=False)
+    return left + right
+
+
+def tests(asymptotic: pd.DataFrame, exact: pd.DataFrame) -> str:
+    """Every Mann–Whitney test, the paper's method beside the exact test."""
+    merged = asymptotic.merge(exact[["column", "group_a", "group_b", "p_corrected"]],
+                              on=["column", "group_a", "group_b"], suffixes=("", "_exact"))
+    columns = ["column", "group_a", "arch_a", "group_b", "arch_b", "n_a", "n_b", "u", "p_raw",
+               "p_corrected", "stars", "a12", "p_corrected_exact"]
+    return report.table_html(
+        merged[columns], "table-tests",
+        "Mann–Whitney U tests between the groups' best architectures",
+        f"{TEST_METHOD[0].upper()}{TEST_METHOD[1:]}; p_raw, p_corrected: that test; a12: "
+        "Vargha–Delaney Â12 of group A over B; p_corrected_exact: the exact test, "
+        "Bonferroni-corrected.")
+
+
+def physics_checks(runs: pd.DataFrame) -> str:
+    """How many champions per group raise a physics flag, and which."""
+    counts, flagged = report.physics_check_summary(runs)
+    html = report.table_html(
+        counts, "physics-checks", "Physics checks of every champion",
+        "Each champion's final episode is replayed one physics step at a time "
+        "(cpgmlp.diagnostics): MuJoCo's warnings, the deepest contact penetration, the core's "
+        "highest point and its fastest and mean horizontal speed, against bounds a servo-driven "
+        "gait stays within (docs/methods.md §10). A flagged champion moves in a way the robot "
+        "cannot without exploiting the simulation; its numbers count in every table, as in the "
+        "paper, and are listed here.")
+    return html + (flagged.to_html(index=False, border=0) if len(flagged) else "")
+
+
+def calibration(root: str | Path) -> str:
+    """The servo calibration: each set's runs on the paper's cells, the scores, the decisions."""
+    from cpgmlp.analysis import calibration as rule
+
+    runs = rule.load_calibration_runs(root)
+    cells = rule.calibration_cells(runs)
+    scored = rule.scores(cells)
+    verdicts = "".join(f"<li><b>{d.family}</b>: {d.chosen}. {d.reason}.</li>"
+                       for d in (rule.decide(scored, family) for family in rule.FAMILIES))
+    html = report.table_html(
+        rule.cell_table(cells, runs), "calibration",
+        "Servo calibration: our runs on the paper's champion cells of Table 2",
+        "CMA-ES at the paper's budget with each servo set (docs/methods.md §11); the cross cells "
+        "come from the same runs' final episodes. × paper: our median over the paper's. "
+        "Flagged runs: champions whose physics checks fail (docs/methods.md §10).")
+    return (html + scored.to_html(index=False, border=0, float_format="{:.3f}".format)
+            + "<p>Score: median over the cells of |log(ours / paper)|; seed_min, seed_max: the "
+            "same over each seed's values; within_factor: cells within a factor "
+            f"{rule.FACTOR} of the paper.</p><ul>{verdicts}</ul>")
+
+
+def figures(folder: str | Path) -> str:
+    return "".join(report.figure_html(Path(folder) / f"{name}.png", *texts)
+                   for name, texts in FIGURES.items())
+
+
+def gait_and_cross_performance(gait_pca: pd.DataFrame, cross_performance: pd.DataFrame) -> str:
+    paper = paper_numbers()["gait_pca_explained_variance_ratio"]
+    ratios = gait_pca.set_index("component")["explained_variance_ratio"]
+    return report.table_html(
+        gait_pca, "table-gait-pca", "Gait PCA: explained variance and loadings",
+        f"Explained variance ratios: ours {ratios.iloc[0]:.1%} and {ratios.iloc[1]:.1%}; the "
+        f"paper's {paper[0]:.1%} and {paper[1]:.1%}.") + report.table_html(
+        cross_performance, "table-cross-performance", "Cross-performance of every condition",
+        "Median over seeds of each metric in the final episode, per reward trained on.")
+
+
+def quirks_and_errata(profile: str) -> str:
+    """The quirks of the authors' code (on or off here), what is not replicated, the errata."""
+    on = set(named_profile(profile).quirks)
+    table = pd.DataFrame({"quirk": list(QUIRKS),
+                          f"in this config ({profile})": ["on" if q in on else "off"
+                                                          for q in QUIRKS],
+                          "what it does": [DESCRIPTIONS[q] for q in QUIRKS]})
+    missing = "".join(f"<li>{text}</li>" for text in NOT_REPLICATED)
+    errata = "".join(f"<li>{text}</li>" for text in report.ERRATA)
+    return ('<section id="quirks"><h2>Quirks of the authors’ released code</h2>'
+            "<p>Named switches, all on in the paper profile and all off in the corrected "
+            f"profile.</p>{table.to_html(index=False, border=0)}"
+            f"<h3>Known and not replicated</h3><ul>{missing}</ul></section>"
+            '<section id="errata"><h2>Paper errata: where we follow the code</h2>'
+            f"<ul>{errata}</ul></section>")
+
+
+def provenance(config: Mapping[str, Any], config_files: Sequence[str],
+               made_with: Mapping[str, Any]) -> str:
+    """What the runs and the report were made with (``made_with``: the runs' provenance)."""
+    builder = {**versions(), **{name: metadata.version(name)
+                                for name in ("snakemake", "papermill", "nbconvert")}}
+    rows = [("config", config["name"]), ("config files", ", ".join(config_files)),
+            ("profile", config["profile"]), ("servo set", config["servo"]),
+            ("budgets", f'cma {config["budgets"]["cma"]} evaluations, ppo '
+                        f'{config["budgets"]["ppo"]} timesteps'),
+            ("seeds", ", ".join(map(str, config["seeds"]))),
+            *((f"runs: {key}", "; ".join(f"{value} ({count})" for value, count in
+                                          made_with[key].items()))
+              for key in ("profile", "servo", "budget", "stop_reason", "git_commit", "host",
+                          "versions")),
+            ("runs: training wall time (sum)", f'{made_with["wall_time_s"] / 3600:.2f} h'),
+            ("report: git commit", str(git_commit())), ("report: host", platform.node()),
+            ("report: versions", ", ".join(f"{k} {v}" for k, v in builder.items()))]
+    return report.table_html(pd.DataFrame(rows, columns=["what", "value"]), "provenance",
+                             "Provenance")
+
+
+def wall_time(expected: Sequence[workflow.Run], data_root: str | Path) -> str:
+    benchmarks, missing = workflow.read_benchmarks(expected, data_root)
+    note = (f"{len(missing)} training job(s) have no benchmark file (made outside the workflow)."
+            if missing else "")
+    table = workflow.wall_time_by_group(benchmarks) if len(benchmarks) else pd.DataFrame()
+    return report.table_html(
+        table, "wall-time", "Wall time of the training jobs per group",
+        "From Snakemake's benchmark files: jobs, total wall and CPU hours, median and maximum "
+        f"minutes per job. {note}")
+
+
+def page(config: Mapping[str, Any], config_files: Sequence[str], runs: pd.DataFrame,
+         made_with: Mapping[str, Any], report_root: str | Path) -> list[str]:
+    """Every section of the report, in order, from the tables and figures under
+    ``report_root``."""
+    root = Path(report_root)
+    table = {name: pd.read_csv(root / "tables" / f"{name}.csv") for name in report.REPORT_TABLES}
+    expected = workflow.expand_runs(config["rewards"], config["conditions"], config["seeds"])
+    sections = [settings(config, config_files, runs, expected, root), table1(table["table1"]),
+                table2(table["paper_comparison"]), tests(table["tests"], table["tests_exact"]),
+                physics_checks(runs)]
+    if config.get("calibration_root"):
+        sections.append(calibration(config["calibration_root"]))
+    sections += [figures(root / "figures"),
+                 gait_and_cross_performance(table["gait_pca"], table["cross_performance"]),
+                 quirks_and_errata(config["profile"]),
+                 provenance(config, config_files, made_with),
+                 wall_time(expected, config["data_root"])]
+    return sections
