@@ -22,7 +22,7 @@ properties:
     description: true if the numbers are not results (the report says so in its title)
     type: boolean
   profile:
-    description: quirk switches of docs/methods.md §8 (cpgmlp.profiles.PROFILES)
+    description: quirk profile, the quirk switches of docs/methods.md §8 (cpgmlp.quirks.PROFILES)
     enum: [paper, corrected]
   servo:
     description: servo constants set (cpgmlp.robot.SERVO_SETS)
