@@ -72,12 +72,14 @@ rule diversity:
 
 
 rule figures:
-    """Performance and Parameter Impact against the parameter count; violins with stars."""
+    """Performance and Parameter Impact against the parameter count; violins with stars; the
+    learning curves (from each run folder's curve.csv)."""
     input:
         notebook=notebook("figures"),
         runs=f"{DATA}/aggregate/runs.csv",
+        curves=run_folders(),
     output:
-        figures("performance_vs_params", "impact_vs_params", "violins"),
+        figures("performance_vs_params", "impact_vs_params", "violins", "learning_curves"),
         notebook=executed("figures"),
     log:
         stage_log("figures"),

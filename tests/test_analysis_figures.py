@@ -74,3 +74,30 @@ def test_diversity_figure(runs: pd.DataFrame, tmp_path: Path) -> None:
     figure = diversity_figure(runs, pca, tmp_path / "diversity")
     assert_written(figure, tmp_path / "diversity")
     assert "%" in figure.axes[0].get_xlabel()
+
+
+def test_learning_curves_read_each_runs_curve_in_its_unit(tmp_path):
+    from cpgmlp.analysis import curve_bands, learning_curve_figure, learning_curves
+
+    folders = []
+    for trainer, seed, values in (("cma", 1, [1.0, 2.0]), ("cma", 2, [3.0]), ("ppo", 1, [0.5])):
+        folder = tmp_path / f"{trainer}-{seed}"
+        folder.mkdir()
+        if trainer == "cma":
+            curve = pd.DataFrame({"evaluations": [10, 20][:len(values)], "champion": values})
+        else:
+            curve = pd.DataFrame({"timesteps": [2048], "speed": values, "gym": [9.0],
+                                  "kernels": [9.0]})
+        curve.to_csv(folder / "curve.csv", index=False)
+        folders.append({"reward": "speed", "trainer": trainer, "seed": seed, "run": str(folder),
+                        "group": "CMA/CPG" if trainer == "cma" else "PPO/MLP",
+                        "condition": f"{trainer}-x"})
+    curves = learning_curves(pd.DataFrame(folders))
+    assert curves["spent"].tolist() == [10, 20, 10, 2048] and curves["value"].tolist() == [
+        1.0, 2.0, 3.0, 0.5]
+    bands = curve_bands(curves)
+    cma = bands[bands["condition"] == "cma-x"]
+    # Seed 2 stopped after 10 evaluations: its last value carries on to 20.
+    assert cma["median"].tolist() == [2.0, 2.5]
+    learning_curve_figure(bands, tmp_path / "curves.png")
+    assert (tmp_path / "curves.png").stat().st_size > 1000

@@ -24,11 +24,12 @@ REPORT_TABLES = ("table1", "table2_summary", "table2_cross", "tests", "tests_exa
                  "paper_comparison", "cross_performance", "gait_pca")
 """Tables in ``<report_root>/tables/``, each as ``.csv`` and ``.tex``."""
 REPORT_FIGURES = ("robot", "performance_vs_params", "impact_vs_params", "violins",
-                  "diversity_pca")
+                  "learning_curves", "diversity_pca")
 """Figures in ``<report_root>/figures/``, each as ``.png`` and ``.pdf``."""
 REPORT_SECTIONS = ("config", "table-1", "table-2-left", "table-2-right", "table-tests",
                    "physics-checks",
-                   "fig-robot", "fig-performance", "fig-impact", "fig-violins", "fig-diversity",
+                   "fig-robot", "fig-performance", "fig-impact", "fig-violins",
+                   "fig-learning-curves", "fig-diversity",
                    "table-gait-pca", "table-cross-performance", "quirks", "errata", "provenance",
                    "wall-time")
 """The ``id`` of every section ``index.html`` must hold."""

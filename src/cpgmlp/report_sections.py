@@ -35,6 +35,10 @@ FIGURES = {
     "violins": ("fig-violins", "Each group's best architecture, with the tests' stars",
                 "Violins of the runs of each group's best architecture per column; brackets: "
                 "Bonferroni-corrected Mann–Whitney U (asymptotic)."),
+    "learning_curves": ("fig-learning-curves", "Learning curves",
+                        "Per condition, the trained reward against the budget spent: CMA-ES's "
+                        "best so far, PPO's deterministic policy at each tenth of its budget; "
+                        "median over seeds with the interquartile band, coloured by group."),
     "diversity_pca": ("fig-diversity", "Gait diversity: PCA of the 16 gait values",
                       "Per group one KDE contour at the 5 % level of the joint density; points: "
                       "every run; large markers: the best run per (group, reward)."),

@@ -6,6 +6,7 @@ from cpgmlp.analysis.aggregate import RUN_COLUMNS, UNCHECKED, check_runs, collec
 from cpgmlp.analysis.champions import champion_runs, champions
 from cpgmlp.analysis.columns import CROSS_COLUMNS, SUMMARY_COLUMNS, Column, column_values
 from cpgmlp.analysis.cross_performance import cross_performance_matrix
+from cpgmlp.analysis.curves import curve_bands, learning_curves
 from cpgmlp.analysis.diversity import (
     FEATURES,
     GaitPCA,
@@ -21,6 +22,7 @@ from cpgmlp.analysis.export import table2_layout, write_table, write_tables
 from cpgmlp.analysis.figures import (
     diversity_figure,
     impact_figure,
+    learning_curve_figure,
     performance_figure,
     violin_figure,
 )
@@ -54,6 +56,7 @@ __all__ = [
     "column_values",
     "compare_with_paper",
     "cross_performance_matrix",
+    "curve_bands",
     "diversity_figure",
     "fit_sinusoid",
     "foot_features",
@@ -62,6 +65,8 @@ __all__ = [
     "gait_table",
     "group_tests",
     "impact_figure",
+    "learning_curve_figure",
+    "learning_curves",
     "load_runs",
     "mann_whitney",
     "paper_label",

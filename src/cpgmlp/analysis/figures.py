@@ -15,11 +15,13 @@ import seaborn as sns
 from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
 
 from cpgmlp.analysis.champions import champion_runs, champions
 from cpgmlp.analysis.columns import SUMMARY_COLUMNS, Column, column_values
 from cpgmlp.analysis.diversity import GaitPCA, best_runs
-from cpgmlp.analysis.labels import GROUPS, SUBGROUPS, paper_label
+from cpgmlp.analysis.labels import GROUPS, REWARD_SUFFIX, SUBGROUPS, paper_label
+from cpgmlp.rewards import REWARDS
 
 GROUP_COLOURS = dict(zip(GROUPS, sns.color_palette("tab10", 3), strict=True))
 """CPGs blue, CMA-ES MLPs orange, PPO MLPs green, as in the paper."""
@@ -173,4 +175,29 @@ def diversity_figure(runs: pd.DataFrame, pca: GaitPCA, path: str | Path) -> Figu
     ratio = pca.explained_variance_ratio
     ax.set(xlabel=f"PC1 ({ratio['PC1']:.1%} of variance)",
            ylabel=f"PC2 ({ratio['PC2']:.1%} of variance)")
+    return _save(figure, path)
+
+
+def learning_curve_figure(bands: pd.DataFrame, path: str | Path) -> Figure:
+    """One row per reward, one panel per trainer (its budget unit on x): per condition the median
+    over seeds of the trained reward's value with its interquartile band, coloured by group.
+    ``bands`` is :func:`cpgmlp.analysis.curves.curve_bands`."""
+    rewards = [reward for reward in REWARDS if reward in set(bands["reward"])]
+    units = {"CMA": "evaluations", "PPO": "timesteps"}
+    figure = _figure(9.0, 2.8 * max(1, len(rewards)))
+    axes = figure.subplots(max(1, len(rewards)), 2, squeeze=False)
+    for row, reward in zip(axes, rewards, strict=True):
+        for ax, (trainer, unit) in zip(row, units.items(), strict=True):
+            mine = bands[(bands["reward"] == reward) & bands["group"].str.startswith(trainer)]
+            if mine.empty:
+                ax.text(0.5, 0.5, "not run", ha="center", va="center", transform=ax.transAxes)
+            for (group, _), line in mine.groupby(["group", "condition"], sort=False):
+                colour = GROUP_COLOURS[group]
+                ax.plot(line["spent"], line["median"], color=colour, lw=0.9, alpha=0.8)
+                ax.fill_between(line["spent"], line["q1"], line["q3"], color=colour, alpha=0.15,
+                                lw=0)
+            ax.set(xlabel=unit, ylabel=_math(f"R_{REWARD_SUFFIX[reward]}"),
+                   title=f"{trainer} on {_math(f'R_{REWARD_SUFFIX[reward]}')}")
+    handles = [Line2D([], [], color=colour, label=group) for group, colour in GROUP_COLOURS.items()]
+    figure.legend(handles=handles, loc="outside lower center", ncols=len(handles))
     return _save(figure, path)
