@@ -6,13 +6,14 @@
 rule stats:
     """Table 1 (from the implementations), Table 2 left and right, the Mann-Whitney tests
     (asymptotic with continuity correction, as the paper's tooling; and exact), and every cell of
-    Table 2 beside the paper's."""
+    Table 2 beside the paper's; the metrics of an untrained robot (still, random actions)."""
     input:
         notebook=notebook("stats"),
         runs=f"{DATA}/aggregate/runs.csv",
     output:
         tables(
-            "table1", "table2_summary", "table2_cross", "tests", "tests_exact", "paper_comparison"
+            "table1", "table2_summary", "table2_cross", "tests", "tests_exact", "paper_comparison",
+            "baselines",
         ),
         notebook=executed("stats"),
     log:
@@ -20,7 +21,7 @@ rule stats:
     params:
         python=PYTHON,
         papermill=PAPERMILL,
-        parameters=analysis_parameters(tables=True),
+        parameters=analysis_parameters(tables=True, servo=config["servo"]),
     conda:
         "envs/cpgmlp.yaml"
     shell:
@@ -86,7 +87,7 @@ rule figures:
     params:
         python=PYTHON,
         papermill=PAPERMILL,
-        parameters=analysis_parameters(figures=True),
+        parameters=analysis_parameters(figures=True, servo=config["servo"]),
     conda:
         "envs/cpgmlp.yaml"
     shell:

@@ -101,3 +101,18 @@ def test_learning_curves_read_each_runs_curve_in_its_unit(tmp_path):
     assert cma["median"].tolist() == [2.0, 2.5]
     learning_curve_figure(bands, tmp_path / "curves.png")
     assert (tmp_path / "curves.png").stat().st_size > 1000
+
+
+def test_untrained_baselines():
+    from cpgmlp.analysis import baselines
+    from cpgmlp.episode import EPISODE_DURATION, EPISODE_STEPS
+    from cpgmlp.rewards import rest_reward
+
+    table = baselines("legacy").set_index("baseline")
+    still, random = table.iloc[0], table.iloc[1]
+    assert abs(still["speed"]) < 1e-9  # the servos hold the spawn pose
+    # Standing still earns the kernels at rest at every step: the paper's PPO R_k of 5.02.
+    rest = rest_reward("kernels", [0.0, 0.0, 0.075])
+    assert still["kernels"] == pytest.approx(rest * EPISODE_STEPS / EPISODE_DURATION, rel=1e-3)
+    assert round(still["kernels"], 2) == 5.02
+    assert random["gym"] < still["gym"] < 0  # random actions pay the action-change penalty

@@ -21,12 +21,13 @@ from cpgmlp.runs import default_budget
 from cpgmlp.workflow import PAPER_SEEDS
 
 REPORT_TABLES = ("table1", "table2_summary", "table2_cross", "tests", "tests_exact",
-                 "paper_comparison", "cross_performance", "gait_pca")
+                 "paper_comparison", "baselines", "cross_performance", "gait_pca")
 """Tables in ``<report_root>/tables/``, each as ``.csv`` and ``.tex``."""
 REPORT_FIGURES = ("robot", "performance_vs_params", "impact_vs_params", "violins",
                   "learning_curves", "diversity_pca")
 """Figures in ``<report_root>/figures/``, each as ``.png`` and ``.pdf``."""
-REPORT_SECTIONS = ("config", "table-1", "table-2-left", "table-2-right", "table-tests",
+REPORT_SECTIONS = ("config", "table-1", "table-2-left", "table-2-right", "baselines",
+                   "table-tests",
                    "physics-checks",
                    "fig-robot", "fig-performance", "fig-impact", "fig-violins",
                    "fig-learning-curves", "fig-diversity",

@@ -29,7 +29,8 @@ FIGURES = {
     "performance_vs_params": ("fig-performance", "Performance against the number of parameters",
                               "One row per reward (runs trained on it), one panel per group, "
                               "colour = sub-group; median over seeds with min–max band; dotted "
-                              "lines: the group's best-median architecture."),
+                              "lines: the group's best-median architecture; grey lines: the "
+                              "untrained baselines (dashed: still, dash-dotted: random)."),
     "impact_vs_params": ("fig-impact", "Parameter Impact against the number of parameters",
                          "I_r = normalised R_r / log10(params), as the performance figure."),
     "violins": ("fig-violins", "Each group's best architecture, with the tests' stars",
@@ -95,6 +96,14 @@ def table2(comparison: pd.DataFrame) -> str:
         f'median of the column. Same architecture as the paper in {same.loc["cross", "sum"]} of '
         f'{same.loc["cross", "size"]} cells.', index=True, escape=False)
     return left + right
+
+
+def baselines(table: pd.DataFrame) -> str:
+    return report.table_html(
+        table, "baselines", "Untrained baselines",
+        "The three metrics of a robot that holds its spawn pose (zero actions) and of one driven "
+        "by uniformly random actions, on this config's servo set: a trained value below them "
+        "is no gait at all (a PPO policy that stands still scores the first row's R_k).")
 
 
 def tests(asymptotic: pd.DataFrame, exact: pd.DataFrame) -> str:
@@ -219,7 +228,8 @@ def page(config: Mapping[str, Any], config_files: Sequence[str], runs: pd.DataFr
     table = {name: pd.read_csv(root / "tables" / f"{name}.csv") for name in report.REPORT_TABLES}
     expected = workflow.expand_runs(config["rewards"], config["conditions"], config["seeds"])
     sections = [settings(config, config_files, runs, expected, root), table1(table["table1"]),
-                table2(table["paper_comparison"]), tests(table["tests"], table["tests_exact"]),
+                table2(table["paper_comparison"]), baselines(table["baselines"]),
+                tests(table["tests"], table["tests_exact"]),
                 physics_checks(runs)]
     if config.get("calibration_root"):
         sections.append(calibration(config["calibration_root"]))

@@ -64,9 +64,12 @@ def _groups(frame: pd.DataFrame) -> list[str]:
     return [group for group in GROUPS if group in set(frame["group"])]
 
 
-def _versus_params(runs: pd.DataFrame, columns: Sequence[Column], path: str | Path) -> Figure:
+def _versus_params(runs: pd.DataFrame, columns: Sequence[Column], path: str | Path,
+                   baselines: pd.DataFrame | None = None) -> Figure:
     """One row per column, one panel per group: median over seeds per architecture against the
-    parameter count (log x) per sub-group, min–max band, the champion marked by dotted lines."""
+    parameter count (log x) per sub-group, min–max band, the champion marked by dotted lines;
+    the ``baselines`` (:func:`cpgmlp.analysis.baselines`) of the column's metric as grey
+    lines."""
     groups = _groups(runs)
     figure = _figure(3.2 * len(groups), 2.4 * len(columns))
     axes = figure.subplots(len(columns), len(groups), squeeze=False, sharex="col", sharey="row")
@@ -81,6 +84,10 @@ def _versus_params(runs: pd.DataFrame, columns: Sequence[Column], path: str | Pa
                          marker="o", ax=ax, legend=row == 0)
             if group in best.index:
                 _mark_champion(ax, data, best.loc[group])
+            for baseline, style in zip([] if baselines is None else baselines.itertuples(),
+                                       ("--", "-."), strict=False):
+                ax.axhline(getattr(baseline, column.metric), color="0.6", linestyle=style,
+                           linewidth=1)
             ax.set(xscale="log", xlabel="parameters", ylabel=_math(column.name))
             if row == 0:
                 ax.set_title(group)
@@ -95,9 +102,11 @@ def _mark_champion(ax: Axes, data: pd.DataFrame, champion: pd.Series) -> None:
                 textcoords="offset points", xytext=(3, 3), fontsize=8)
 
 
-def performance_figure(runs: pd.DataFrame, path: str | Path) -> Figure:
-    """Performance R_s, R_g, R_k (runs trained on each) against the parameter count."""
-    return _versus_params(runs, PERFORMANCE_COLUMNS, path)
+def performance_figure(runs: pd.DataFrame, path: str | Path,
+                       baselines: pd.DataFrame | None = None) -> Figure:
+    """Performance R_s, R_g, R_k (runs trained on each) against the parameter count, with the
+    untrained ``baselines`` as grey lines."""
+    return _versus_params(runs, PERFORMANCE_COLUMNS, path, baselines)
 
 
 def impact_figure(runs: pd.DataFrame, path: str | Path) -> Figure:

@@ -1,0 +1,31 @@
+"""What a reward gives without any training: a robot that holds its spawn pose (zero actions) and
+one driven by random actions, for reading every trained value against them."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from cpgmlp.episode import EPISODE_STEPS, NUM_HINGES
+from cpgmlp.physics import SpiderSim
+from cpgmlp.rewards import REWARDS, episodic_all
+from cpgmlp.rollout import rollout
+
+RANDOM_EPISODES = 10
+RANDOM_SEED = 0
+STILL = "still (zero actions)"
+RANDOM = f"random actions (median of {RANDOM_EPISODES})"
+
+
+def baselines(servo: str) -> pd.DataFrame:
+    """One row per baseline, the three episodic metrics on the ``servo`` set: zero actions (the
+    servos hold the spawn pose), and actions drawn uniformly in [-1, 1] at every control step
+    (median over :data:`RANDOM_EPISODES` episodes seeded from :data:`RANDOM_SEED`)."""
+    sim = SpiderSim(servo=servo)
+    still = episodic_all(rollout(np.zeros((EPISODE_STEPS, NUM_HINGES)), sim))
+    rng = np.random.default_rng(RANDOM_SEED)
+    random = [episodic_all(rollout(rng.uniform(-1.0, 1.0, (EPISODE_STEPS, NUM_HINGES)), sim))
+              for _ in range(RANDOM_EPISODES)]
+    median = {reward: float(np.median([metrics[reward] for metrics in random]))
+              for reward in REWARDS}
+    return pd.DataFrame([{"baseline": STILL, **still}, {"baseline": RANDOM, **median}])
