@@ -1,5 +1,6 @@
-# The report: notebooks/report.ipynb executed with every table and figure, then rendered to
-# <report_root>/index.html without code cells.
+# The report: notebooks/report.ipynb executed with every table and figure; it writes
+# <report_root>/index.html, a page that stands alone (its figures embedded, no script or style
+# fetched from outside).
 
 
 rule report:
@@ -17,7 +18,6 @@ rule report:
     params:
         python=PYTHON,
         papermill=PAPERMILL,
-        report_root=lambda wildcards, output: str(Path(output.html).parent),
         parameters=lambda wildcards, input, output: as_yaml(
             {
                 "config": dict(config),
@@ -31,6 +31,4 @@ rule report:
         "envs/cpgmlp.yaml"
     shell:
         "{params.python} {params.papermill} {input.notebook:q} {output.notebook:q} "
-        "-y {params.parameters:q} > {log:q} 2>&1 && "
-        "{params.python} -m nbconvert --to html --no-input --output-dir {params.report_root:q} "
-        "--output index {output.notebook:q} >> {log:q} 2>&1"
+        "-y {params.parameters:q} > {log:q} 2>&1"

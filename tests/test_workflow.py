@@ -85,6 +85,9 @@ def test_smoke_config_covers_every_group_and_subgroup_cheaply():
     assert config["budgets"] == wf.SMOKE_BUDGETS
     assert config["smoke"] and report.is_smoke(config)
     assert "not results" in report.report_title(config)
+    results = load("results")
+    assert not report.is_smoke(results)
+    assert report.report_title(results).endswith("3 of the paper's 10 seeds")
     assert len(wf.check_config(config)) == 48
 
 
@@ -417,3 +420,12 @@ def test_benchmarks_and_wall_time_per_group(tmp_path):
     assert wall.loc["CMA/CPG", "jobs"] == 2 and wall.loc["all", "jobs"] == 3
     assert wall.loc["all", "wall_h"] == pytest.approx(360 / 3600)
     assert wall.loc["CMA/CPG", "max_min"] == pytest.approx(2.0)
+
+
+def test_the_report_page_stands_alone_with_its_contents():
+    sections = ['<section id="config"><h1>Title</h1><p>x</p></section>',
+                '<section id="a"><h2>A</h2></section><section id="b"><h2>B</h2></section>']
+    page = report.page_html("Title & more", sections)
+    assert page.startswith("<!DOCTYPE html>") and "<title>Title &amp; more</title>" in page
+    assert all(f'<a href="#{name}">' in page for name in ("config", "a", "b"))
+    assert "http" not in page and "<script" not in page

@@ -8,7 +8,9 @@ figure or section missing from a rendered report.
 from __future__ import annotations
 
 import base64
+import html
 import math
+import re
 import sys
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -90,18 +92,19 @@ ERRATA = (
 
 
 def is_smoke(config: Mapping[str, Any]) -> bool:
-    """Whether a config's numbers are not results: flagged smoke, or budgets or seeds below the
-    paper's."""
+    """Whether a config's numbers are not results: flagged smoke, or budgets below the paper's."""
     below = any(budget < default_budget(name) for name, budget in config["budgets"].items())
-    return bool(config.get("smoke")) or below or len(config["seeds"]) < len(PAPER_SEEDS)
+    return bool(config.get("smoke")) or below
 
 
 def report_title(config: Mapping[str, Any]) -> str:
-    """The report's title: the config's name, and for a smoke config that its numbers are not
-    results."""
+    """The report's title: the config's name, for a smoke config that its numbers are not
+    results, and for fewer seeds than the paper's how many."""
     title = f"cpgmlp reproduction report: config {config['name']!r} (profile {config['profile']})"
     if is_smoke(config):
-        title = f"SMOKE TEST, numbers are not results. {title}"
+        return f"SMOKE TEST, numbers are not results. {title}"
+    if len(config["seeds"]) < len(PAPER_SEEDS):
+        title += f", {len(config['seeds'])} of the paper's {len(PAPER_SEEDS)} seeds"
     return title
 
 
@@ -165,6 +168,32 @@ def figure_html(png: str | Path, section: str, title: str, caption: str = "") ->
 
 def _bold(text: str, bold: bool) -> str:
     return f"<b>{text}</b>" if bold else text
+
+
+STYLE = """
+body { font-family: system-ui, sans-serif; max-width: 72rem; margin: 1rem auto; padding: 0 1rem;
+       line-height: 1.4; text-align: left; }
+section { margin: 1.5rem 0; overflow-x: auto; }
+table { border-collapse: collapse; font-size: 0.85rem; margin: 0.5rem 0; }
+th, td { padding: 0.2rem 0.5rem; border-bottom: 1px solid #ddd; text-align: right; }
+th { background: #f4f4f4; }
+img { max-width: 100%; height: auto; }
+nav ol { columns: 2; }
+@media print { nav { display: none; } section { break-inside: avoid; } }
+"""
+"""The page's own style: nothing is fetched from outside, so it opens offline and prints."""
+
+_SECTION = re.compile(r'<section id="([^"]+)"><h[12]>(.*?)</h[12]>')
+
+
+def page_html(title: str, sections: Sequence[str]) -> str:
+    """The whole report page: the sections after a table of contents linking to each."""
+    entries = [match for section in sections for match in _SECTION.finditer(section)]
+    contents = "".join(f'<li><a href="#{m[1]}">{m[2]}</a></li>' for m in entries)
+    return ('<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
+            f"<title>{html.escape(title)}</title><style>{STYLE}</style></head><body>"
+            f'<nav id="contents"><h2>Contents</h2><ol>{contents}</ol></nav>'
+            + "".join(sections) + "</body></html>\n")
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -6,7 +6,6 @@ helpers and the check of a rendered report.
 
 from __future__ import annotations
 
-import json
 import os
 import platform
 from collections.abc import Mapping, Sequence
@@ -65,8 +64,7 @@ def settings(config: Mapping[str, Any], config_files: Sequence[str], runs: pd.Da
                        f'ppo {config["budgets"]["ppo"]} timesteps',
             "runs": f"{len(runs)} of {len(expected)} expected"}
     table = pd.DataFrame({"setting": list(rows), "value": list(rows.values())})
-    return (f"<script>document.title = {json.dumps(title)};</script>"
-            f'<section id="config"><h1>{title}</h1>{banner}<p>{config["description"]}</p>'
+    return (f'<section id="config"><h1>{title}</h1>{banner}<p>{config["description"]}</p>'
             f'<p>How each number is computed: <a href="{methods}">docs/methods.md</a>.</p>'
             f"{table.to_html(index=False, border=0)}</section>")
 
