@@ -56,7 +56,7 @@ rule diversity:
         gait=f"{DATA}/aggregate/gait.csv",
     output:
         tables("gait_pca"),
-        figures("diversity_pca"),
+        reported_figures("diversity_pca", category="Gait diversity"),
         notebook=executed("diversity"),
     log:
         stage_log("diversity"),
@@ -80,7 +80,10 @@ rule figures:
         runs=f"{DATA}/aggregate/runs.csv",
         curves=run_folders(),
     output:
-        figures("performance_vs_params", "impact_vs_params", "violins", "learning_curves"),
+        reported_figures(
+            "performance_vs_params", "impact_vs_params", "violins", "learning_curves",
+            category="Performance",
+        ),
         notebook=executed("figures"),
     log:
         stage_log("figures"),

@@ -72,6 +72,14 @@ def figures(*names):
     return [f"{REPORT}/figures/{name}.{ext}" for name in names for ext in ("png", "pdf")]
 
 
+def reported_figures(*names, category):
+    """The PNG and PDF of each figure as rule outputs, the PNG flagged for `snakemake --report`."""
+    return [
+        path if not path.endswith(".png") else report(path, category=category)
+        for path in figures(*names)
+    ]
+
+
 def grid_parameters():
     """The notebook parameters naming the config's runs (see cpgmlp.workflow.expand_runs) and
     what each must have been made with (cpgmlp.workflow.expected_summary)."""
