@@ -255,7 +255,9 @@ def wait_for(condition, timeout, what):
 def test_interrupted_workflow_resumes_without_redoing_or_keeping_half_runs(tmp_path):
     """Ctrl-C while the second of two runs trains; the re-run keeps the first run untouched and
     finishes the second; no half-written run folder is ever visible."""
-    config = tiny_config(tmp_path)
+    # 200 evaluations (20 generations, a few seconds) keep the second run in training long
+    # enough to be interrupted on a busy machine.
+    config = tiny_config(tmp_path, budgets={"cma": 200, "ppo": 2048})
     runs = tmp_path / "data" / "runs" / "speed" / "cma-cpg-0"
     args = [SNAKEMAKE, "-s", str(ROOT / "Snakefile"), "--configfile", str(config), "--cores", "1",
             "runs"]
@@ -291,7 +293,7 @@ def test_interrupted_workflow_resumes_without_redoing_or_keeping_half_runs(tmp_p
     assert job_counts(result.stderr)["train_cma"] == 1  # only the interrupted run
     assert f"Missing output files: {other}" in result.stderr
     summary = json.loads((other / "summary.json").read_text())
-    assert summary["budget"] == 10 and summary["condition"] == "cma-cpg-0"
+    assert summary["budget"] == 200 and summary["condition"] == "cma-cpg-0"
 
 
 # --------------------------------------------------------------------------------- helpers
