@@ -251,6 +251,10 @@ def wait_for(condition, timeout, what):
         time.sleep(0.2)
 
 
+def _default_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 @pytest.mark.slow  # ~30 s: three tiny training jobs
 def test_interrupted_workflow_resumes_without_redoing_or_keeping_half_runs(tmp_path):
     """Ctrl-C while the second of two runs trains; the re-run keeps the first run untouched and
@@ -262,8 +266,10 @@ def test_interrupted_workflow_resumes_without_redoing_or_keeping_half_runs(tmp_p
     args = [SNAKEMAKE, "-s", str(ROOT / "Snakefile"), "--configfile", str(config), "--cores", "1",
             "runs"]
     with open(tmp_path / "first.log", "w") as log:
+        # A shell runs background jobs with SIGINT ignored, and children inherit that: give
+        # snakemake the terminal's default, as Ctrl-C meets it.
         process = subprocess.Popen(args, cwd=tmp_path, stdout=log, stderr=subprocess.STDOUT,
-                                   start_new_session=True)
+                                   start_new_session=True, preexec_fn=_default_sigint)
         try:
             def finished():
                 return [d for d in runs.glob("seed-?") if (d / "summary.json").is_file()]
