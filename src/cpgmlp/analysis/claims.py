@@ -1,0 +1,520 @@
+"""The paper's quantitative claims (§4 Results, §5 Discussion and their footnotes) against our
+evidence, each with a verdict computed from the analysis tables (docs/methods.md §7.8).
+
+A verdict is "holds", "does not hold" or "not decidable" (with the reason: a group, column or
+architecture missing, or too few seeds). Seeds are too few when no arrangement of them could
+give the claim's comparison a two-sided Mann–Whitney p below its level: :func:`min_p` is that
+smallest p, Bonferroni-corrected over the column's pairs for a claim of significance, and
+uncorrected for a claim on medians (no test is made, but two samples a test cannot tell apart at
+0.05 decide no ordering either). A claim of no significant difference is decidable only where a
+difference could have been significant.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from math import comb, sqrt
+
+import numpy as np
+import pandas as pd
+from scipy.stats import norm, rankdata, spearmanr
+
+from cpgmlp.analysis.champions import champions
+from cpgmlp.analysis.columns import CROSS_COLUMNS, SUMMARY_COLUMNS, column_values
+from cpgmlp.analysis.diversity import GaitPCA
+from cpgmlp.analysis.labels import GROUPS, arch_key
+from cpgmlp.analysis.paper import paper_numbers
+from cpgmlp.analysis.stats import METHODS
+
+ALPHA = 0.05
+"""Level of every claim that states none."""
+HOLDS, FAILS, UNDECIDABLE = "holds", "does not hold", "not decidable"
+CLAIM_COLUMNS = ("id", "section", "statement", "evidence", "verdict", "reason")
+"""One row per claim: the paper's ``statement`` and its ``section``, our ``evidence`` (what we
+compute, with the numbers), the ``verdict`` and, unless it holds, the ``reason``."""
+PCA_TOLERANCE = 0.05
+"""Absolute tolerance on each explained variance ratio (5 percentage points)."""
+GAIN_TOLERANCE = 0.10
+"""Absolute tolerance on a relative gain the paper states (10 percentage points)."""
+OFTEN = 0.25
+""""Often": in at least a quarter of the comparisons."""
+CPG, CMA_MLP, PPO_MLP = GROUPS
+BY_NAME = {column.name: column for column in (*SUMMARY_COLUMNS, *CROSS_COLUMNS)}
+R_COLUMNS = ("R_s", "R_g", "R_k")
+
+
+def min_p(n_a: int, n_b: int, method: str = "asymptotic", pairs: int = 1) -> float:
+    """The smallest two-sided Mann–Whitney p of ``n_a`` against ``n_b`` values (one sample
+    wholly above the other, no ties; ``method`` as :func:`~cpgmlp.analysis.stats.mann_whitney`),
+    times ``pairs`` (Bonferroni), capped at 1."""
+    if min(n_a, n_b) == 0:
+        return 1.0
+    if method == "exact":
+        p = 2 / comb(n_a + n_b, n_a)
+    else:
+        z = (n_a * n_b / 2 - 0.5) / sqrt(n_a * n_b * (n_a + n_b + 1) / 12)
+        p = 2 * norm.sf(z)
+    return min(1.0, p * pairs)
+
+
+@dataclass(frozen=True)
+class Evidence:
+    """The analysis tables a verdict reads: the runs (with :func:`add_impact`'s columns), the
+    tests of :func:`group_tests` over every column a claim tests, the gait PCA if made."""
+
+    runs: pd.DataFrame
+    tests: pd.DataFrame
+    pca: GaitPCA | None = None
+
+    @property
+    def method(self) -> str:
+        return str(self.tests["method"].iloc[0]) if len(self.tests) else "asymptotic"
+
+    def cells(self, name: str) -> pd.DataFrame:
+        """Each group's champion of column ``name``: ``arch, median, n`` indexed by group."""
+        return champions(self.runs, BY_NAME[name]).set_index("group")
+
+    def test(self, name: str, group_a: str, group_b: str) -> pd.Series | None:
+        """The test of column ``name`` between two groups (either order), if made."""
+        tests = self.tests[self.tests["column"] == name]
+        pair = tests[tests["group_a"].isin([group_a, group_b])
+                     & tests["group_b"].isin([group_a, group_b])]
+        return pair.iloc[0] if len(pair) else None
+
+    def pairs(self, name: str) -> int:
+        """The number of pairs tested in column ``name`` (its Bonferroni factor)."""
+        return int((self.tests["column"] == name).sum())
+
+
+@dataclass(frozen=True)
+class Finding:
+    evidence: str
+    verdict: str
+    reason: str = ""
+
+
+@dataclass(frozen=True)
+class Claim:
+    """A claim of the paper: ``statement`` (quote or paraphrase) in ``section``, and ``decide``,
+    which computes the finding from the evidence."""
+
+    id: str
+    section: str
+    statement: str
+    decide: Callable[[Evidence], Finding]
+
+
+def _undecidable(reason: str, evidence: str = "") -> Finding:
+    return Finding(evidence, UNDECIDABLE, reason)
+
+
+def _verdict(evidence: str, holds: bool, reason: str) -> Finding:
+    return Finding(evidence, HOLDS, "") if holds else Finding(evidence, FAILS, reason)
+
+
+def _missing(cells: pd.DataFrame, groups: Sequence[str], name: str) -> str:
+    absent = [group for group in groups if group not in cells.index]
+    return f"no runs of {', '.join(absent)} for {name}" if absent else ""
+
+
+def _too_few(n: Sequence[tuple[int, int]], method: str, pairs: int, level: float) -> str:
+    """Why seeds ``n`` (pairs of sample sizes) cannot decide at ``level``, or ""."""
+    worst = max(min_p(a, b, method, pairs) for a, b in n)
+    if worst < level:
+        return ""
+    sizes = ", ".join(f"{a} vs {b}" for a, b in dict.fromkeys(n))
+    correction = f"×{pairs} Bonferroni" if pairs > 1 else "uncorrected"
+    return (f"too few seeds: with n = {sizes} the smallest p possible ({method}, {correction}) "
+            f"is {worst:.3g}, not below {level:g}")
+
+
+def _sizes(tests: pd.DataFrame) -> list[tuple[int, int]]:
+    return [(int(a), int(b)) for a, b in zip(tests["n_a"], tests["n_b"], strict=True)]
+
+
+def _cell_text(cells: pd.DataFrame, group: str) -> str:
+    cell = cells.loc[group]
+    return f"{group} {cell['arch']} {cell['median']:.3g} (n={cell['n']})"
+
+
+# ------------------------------------------------------------------------ tests between groups
+
+
+def no_difference(name: str) -> Callable[[Evidence], Finding]:
+    """No pair of groups differs significantly in column ``name``."""
+    def decide(ev: Evidence) -> Finding:
+        tests = ev.tests[ev.tests["column"] == name]
+        missing = _missing(ev.cells(name), GROUPS, name)
+        if missing:
+            return _undecidable(missing)
+        text = "; ".join(f"{t.group_a} vs {t.group_b}: p_corr = {t.p_corrected:.3g}"
+                         for t in tests.itertuples())
+        too_few = _too_few(_sizes(tests), ev.method, len(tests), ALPHA)
+        if too_few:
+            return _undecidable(too_few, text)
+        return _verdict(text, bool((tests["p_corrected"] > ALPHA).all()),
+                        f"a pair differs at corrected p ≤ {ALPHA:g}")
+    return decide
+
+
+def ordered(name: str, relations: Sequence[tuple[str, str, float]]
+            ) -> Callable[[Evidence], Finding]:
+    """Each (lower, higher, level): the median of ``higher`` is above that of ``lower`` with
+    corrected p below ``level`` in column ``name``."""
+    def decide(ev: Evidence) -> Finding:
+        cells = ev.cells(name)
+        missing = _missing(cells, sorted({g for r in relations for g in r[:2]}, key=GROUPS.index),
+                           name)
+        if missing:
+            return _undecidable(missing)
+        tests = [ev.test(name, low, high) for low, high, _ in relations]
+        if any(test is None for test in tests):
+            return _undecidable(f"the tests table lacks a pair of {name}")
+        texts, reasons = [], []
+        for (low, high, level), test in zip(relations, tests, strict=True):
+            texts.append(f"{_cell_text(cells, low)} < {_cell_text(cells, high)}: "
+                         f"p_corr = {test['p_corrected']:.3g}")
+            too_few = _too_few([(test["n_a"], test["n_b"])], ev.method, ev.pairs(name), level)
+            if too_few:
+                return _undecidable(too_few, "; ".join(texts))
+            if not (cells.loc[low, "median"] < cells.loc[high, "median"]
+                    and test["p_corrected"] < level):
+                reasons.append(f"not {low} < {high} at p < {level:g}")
+        return _verdict("; ".join(texts), not reasons, "; ".join(reasons))
+    return decide
+
+
+def cpg_often_better(ev: Evidence) -> Finding:
+    """CMA/CPG significantly above an MLP group in at least :data:`OFTEN` of the comparisons."""
+    names = [name for name in BY_NAME if ev.pairs(name)]
+    tests = ev.tests[ev.tests["column"].isin(names) & (ev.tests["group_a"] == CPG)]
+    if tests.empty:
+        return _undecidable("no tests of CMA/CPG against an MLP group")
+    better = tests[(tests["p_corrected"] <= ALPHA) & (tests["a12"] > 0.5)]
+    text = (f"CMA/CPG above an MLP group at corrected p ≤ {ALPHA:g} in {len(better)} of "
+            f"{len(tests)} comparisons over {len(names)} columns"
+            + (f" ({', '.join(f'{t.column} vs {t.group_b}' for t in better.itertuples())})"
+               if len(better) else ""))
+    pairs = max(ev.pairs(name) for name in names)
+    too_few = _too_few(_sizes(tests), ev.method, pairs, ALPHA)
+    if too_few:
+        return _undecidable(too_few, text)
+    return _verdict(text, len(better) >= OFTEN * len(tests),
+                    f"fewer than {OFTEN:.0%} of the comparisons")
+
+
+# ----------------------------------------------------------------------- medians of groups
+
+
+Judge = Callable[[Evidence], tuple[str, bool, str]]
+"""From the evidence: (what we find, whether the claim holds, why not)."""
+
+
+def _separable(ev: Evidence, name: str, groups: Sequence[str]) -> str:
+    """Why the medians of ``groups`` in column ``name`` decide no ordering, or ""."""
+    cells = ev.cells(name)
+    n = [(int(cells.loc[a, "n"]), int(cells.loc[b, "n"]))
+         for i, a in enumerate(groups) for b in groups[i + 1:]]
+    return _too_few(n, ev.method, 1, ALPHA)
+
+
+def on_medians(columns: Sequence[tuple[str, Sequence[str]]], judge: Judge
+               ) -> Callable[[Evidence], Finding]:
+    """A claim on the champion medians of the groups of each (column, groups): not decidable if
+    a group is missing or its seeds cannot separate the groups, else ``judge``'s verdict."""
+    def decide(ev: Evidence) -> Finding:
+        for name, groups in columns:
+            missing = _missing(ev.cells(name), groups, name)
+            if missing:
+                return _undecidable(missing)
+        text, holds, reason = judge(ev)
+        why = next(filter(None, (_separable(ev, name, groups) for name, groups in columns)), "")
+        return _undecidable(why, text) if why else _verdict(text, holds, reason)
+    return decide
+
+
+def best_group(names: Sequence[str], group: str, least: int) -> Callable[[Evidence], Finding]:
+    """``group`` has the highest median in at least ``least`` of the columns ``names``."""
+    def judge(ev: Evidence) -> tuple[str, bool, str]:
+        best = {name: ev.cells(name)["median"].idxmax() for name in names}
+        wins = sum(g == group for g in best.values())
+        return ("best median: " + ", ".join(f"{name} {g}" for name, g in best.items()),
+                wins >= least, f"{group} best in {wins} of {len(names)}")
+    return on_medians([(name, GROUPS) for name in names], judge)
+
+
+def cma_above_ppo(names: Sequence[str], least: int) -> Callable[[Evidence], Finding]:
+    """The better CMA-ES group's median is above PPO/MLP's in at least ``least`` columns."""
+    def judge(ev: Evidence) -> tuple[str, bool, str]:
+        texts, wins = [], 0
+        for name in names:
+            cells = ev.cells(name)
+            cma = cells.loc[[CPG, CMA_MLP], "median"].max()
+            wins += cma > cells.loc[PPO_MLP, "median"]
+            texts.append(f"{name}: CMA-ES {cma:.3g} vs {_cell_text(cells, PPO_MLP)}")
+        return "; ".join(texts), wins >= least, f"CMA-ES above PPO in {wins} of {len(names)}"
+    return on_medians([(name, GROUPS) for name in names], judge)
+
+
+def gain(name: str, low: str, high: str, paper: float) -> Callable[[Evidence], Finding]:
+    """The median of ``high`` exceeds that of ``low`` by ``paper`` (relative, ±
+    :data:`GAIN_TOLERANCE`)."""
+    def judge(ev: Evidence) -> tuple[str, bool, str]:
+        cells = ev.cells(name)
+        ours = cells.loc[high, "median"] / cells.loc[low, "median"] - 1
+        factor = _params(ev.runs, cells.loc[high, "arch"]) \
+            / _params(ev.runs, cells.loc[low, "arch"])
+        return (f"{_cell_text(cells, high)} over {_cell_text(cells, low)}: {ours:+.1%} "
+                f"(paper {paper:+.0%}) with {factor:.3g}× the parameters",
+                abs(ours - paper) <= GAIN_TOLERANCE,
+                f"more than {GAIN_TOLERANCE:.0%} points from the paper's")
+    return on_medians([(name, [low, high])], judge)
+
+
+def _impact_below_half(ev: Evidence) -> tuple[str, bool, str]:
+    """I_s of PPO/MLP's R_s champion is less than half that of CMA/CPG's R_s champion."""
+    cells = ev.cells("R_s")
+    values = column_values(ev.runs, BY_NAME["I_s"])
+    impact = {g: values.loc[values["arch"] == cells.loc[g, "arch"], "value"].median()
+              for g in (CPG, PPO_MLP)}
+    return (f"I_s medians: {PPO_MLP} {cells.loc[PPO_MLP, 'arch']} {impact[PPO_MLP]:.3g}, "
+            f"{CPG} {cells.loc[CPG, 'arch']} {impact[CPG]:.3g}",
+            impact[PPO_MLP] < impact[CPG] / 2, "not below half")
+
+
+def _params(runs: pd.DataFrame, arch: str) -> int:
+    return int(runs.loc[runs["arch"] == arch, "params"].max())
+
+
+# ------------------------------------------------------------------ champions within a group
+
+
+def _alternatives(ev: Evidence, name: str, group: str) -> pd.DataFrame:
+    """Per architecture of ``group`` in column ``name``: median, n and parameters."""
+    values = column_values(ev.runs, BY_NAME[name])
+    values = values[values["group"] == group]
+    table = values.groupby("arch").agg(median=("value", "median"), n=("value", "size"),
+                                       params=("params", "max"))
+    return table.reindex(sorted(table.index, key=arch_key))
+
+
+def _champion_missing(ev: Evidence, name: str, group: str, needed: Sequence[str],
+                      least: int) -> str:
+    """What ``group`` lacks in column ``name`` for a claim on its champion: an architecture of
+    ``needed``, or ``least`` architectures in all; "" if nothing."""
+    table = _alternatives(ev, name, group)
+    absent = [arch for arch in needed if arch not in table.index]
+    if absent:
+        return f"{group} lacks {', '.join(absent)} for {name}"
+    return f"{group} has fewer than {least} architectures for {name}" if len(table) < least \
+        else ""
+
+
+def _champion_seeds(ev: Evidence, name: str, group: str) -> str:
+    """Why seeds are too few to tell ``group``'s champion of ``name`` from another, or ""."""
+    table = _alternatives(ev, name, group)
+    champion = table["median"].idxmax()
+    n = [(int(table.loc[champion, "n"]), int(k)) for k in table["n"].drop(champion)]
+    return _too_few(n, ev.method, 1, ALPHA)
+
+
+def on_champions(names: Sequence[str], groups: Sequence[str], needed: Sequence[str],
+                 judge: Judge, least: int = 2) -> Callable[[Evidence], Finding]:
+    """A claim on the champions of ``groups`` in columns ``names``: not decidable if an
+    architecture of ``needed`` was not run or fewer than ``least`` were, or if seeds are too
+    few to tell a champion from another architecture; else ``judge``'s verdict."""
+    def decide(ev: Evidence) -> Finding:
+        keys = [(name, group) for name in names for group in groups]
+        missing = next(filter(None, (_champion_missing(ev, *key, needed, least)
+                                     for key in keys)), "")
+        if missing:
+            return _undecidable(missing)
+        text, holds, reason = judge(ev)
+        why = next(filter(None, (_champion_seeds(ev, *key) for key in keys)), "")
+        return _undecidable(why, text) if why else _verdict(text, holds, reason)
+    return decide
+
+
+def champion_in(names: Sequence[str], groups: Sequence[str], allowed: Callable[[str], bool],
+                needed: Sequence[str], what: str) -> Callable[[Evidence], Finding]:
+    """The champion of every group of ``groups`` in every column of ``names`` is ``allowed``;
+    ``needed``: the architectures the claim is about, which must have been run."""
+    def judge(ev: Evidence) -> tuple[str, bool, str]:
+        chosen = {f"{name} {group}": _alternatives(ev, name, group)["median"].idxmax()
+                  for name in names for group in groups}
+        wrong = [key for key, arch in chosen.items() if not allowed(arch)]
+        return ("champions: " + ", ".join(f"{key} {arch}" for key, arch in chosen.items()),
+                not wrong, f"not {what}: {', '.join(wrong)}")
+    return on_champions(names, groups, needed, judge)
+
+
+def small_champion(names: Sequence[str], group: str, interior: bool
+                   ) -> Callable[[Evidence], Finding]:
+    """The champion of ``group`` has at most the median parameter count of the group's
+    architectures (``interior``: neither the smallest nor the largest, a bell-shaped curve)."""
+    def judge(ev: Evidence) -> tuple[str, bool, str]:
+        texts, wrong = [], []
+        for name in names:
+            table = _alternatives(ev, name, group)
+            champion = table["median"].idxmax()
+            params = table.loc[champion, "params"]
+            low, high, middle = table["params"].agg(["min", "max", "median"])
+            texts.append(f"{name}: {champion} ({params} of {low:g}–{high:g} parameters, "
+                         f"median {middle:g})")
+            ok = low < params < high if interior else params <= middle
+            wrong += [] if ok else [name]
+        return "; ".join(texts), not wrong, f"not so in {', '.join(wrong)}"
+    return on_champions(names, [group], [], judge, least=3 if interior else 2)
+
+
+def trend(group: str, reward: str, variable: str, sign: int) -> Callable[[Evidence], Finding]:
+    """Spearman's ρ between ``variable`` (``neighbourhood`` or ``params``) and the reward over
+    the group's runs trained on it: sign ``sign`` at two-sided p ≤ :data:`ALPHA`."""
+    def decide(ev: Evidence) -> Finding:
+        runs = ev.runs[(ev.runs["group"] == group) & (ev.runs["reward"] == reward)]
+        x = runs["arch"].map(lambda arch: arch_key(arch)[1]) if variable == "neighbourhood" \
+            else runs["params"]
+        if x.nunique() < 2 or len(runs) < 3:
+            return _undecidable(f"{group} has fewer than 2 {variable} values or 3 runs on "
+                                f"{reward}")
+        best = spearmanr(x, rankdata(x, method="ordinal")).pvalue
+        rho, p = spearmanr(x, runs[reward])
+        text = (f"Spearman ρ({variable}, {reward}) over {len(runs)} {group} runs = {rho:.3g}, "
+                f"p = {p:.3g}")
+        if not best <= ALPHA:
+            return _undecidable(f"too few runs: the smallest p possible is {best:.3g}", text)
+        return _verdict(text, bool(sign * rho > 0 and p <= ALPHA),
+                        f"no {'positive' if sign > 0 else 'negative'} trend at p ≤ {ALPHA:g}")
+    return decide
+
+
+# -------------------------------------------------------------------------------- gait PCA
+
+
+def pca_variance(ev: Evidence) -> Finding:
+    """Both explained variance ratios within :data:`PCA_TOLERANCE` of the paper's."""
+    if ev.pca is None:
+        return _undecidable("no gait PCA given")
+    ours = ev.pca.explained_variance_ratio.to_numpy()[:2]
+    paper = np.array(paper_numbers()["gait_pca_explained_variance_ratio"])
+    text = f"ours {ours[0]:.1%} and {ours[1]:.1%}, the paper's {paper[0]:.1%} and {paper[1]:.1%}"
+    return _verdict(text, bool((abs(ours - paper) <= PCA_TOLERANCE).all()),
+                    f"more than {PCA_TOLERANCE:.0%} points from the paper's")
+
+
+def pca_area(ev: Evidence) -> Finding:
+    """Both MLP groups' runs cover a larger area of the PCA plane than CMA/CPG's: the area
+    π·√det(covariance) of each group's 1-σ ellipse (independent of its number of runs)."""
+    if ev.pca is None:
+        return _undecidable("no gait PCA given")
+    groups = ev.runs.loc[ev.pca.coordinates.index, "group"]
+    counts = groups.value_counts()
+    if any(counts.get(group, 0) < 3 for group in GROUPS):
+        return _undecidable(f"fewer than 3 runs of a group: {counts.to_dict()}")
+    area = {group: np.pi * np.sqrt(np.linalg.det(np.cov(
+        ev.pca.coordinates[groups == group].to_numpy(), rowvar=False))) for group in GROUPS}
+    text = "1-σ ellipse areas: " + ", ".join(f"{g} {a:.3g}" for g, a in area.items())
+    return _verdict(text, area[CMA_MLP] > area[CPG] and area[PPO_MLP] > area[CPG],
+                    "an MLP group's area is not above CMA/CPG's")
+
+
+def _is_cpg(sizes: set[int]) -> Callable[[str], bool]:
+    return lambda arch: arch_key(arch)[0] == 0 and arch_key(arch)[1] in sizes
+
+
+CLAIMS: tuple[Claim, ...] = (
+    Claim("rs-no-difference", "§4.1, footnote",
+          "R_s: no significant difference between the groups (Mann–Whitney, Bonferroni)",
+          no_difference("R_s")),
+    Claim("rg-ppo-below", "§4.1, footnote",
+          "R_g: PPO/MLP lower than both CMA/CPG and CMA/MLP with p < 0.001",
+          ordered("R_g", [(PPO_MLP, CPG, 0.001), (PPO_MLP, CMA_MLP, 0.001)])),
+    Claim("rk-no-difference", "§4.1", "R_k: no statistical difference", no_difference("R_k")),
+    Claim("is-no-difference", "§4.2", "I_s results in similar scores (no statistical "
+          "difference)", no_difference("I_s")),
+    Claim("ig-order", "§4.2, footnote", "I_g: PPO/MLP < CMA/MLP < CMA/CPG, significant at "
+          "p < 0.01", ordered("I_g", [(PPO_MLP, CMA_MLP, 0.01), (CMA_MLP, CPG, 0.01),
+                                      (PPO_MLP, CPG, 0.01)])),
+    Claim("ik-order", "§4.2, footnote", "I_k: PPO/MLP < CMA/CPG, p < 0.001 and PPO/MLP < "
+          "CMA/MLP, p < 0.05", ordered("I_k", [(PPO_MLP, CPG, 0.001), (PPO_MLP, CMA_MLP, 0.05)])),
+    *(Claim(f"cpg-bigger-better-{reward}", "§4.1, Figure 4", "CPGs generally benefit from "
+            f"having more parameters ({reward}; Spearman over runs of neighbourhood)",
+            trend(CPG, reward, "neighbourhood", +1)) for reward in ("speed", "gym", "kernels")),
+    Claim("cpg-fully-connected", "§4.1", "CPGs, with the exception of R_g, should be used in a "
+          "fully connected setting (c6 champion of R_s and R_k)",
+          champion_in(["R_s", "R_k"], [CPG], _is_cpg({6}), ["cpg-6"], "c6")),
+    Claim("cpg-c4-c6", "§5", "c4 (30 parameters) and c6 (36) outperform loosely connected "
+          "alternatives (CMA/CPG champion of R_s, R_g, R_k)",
+          champion_in(R_COLUMNS, [CPG], _is_cpg({4, 6}), ["cpg-0", "cpg-2", "cpg-4", "cpg-6"],
+                      "c4 or c6")),
+    Claim("cma-small-mlps", "§4.1", "CMA-ES favours small networks (m2_8 and m1_2 for R_s and "
+          "R_k): champion at most the median parameter count of the CMA/MLP architectures",
+          small_champion(["R_s", "R_k"], CMA_MLP, interior=False)),
+    Claim("cma-mlp-bell", "§4.1", "MLPs trained with CMA-ES exhibit a bell-shaped curve for "
+          "R_s and R_k (best median neither the smallest nor the largest network)",
+          small_champion(["R_s", "R_k"], CMA_MLP, interior=True)),
+    Claim("ppo-rk-larger-worse", "§4.1", "With R_k the larger PPO networks do not even reach "
+          "the performance of the smaller ones (Spearman over runs of parameters)",
+          trend(PPO_MLP, "kernels", "params", -1)),
+    Claim("ppo-below-cma", "§4.1", "The performance of PPO is lower than that of CMA-ES on R_g "
+          "and R_k (medians of the champions)", cma_above_ppo(["R_g", "R_k"], 2)),
+    Claim("rg-perceptrons", "§4.1", "The gymnasium-based reward led to a dominance of pure "
+          "perceptrons (m0_0) in both MLP groups",
+          champion_in(["R_g"], [CMA_MLP, PPO_MLP], lambda arch: arch == "mlp-0-0",
+                      ["mlp-0-0"], "m0_0")),
+    Claim("rs-gain-3pct", "§4.1", "Increasing the parameters by a factor of almost 50 (CMA/MLP "
+          "m2_8 to PPO/MLP m2_64) only changed R_s by 3 %", gain("R_s", CMA_MLP, PPO_MLP, 0.03)),
+    Claim("rs-gain-47pct", "§4.2", "The 47 % increase in R_s between CPGs and PPO-trained MLPs "
+          "is made with a parameter increase of 27958 %", gain("R_s", CPG, PPO_MLP, 0.47)),
+    Claim("is-half", "§4.2", "Scaled with I_s, the PPO/MLP R_s champion has less than half the "
+          "efficiency of the CPG's", on_medians([("R_s", [CPG, PPO_MLP])], _impact_below_half)),
+    Claim("cross-cpg-best", "§4.3", "Overall, CPGs seem to perform better across the board "
+          "(best median in at least half of the cross-performance columns)",
+          best_group([c.name for c in CROSS_COLUMNS], CPG, 3)),
+    Claim("cross-cpg-rg", "§4.3", "… especially with respect to R_g (best median in Rg/Rs and "
+          "Rg/Rk)", best_group(["Rg/Rs", "Rg/Rk"], CPG, 2)),
+    Claim("cpg-often-significant", "§4.3", "CPGs often statistically outperform MLPs with either "
+          f"CMA or PPO training (in at least {OFTEN:.0%} of the tests over Table 2's columns)",
+          cpg_often_better),
+    Claim("cma-all-around", "§5", "CMA-ES had better all-around outcomes (the better CMA-ES "
+          "group's median above PPO's in at least 2 of R_s, R_g, R_k)",
+          cma_above_ppo(R_COLUMNS, 2)),
+    Claim("mlp-shallow", "§5", "MLP champion architectures use between 0 and 16 hidden neurons "
+          "(R_s, R_g, R_k, both MLP groups)",
+          champion_in(R_COLUMNS, [CMA_MLP, PPO_MLP], lambda arch: arch_key(arch)[2] <= 16, [],
+                      "at most 16 neurons per layer")),
+    Claim("pca-variance", "§4.4, Figure 6", "The PCA's explained variance ratios are 25.6 % and "
+          f"22.8 % (ours within {PCA_TOLERANCE:.0%} points)", pca_variance),
+    Claim("pca-mlp-area", "§4.4, §5", "Both MLP variations occupy a larger area of the PCA "
+          "space: CPGs are less proficient at generating diverse gaits", pca_area),
+)
+"""Every claim checked, in the paper's order."""
+
+
+def claims(runs: pd.DataFrame, tests: pd.DataFrame, pca: GaitPCA | None = None
+           ) -> pd.DataFrame:
+    """Every claim of :data:`CLAIMS` with its finding, one row per claim (columns
+    :data:`CLAIM_COLUMNS`). ``runs`` needs :func:`add_impact`'s columns, ``tests`` the tests
+    (:func:`group_tests`) of Table 2's columns, ``pca`` the gait PCA of the same runs."""
+    evidence = Evidence(runs, tests, pca)
+    rows = []
+    for claim in CLAIMS:
+        finding = claim.decide(evidence)
+        rows.append({"id": claim.id, "section": claim.section, "statement": claim.statement,
+                     "evidence": finding.evidence, "verdict": finding.verdict,
+                     "reason": finding.reason})
+    return pd.DataFrame(rows, columns=list(CLAIM_COLUMNS))
+
+
+def smallest_p(tests: pd.DataFrame) -> pd.DataFrame:
+    """Per column, the smallest corrected p its weakest pair's seeds allow, for either method:
+    ``column, pairs, n_a, n_b`` (of that pair), ``min_p_asymptotic, min_p_exact``."""
+    rows = []
+    for name, frame in tests.groupby("column", sort=False):
+        weakest = frame.loc[(frame["n_a"] * frame["n_b"]).idxmin()]
+        n_a, n_b = int(weakest["n_a"]), int(weakest["n_b"])
+        rows.append({"column": name, "pairs": len(frame), "n_a": n_a, "n_b": n_b,
+                     **{f"min_p_{m}": min_p(n_a, n_b, m, len(frame)) for m in METHODS}})
+    return pd.DataFrame(rows, columns=["column", "pairs", "n_a", "n_b",
+                                       *(f"min_p_{m}" for m in METHODS)])

@@ -1,0 +1,136 @@
+"""Uncertainty beside every median of Table 2 (docs/methods.md §7.7).
+
+Per Table 2 cell (the group's champion architecture of a column, as :mod:`champions` chooses
+it): the median with a bootstrap confidence interval and the interquartile mean. Per column and
+pair of groups: the probability of improvement P(A > B) (ties half, i.e. Vargha–Delaney Â12)
+with a bootstrap confidence interval. And the paper's champion selection beside a held-out one:
+choosing the best of 4, 14 or 17 architectures by median and reporting that median on the same
+seeds is biased upwards; the held-out variant chooses on the odd seeds and reports on the even.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Sequence
+
+import numpy as np
+import pandas as pd
+from scipy.stats import bootstrap, mannwhitneyu, trim_mean
+
+from cpgmlp.analysis.champions import champion_runs, champions
+from cpgmlp.analysis.columns import CROSS_COLUMNS, SUMMARY_COLUMNS, Column
+from cpgmlp.analysis.labels import GROUPS
+from cpgmlp.analysis.significance import TEST_COLUMNS, column_tests
+from cpgmlp.analysis.stats import vargha_delaney
+
+CONFIDENCE = 0.95
+N_RESAMPLES = 9999
+CI_METHOD = "percentile"
+SEED = 0
+"""The bootstrap: 95 % percentile intervals from 9,999 resamples, numpy generator seeded 0."""
+TRIM = 0.25
+"""Proportion cut from each end for the interquartile mean."""
+TABLE2_COLUMNS = (*SUMMARY_COLUMNS, *CROSS_COLUMNS)
+
+CELL_COLUMNS = ("table", "column", "group", "arch", "n", "median", "ci_low", "ci_high", "iqm")
+"""One row per Table 2 cell: its champion's ``n`` runs, their median with the bootstrap interval
+[``ci_low``, ``ci_high``] and their interquartile mean ``iqm``."""
+PAIR_COLUMNS = ("column", "group_a", "group_b", "arch_a", "arch_b", "n_a", "n_b",
+                "p_improvement", "ci_low", "ci_high")
+"""One row per column and pair of groups: P(a run of A beats one of B), ties half, with its
+bootstrap interval."""
+HELD_OUT_COLUMNS = ("selection", *TEST_COLUMNS, "median_a", "median_b")
+"""One row per column, pair and ``selection`` (:data:`SAME_SEEDS` or :data:`HELD_OUT`): the test
+of :mod:`significance` and each group's champion median, on the seeds the row reports."""
+SAME_SEEDS = "same seeds (paper)"
+HELD_OUT = "chosen on odd seeds, reported on even seeds"
+
+
+def interval(samples: Sequence[np.ndarray], statistic: Callable[..., np.ndarray]
+             ) -> tuple[float, float]:
+    """The bootstrap interval of a vectorised ``statistic(*samples, axis)``; NaN bounds if a
+    sample has fewer than 2 values or every value is the same (no spread to resample)."""
+    pooled = np.concatenate(samples)
+    if min(len(s) for s in samples) < 2 or np.ptp(pooled) == 0:
+        return float("nan"), float("nan")
+    result = bootstrap(tuple(samples), statistic, confidence_level=CONFIDENCE,
+                       n_resamples=N_RESAMPLES, method=CI_METHOD,
+                       rng=np.random.default_rng(SEED))
+    return float(result.confidence_interval.low), float(result.confidence_interval.high)
+
+
+def probability_of_improvement(a: np.ndarray, b: np.ndarray, axis: int = -1) -> np.ndarray:
+    """P(A > B) + P(A = B) / 2 along ``axis`` (U / (n_a n_b), vectorised for the bootstrap);
+    equal to :func:`~cpgmlp.analysis.stats.vargha_delaney`."""
+    u = mannwhitneyu(a, b, axis=axis, method="asymptotic").statistic
+    return u / (np.shape(a)[axis] * np.shape(b)[axis])
+
+
+def champion_samples(runs: pd.DataFrame, column: Column) -> dict[str, pd.DataFrame]:
+    """The runs of each group's champion of ``column`` (values as ``value``), in group order."""
+    samples = dict(tuple(champion_runs(runs, column).groupby("group")))
+    return {group: samples[group] for group in GROUPS if group in samples}
+
+
+def cell_uncertainty(runs: pd.DataFrame, columns: Iterable[Column] = TABLE2_COLUMNS
+                     ) -> pd.DataFrame:
+    """Every Table 2 cell with its bootstrap interval of the median and its interquartile mean
+    (``runs`` needs the columns of :func:`add_impact` for the I columns)."""
+    rows = []
+    for column in columns:
+        for group, frame in champion_samples(runs, column).items():
+            values = frame["value"].to_numpy()
+            low, high = interval([values], np.median)
+            rows.append({"table": column.table, "column": column.name, "group": group,
+                         "arch": frame["arch"].iloc[0], "n": len(values),
+                         "median": float(np.median(values)), "ci_low": low, "ci_high": high,
+                         "iqm": float(trim_mean(values, TRIM))})
+    return pd.DataFrame(rows, columns=list(CELL_COLUMNS))
+
+
+def improvement(runs: pd.DataFrame, columns: Iterable[Column] = TABLE2_COLUMNS) -> pd.DataFrame:
+    """P(A > B) between every pair of groups' champions of each column, with its interval."""
+    rows = []
+    for column in columns:
+        samples = champion_samples(runs, column)
+        present = list(samples)
+        for i, group_a in enumerate(present):
+            for group_b in present[i + 1:]:
+                a = samples[group_a]["value"].to_numpy()
+                b = samples[group_b]["value"].to_numpy()
+                low, high = interval([a, b], probability_of_improvement)
+                rows.append({"column": column.name, "group_a": group_a, "group_b": group_b,
+                             "arch_a": samples[group_a]["arch"].iloc[0],
+                             "arch_b": samples[group_b]["arch"].iloc[0], "n_a": len(a),
+                             "n_b": len(b), "p_improvement": vargha_delaney(a, b),
+                             "ci_low": low, "ci_high": high})
+    return pd.DataFrame(rows, columns=list(PAIR_COLUMNS))
+
+
+def split_seeds(runs: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """The runs of odd seed numbers (where champions are chosen) and of even ones (where they
+    are reported): disjoint halves, 5 and 5 of the paper's seeds 1–10."""
+    odd = runs["seed"] % 2 == 1
+    return runs[odd], runs[~odd]
+
+
+def held_out_runs(runs: pd.DataFrame, column: Column) -> pd.DataFrame:
+    """The even-seed runs of each group's champion of ``column`` chosen on the odd seeds."""
+    selection, evaluation = split_seeds(runs)
+    chosen = champions(selection, column)[["group", "arch"]]
+    return evaluation.merge(chosen, on=["group", "arch"])
+
+
+def held_out(runs: pd.DataFrame, columns: Iterable[Column] = SUMMARY_COLUMNS,
+             method: str = "asymptotic") -> pd.DataFrame:
+    """Per column and pair of groups, the tests and champion medians of the paper's selection
+    (champions chosen and reported on all seeds) beside the held-out one."""
+    parts = []
+    for column in columns:
+        for selection, sample in ((SAME_SEEDS, runs), (HELD_OUT, held_out_runs(runs, column))):
+            tests = column_tests(sample, column, method)
+            medians = champions(sample, column).set_index("group")["median"]
+            parts.append(tests.assign(selection=selection,
+                                      median_a=tests["group_a"].map(medians),
+                                      median_b=tests["group_b"].map(medians)))
+    frame = pd.concat(parts, ignore_index=True) if parts else pd.DataFrame()
+    return frame.reindex(columns=list(HELD_OUT_COLUMNS))

@@ -1,0 +1,164 @@
+"""The paper's claims against evidence (cpgmlp.analysis.claims), on run tables made by hand with
+known outcomes, and the smallest Mann–Whitney p against scipy."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import pandas as pd
+import pytest
+from scipy.stats import mannwhitneyu
+
+from cpgmlp.analysis import (
+    CROSS_COLUMNS,
+    SUMMARY_COLUMNS,
+    GaitPCA,
+    add_impact,
+    group_tests,
+    paper_numbers,
+)
+from cpgmlp.analysis.claims import (
+    CLAIM_COLUMNS,
+    CLAIMS,
+    FAILS,
+    HOLDS,
+    UNDECIDABLE,
+    claims,
+    min_p,
+    smallest_p,
+)
+
+TRAINER = {"CMA/CPG": "cma", "CMA/MLP": "cma", "PPO/MLP": "ppo"}
+GROUPS = tuple(TRAINER)
+SEEDS = 10
+
+
+def runs_of(group: str, arch: str, values: Sequence[float], reward: str,
+            params: int = 10) -> list[dict]:
+    """One run per value (seeds 1, 2, …), the value in the trained reward."""
+    return [{"reward": reward, "trainer": TRAINER[group], "arch": arch, "group": group,
+             "seed": seed, "params": params, "speed": 0.0, "gym": 0.0, "kernels": 0.0,
+             reward: float(value), "run": f"{reward}/{group}/{arch}/{seed}"}
+            for seed, value in enumerate(values, start=1)]
+
+
+def separated(reward: str, n: int = SEEDS, order: Sequence[str] = GROUPS) -> list[dict]:
+    """Per group one architecture, ``order[0]`` lowest, the groups' values not overlapping."""
+    arch = {"CMA/CPG": "cpg-4", "CMA/MLP": "mlp-0-0", "PPO/MLP": "mlp-0-0"}
+    return [row for rank, group in enumerate(order)
+            for row in runs_of(group, arch[group], 100 * rank + np.arange(n), reward)]
+
+
+def verdicts(*rows: list[dict], pca: GaitPCA | None = None) -> pd.DataFrame:
+    runs = add_impact(pd.DataFrame([row for part in rows for row in part]))
+    tests = group_tests(runs, (*SUMMARY_COLUMNS, *CROSS_COLUMNS))
+    return claims(runs, tests, pca).set_index("id")
+
+
+@pytest.mark.parametrize("method", ["asymptotic", "exact"])
+@pytest.mark.parametrize(("n_a", "n_b"), [(2, 2), (3, 5), (5, 5), (10, 10), (4, 17)])
+def test_min_p_is_scipy_on_the_extreme_arrangement(method: str, n_a: int, n_b: int) -> None:
+    p = mannwhitneyu(np.arange(n_a), np.arange(n_b) + n_a, method=method,
+                     use_continuity=True).pvalue
+    assert min_p(n_a, n_b, method) == pytest.approx(p, rel=1e-9)
+    assert min_p(n_a, n_b, method, pairs=3) == pytest.approx(min(1.0, 3 * p), rel=1e-9)
+
+
+def test_min_p_of_the_paper_seeds_allows_three_but_not_four_stars() -> None:
+    assert min_p(10, 10, "asymptotic", 3) == pytest.approx(5.5e-4, rel=0.01)
+    assert min_p(10, 10, "exact", 3) == pytest.approx(3 * 2 / 184756)
+    assert min_p(2, 2, "exact", 3) == 1.0
+
+
+def test_every_claim_is_one_row_with_a_known_verdict() -> None:
+    table = verdicts(separated("gym", n=2))
+    assert list(table.reset_index().columns) == list(CLAIM_COLUMNS)
+    assert list(table.index) == [claim.id for claim in CLAIMS]
+    assert set(table["verdict"]) <= {HOLDS, FAILS, UNDECIDABLE}
+    assert (table.loc[table["verdict"] != HOLDS, "reason"] != "").all()
+
+
+def test_rg_ppo_below_holds_on_separated_groups() -> None:
+    table = verdicts(separated("gym", order=("PPO/MLP", "CMA/MLP", "CMA/CPG")))
+    assert table.loc["rg-ppo-below", "verdict"] == HOLDS
+    assert table.loc["rg-ppo-below", "reason"] == ""
+
+
+def test_rg_ppo_below_does_not_hold_on_identical_groups() -> None:
+    same = [row for group, arch in zip(GROUPS, ("cpg-4", "mlp-0-0", "mlp-0-0"), strict=True)
+            for row in runs_of(group, arch, np.arange(SEEDS), "gym")]
+    assert verdicts(same).loc["rg-ppo-below", "verdict"] == FAILS
+
+
+def test_rg_ppo_below_with_two_seeds_is_not_decidable_and_says_the_smallest_p() -> None:
+    row = verdicts(separated("gym", n=2, order=("PPO/MLP", "CMA/MLP", "CMA/CPG"))).loc[
+        "rg-ppo-below"]
+    assert row["verdict"] == UNDECIDABLE
+    assert f"{min_p(2, 2, 'asymptotic', 3):.3g}" in row["reason"]
+
+
+def test_no_difference_holds_on_identical_and_fails_on_separated_groups() -> None:
+    same = [row for group in GROUPS
+            for row in runs_of(group, "cpg-4" if group == "CMA/CPG" else "mlp-0-0",
+                               np.arange(SEEDS), "speed")]
+    assert verdicts(same).loc["rs-no-difference", "verdict"] == HOLDS
+    assert verdicts(separated("speed")).loc["rs-no-difference", "verdict"] == FAILS
+    assert verdicts(separated("speed", n=2)).loc["rs-no-difference", "verdict"] == UNDECIDABLE
+
+
+def test_missing_groups_are_not_decidable() -> None:
+    only_cpg = runs_of("CMA/CPG", "cpg-4", np.arange(SEEDS), "speed")
+    row = verdicts(only_cpg).loc["rs-no-difference"]
+    assert row["verdict"] == UNDECIDABLE and "CMA/MLP" in row["reason"]
+
+
+def cpgs(slope: float) -> list[dict]:
+    return [row for k in (0, 2, 4, 6)
+            for row in runs_of("CMA/CPG", f"cpg-{k}", slope * k + np.arange(SEEDS) / 100,
+                               "speed", params=8 + 5 * k)]
+
+
+def test_cpg_trend_holds_when_bigger_cpgs_do_better() -> None:
+    assert verdicts(cpgs(1.0)).loc["cpg-bigger-better-speed", "verdict"] == HOLDS
+    assert verdicts(cpgs(-1.0)).loc["cpg-bigger-better-speed", "verdict"] == FAILS
+    assert verdicts(cpgs(1.0)).loc["cpg-bigger-better-gym", "verdict"] == UNDECIDABLE
+
+
+def test_champion_claims_need_the_architectures_named() -> None:
+    row = verdicts(cpgs(1.0)).loc["cpg-fully-connected"]
+    assert row["verdict"] == UNDECIDABLE
+    assert row["reason"] == "CMA/CPG lacks cpg-6 for R_k"
+
+
+def pca(ratios: Sequence[float], spread: dict[str, float], runs: pd.DataFrame) -> GaitPCA:
+    rng = np.random.default_rng(0)
+    points = np.vstack([rng.normal(size=2) * spread[group] for group in runs["group"]])
+    names = ["PC1", "PC2"]
+    return GaitPCA(components=pd.DataFrame(), coordinates=pd.DataFrame(
+        points, index=runs.index, columns=names),
+        explained_variance_ratio=pd.Series(ratios, index=names))
+
+
+def test_pca_claims() -> None:
+    rows = [row for group in GROUPS
+            for row in runs_of(group, "cpg-4" if group == "CMA/CPG" else "mlp-0-0",
+                               np.arange(50), "speed")]
+    runs = pd.DataFrame(rows)
+    paper = paper_numbers()["gait_pca_explained_variance_ratio"]
+    wide = pca(paper, {"CMA/CPG": 0.1, "CMA/MLP": 1.0, "PPO/MLP": 1.0}, runs)
+    table = verdicts(rows, pca=wide)
+    assert table.loc["pca-variance", "verdict"] == HOLDS
+    assert table.loc["pca-mlp-area", "verdict"] == HOLDS
+    narrow = pca([0.6, 0.2], {"CMA/CPG": 1.0, "CMA/MLP": 0.1, "PPO/MLP": 1.0}, runs)
+    table = verdicts(rows, pca=narrow)
+    assert table.loc["pca-variance", "verdict"] == FAILS
+    assert table.loc["pca-mlp-area", "verdict"] == FAILS
+    assert verdicts(rows).loc["pca-variance", "verdict"] == UNDECIDABLE
+
+
+def test_smallest_p_per_column() -> None:
+    runs = add_impact(pd.DataFrame(separated("speed", n=3)))
+    table = smallest_p(group_tests(runs, SUMMARY_COLUMNS[:1])).iloc[0]
+    assert (table["pairs"], table["n_a"], table["n_b"]) == (3, 3, 3)
+    assert table["min_p_exact"] == pytest.approx(min(1.0, 3 * 2 / 20))
