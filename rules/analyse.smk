@@ -6,14 +6,17 @@
 rule stats:
     """Table 1 (from the implementations), Table 2 left and right, the Mann-Whitney tests
     (asymptotic with continuity correction, as the paper's tooling; and exact), and every cell of
-    Table 2 beside the paper's; the metrics of an untrained robot (still, random actions)."""
+    Table 2 beside the paper's; the metrics of an untrained robot (still, random actions); the
+    uncertainty of every cell, the held-out champion selection and the paper's claims against
+    the evidence (the gait PCA claims from gait.csv, made by the aggregate rule)."""
     input:
         notebook=notebook("stats"),
         runs=f"{DATA}/aggregate/runs.csv",
+        gait=f"{DATA}/aggregate/gait.csv",
     output:
         tables(
             "table1", "table2_summary", "table2_cross", "tests", "tests_exact", "paper_comparison",
-            "baselines",
+            "baselines", "claims", "uncertainty", "improvement", "held_out",
         ),
         notebook=executed("stats"),
     log:
@@ -21,7 +24,9 @@ rule stats:
     params:
         python=PYTHON,
         papermill=PAPERMILL,
-        parameters=analysis_parameters(tables=True, servo=config["servo"]),
+        parameters=lambda wildcards, input: analysis_parameters(
+            tables=True, servo=config["servo"], gait_csv=input.gait
+        ),
     conda:
         "envs/cpgmlp.yaml"
     shell:

@@ -23,12 +23,14 @@ from cpgmlp.runs import default_budget
 from cpgmlp.workflow import PAPER_SEEDS
 
 REPORT_TABLES = ("table1", "table2_summary", "table2_cross", "tests", "tests_exact",
-                 "paper_comparison", "baselines", "cross_performance", "gait_pca")
+                 "paper_comparison", "baselines", "cross_performance", "gait_pca", "claims",
+                 "uncertainty", "improvement", "held_out")
 """Tables in ``<report_root>/tables/``, each as ``.csv`` and ``.tex``."""
 REPORT_FIGURES = ("robot", "performance_vs_params", "impact_vs_params", "violins",
                   "learning_curves", "diversity_pca")
 """Figures in ``<report_root>/figures/``, each as ``.png`` and ``.pdf``."""
-REPORT_SECTIONS = ("config", "table-1", "table-2-left", "table-2-right", "baselines",
+REPORT_SECTIONS = ("config", "claims", "table-1", "table-2-left", "table-2-right",
+                   "uncertainty", "baselines",
                    "table-tests",
                    "physics-checks",
                    "fig-robot", "fig-performance", "fig-impact", "fig-violins",

@@ -96,6 +96,54 @@ def table2(comparison: pd.DataFrame) -> str:
     return left + right
 
 
+def claims(table: pd.DataFrame, seeds: int) -> str:
+    """The paper's claims against our evidence, with the smallest p this config's seeds allow."""
+    from cpgmlp.analysis.claims import ALPHA, min_p
+
+    smallest = {m: min_p(seeds, seeds, m, pairs=3) for m in ("asymptotic", "exact")}
+    reach = "can" if smallest["asymptotic"] < ALPHA else "cannot"
+    counts = ", ".join(f"{n} {verdict}" for verdict, n in table["verdict"].value_counts().items())
+    return report.table_html(
+        table, "claims", "Claims against evidence",
+        "Every quantitative claim of the paper's results (§4) and discussion (§5), what we "
+        f"compute and a verdict computed from this config's tables (docs/methods.md §7.8): "
+        f"{counts}. With {seeds} seeds per condition the smallest two-sided Mann–Whitney p "
+        f"possible, Bonferroni-corrected over 3 pairs, is {smallest['asymptotic']:.3g} "
+        "(asymptotic with continuity correction, the paper's method, used for the verdicts) and "
+        f"{smallest['exact']:.3g} (exact): a difference {reach} reach p < {ALPHA:g}; a claim is "
+        "not decidable where no arrangement of its seeds could reach its level.")
+
+
+def uncertainty(cells: pd.DataFrame, pairs: pd.DataFrame, held_out: pd.DataFrame) -> str:
+    """Table 2's medians with bootstrap intervals, the probabilities of improvement and the
+    champions chosen on held-out seeds, in one section."""
+    from cpgmlp.analysis import uncertainty as rule
+
+    bootstrap = (f"{rule.CONFIDENCE:.0%} {rule.CI_METHOD} bootstrap intervals from "
+                 f"{rule.N_RESAMPLES} resamples (seed {rule.SEED}; none for fewer than 2 runs "
+                 "or equal values)")
+    held = held_out[["selection", "column", "group_a", "arch_a", "median_a", "n_a", "group_b",
+                     "arch_b", "median_b", "n_b", "p_corrected", "stars"]]
+    section = report.table_html(
+        cells, "uncertainty", "Uncertainty: every Table 2 median with its interval",
+        f"Per cell, the champion's median with {bootstrap}, and the interquartile mean (iqm: "
+        "the mean of the middle half of its runs).")
+    return section.replace("</section>", (
+        "<h3>Probability of improvement between the groups' champions</h3>"
+        f"{_plain(pairs)}<p>p_improvement: the probability that a run of group A beats one of "
+        f"group B, ties counting half (Vargha–Delaney Â12), with {bootstrap}.</p>"
+        f"<h3>Champion selection on held-out seeds</h3>{_plain(held)}"
+        "<p>The paper picks each group's best of 4, 14 or 17 architectures by median and "
+        "reports that median and its tests on the same seeds, which favours architectures "
+        "that were lucky on them. Held out: the champion is chosen on the odd seeds, its "
+        "median and tests are computed on the even seeds only (half the runs, so larger p); "
+        f"{TEST_METHOD}.</p></section>"))
+
+
+def _plain(frame: pd.DataFrame) -> str:
+    return frame.to_html(index=False, border=0, na_rep="–", float_format="{:.3g}".format)
+
+
 def baselines(table: pd.DataFrame) -> str:
     return report.table_html(
         table, "baselines", "Untrained baselines",
@@ -225,8 +273,11 @@ def page(config: Mapping[str, Any], config_files: Sequence[str], runs: pd.DataFr
     root = Path(report_root)
     table = {name: pd.read_csv(root / "tables" / f"{name}.csv") for name in report.REPORT_TABLES}
     expected = workflow.expand_runs(config["rewards"], config["conditions"], config["seeds"])
-    sections = [settings(config, config_files, runs, expected, root), table1(table["table1"]),
-                table2(table["paper_comparison"]), baselines(table["baselines"]),
+    sections = [settings(config, config_files, runs, expected, root),
+                claims(table["claims"], len(config["seeds"])), table1(table["table1"]),
+                table2(table["paper_comparison"]),
+                uncertainty(table["uncertainty"], table["improvement"], table["held_out"]),
+                baselines(table["baselines"]),
                 tests(table["tests"], table["tests_exact"]),
                 physics_checks(runs)]
     if config.get("calibration_root"):
