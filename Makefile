@@ -22,7 +22,7 @@ help:
 	@echo "make system install Debian's libosmesa6 for rendering (as root), or say how"
 	@echo "make test   build .venv from $(LOCK) if needed, then ruff and pytest"
 	@echo "make lint   ruff check src tests bench"
-	@echo "make smoke  the embedded default reproduction (smoke profile) through snakemake"
+	@echo "make smoke  the embedded default reproduction (config/smoke.yaml) through snakemake"
 	@echo "make smoke-slurm  the same through SLURM (scripts/local-slurm.sh start first)"
 	@echo "make lock   re-resolve every dependency into $(LOCK) in a throw-away venv"
 	@echo "make clean  remove build artefacts (never .venv, data/ or report/)"

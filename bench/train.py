@@ -25,8 +25,8 @@ import torch
 from cpgmlp.conditions import GRID
 from cpgmlp.episode import EPISODE_STEPS, NUM_HINGES, SUBSTEPS
 from cpgmlp.physics import ACTION_SCALE
-from cpgmlp.quirks import profile
-from cpgmlp.robot import build_model
+from cpgmlp.quirks import quirk_set
+from cpgmlp.robot import DEFAULT_SERVO, build_model
 from cpgmlp.rollout import rollout_many
 from cpgmlp.trainers import cma, ppo
 from cpgmlp.trainers.base import DEFAULT_BUDGETS, RunSpec
@@ -68,7 +68,7 @@ def cma_rate(arch: str, generations: int, workers: int, reward: str = "gym") -> 
     """CMA-ES evaluations per second over ``generations`` generations (pycma included)."""
     controller = cma.architecture(arch)
     budget = generations * cma.popsize(controller.num_params)
-    spec = RunSpec(reward, "cma", arch, 1, budget, profile("paper"), workers)
+    spec = RunSpec(reward, "cma", arch, 1, budget, quirk_set("paper"), DEFAULT_SERVO, workers)
     with tempfile.TemporaryDirectory() as workdir:
         start = time.perf_counter()
         result = cma.train(spec, Path(workdir))
@@ -78,7 +78,7 @@ def cma_rate(arch: str, generations: int, workers: int, reward: str = "gym") -> 
 
 def ppo_rate(arch: str, timesteps: int, reward: str = "gym") -> float:
     """PPO timesteps per second, collection and updates, 8 environments, 1 torch thread."""
-    spec = RunSpec(reward, "ppo", arch, 1, timesteps, profile("paper"))
+    spec = RunSpec(reward, "ppo", arch, 1, timesteps, quirk_set("paper"), DEFAULT_SERVO)
     with tempfile.TemporaryDirectory() as workdir:
         start = time.perf_counter()
         result = ppo.train(spec, Path(workdir))

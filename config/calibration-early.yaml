@@ -4,7 +4,7 @@
 name: calibration-early
 description: "Servo calibration, set early: CMA-ES at the paper's budget on the champion cells of Table 2, seeds 1-3 (15 runs)."
 smoke: false
-profile: paper
+quirk_set: paper
 servo: early
 rewards: [speed, gym, kernels]
 conditions:

@@ -4,7 +4,7 @@
 name: calibration-legacy
 description: "Servo calibration, set legacy: CMA-ES at the paper's budget on the champion cells of Table 2, seeds 1-3 (15 runs)."
 smoke: false
-profile: paper
+quirk_set: paper
 servo: legacy
 rewards: [speed, gym, kernels]
 conditions:

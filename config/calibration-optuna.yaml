@@ -4,7 +4,7 @@
 name: calibration-optuna
 description: "Servo calibration, set optuna: CMA-ES at the paper's budget on the champion cells of Table 2, seed 1 (to confirm it is far off) (2 runs)."
 smoke: false
-profile: paper
+quirk_set: paper
 servo: optuna
 rewards: [speed, gym]
 conditions:

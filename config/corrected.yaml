@@ -3,7 +3,7 @@
 name: corrected
 description: "The paper's grid with the quirks of the released code switched off (docs/methods.md §8): 1,050 runs, full budgets."
 smoke: false
-profile: corrected
+quirk_set: corrected
 servo: legacy
 rewards: [speed, gym, kernels]
 # docs/methods.md §6: 35 conditions per reward.

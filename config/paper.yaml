@@ -3,7 +3,7 @@
 name: paper
 description: "The paper's grid: 35 conditions x 3 rewards x 10 seeds = 1,050 runs, full budgets, every quirk of the released code on (docs/methods.md §8)."
 smoke: false
-profile: paper
+quirk_set: paper
 servo: legacy
 rewards: [speed, gym, kernels]
 # docs/methods.md §6: 35 conditions per reward.

@@ -3,7 +3,7 @@
 name: results
 description: "The committed runs at the paper's budget (results/): the paper's champion cells of Table 2 with the servo set the calibration chose, seeds 1-3; cells without runs are marked not run."
 smoke: false
-profile: paper
+quirk_set: paper
 servo: legacy
 rewards: [speed, gym, kernels]
 conditions:

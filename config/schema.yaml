@@ -8,7 +8,7 @@ description: >
   one rollout (ppo).
 type: object
 additionalProperties: false
-required: [name, description, smoke, profile, servo, rewards, conditions, seeds, budgets,
+required: [name, description, smoke, quirk_set, servo, rewards, conditions, seeds, budgets,
            data_root, report_root]
 properties:
   name:
@@ -21,8 +21,8 @@ properties:
   smoke:
     description: true if the numbers are not results (the report says so in its title)
     type: boolean
-  profile:
-    description: quirk profile, the quirk switches of docs/methods.md §8 (cpgmlp.quirks.PROFILES)
+  quirk_set:
+    description: the quirk switches of docs/methods.md §8 on (paper) or off (corrected) (cpgmlp.quirks.QUIRK_SETS)
     enum: [paper, corrected]
   servo:
     description: servo constants set (cpgmlp.robot.SERVO_SETS)

@@ -3,7 +3,7 @@
 name: smoke
 description: "Every rule on tiny budgets: 8 conditions covering each group and sub-group (CC, CM0, CM1, CM2, PM0, PM1, PM2), 3 rewards, 2 seeds (48 runs), 2-3 CMA-ES generations, one PPO rollout."
 smoke: true
-profile: paper
+quirk_set: paper
 servo: legacy
 rewards: [speed, gym, kernels]
 conditions:

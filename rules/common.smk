@@ -15,7 +15,7 @@ from cpgmlp.controllers import ARCH_PATTERN
 
 min_version("9.0")
 
-# A typo'd key, a bad reward, profile or servo set, or a seed < 1 fails here, naming it.
+# A typo'd key, a bad reward, quirk set or servo set, or a seed < 1 fails here, naming it.
 validate(config, "../config/schema.yaml")
 # What the schema cannot check: conditions (parse_condition), repeated seeds, budgets of at
 # least one generation (cma) or one rollout (ppo).
@@ -88,7 +88,7 @@ def grid_parameters():
         "rewards": list(config["rewards"]),
         "conditions": config["conditions"],
         "seeds": list(config["seeds"]),
-        "profile": config["profile"],
+        "quirk_set": config["quirk_set"],
         "servo": config["servo"],
         "budgets": dict(config["budgets"]),
         "only_finished": not TRAIN,
@@ -119,7 +119,7 @@ TRAIN_SHELL = (
     "OMP_NUM_THREADS={threads} MKL_NUM_THREADS={threads} OPENBLAS_NUM_THREADS={threads} "
     "{params.python} {params.papermill} {params.notebook:q} {params.pending:q} "
     "-p reward {wildcards.reward} -p trainer {params.trainer} -p arch {wildcards.arch} "
-    "-p seed {wildcards.seed} -p budget {params.budget} -p profile {params.profile} "
+    "-p seed {wildcards.seed} -p budget {params.budget} -p quirk_set {params.quirk_set} "
     "-p servo {params.servo} -p workers {threads} -p out {output.run:q} > {log:q} 2>&1 && "
     "mv {params.pending:q} {output.run:q}/train.ipynb && cp {log:q} {output.run:q}/train.log"
 )
@@ -132,7 +132,7 @@ def train_params(trainer):
         "notebook": notebook("train"),
         "trainer": trainer,
         "budget": config["budgets"][trainer],
-        "profile": config["profile"],
+        "quirk_set": config["quirk_set"],
         "servo": config["servo"],
         "pending": lambda wildcards, output: str(wf.pending_notebook(output.run)),
     }

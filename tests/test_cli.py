@@ -77,7 +77,7 @@ def test_train_cma_then_evaluate_the_run_folder(tmp_path, capsys):
     summary = json.loads((out / "summary.json").read_text())
     assert summary["evaluations"] == 24 and summary["budget"] == 13  # 2 generations of 12
     assert summary["params"] == 18 and summary["neighbourhood"] == 2
-    assert summary["profile"] == "paper" and summary["servo"] == "legacy"
+    assert summary["quirk_set"] == "paper" and summary["servo"] == "legacy"
     for name in ("curve.csv", "final_episode.csv", "champion.npy"):
         assert (out / name).is_file()
     assert not (tmp_path / "run.partial").exists()
@@ -122,7 +122,7 @@ def test_console_entry_point_exit_status():
 def test_train_ppo_then_evaluate_the_run_folder(tmp_path, capsys):
     out = tmp_path / "ppo"
     assert main(["train", "--reward", "speed", "--trainer", "ppo", "--arch", "mlp-1-2",
-                 "--seed", "1", "--budget", "2048", "--profile", "corrected",
+                 "--seed", "1", "--budget", "2048", "--quirk-set", "corrected",
                  "--out", str(out)]) == 0
     summary = json.loads((out / "summary.json").read_text())
     assert summary["timesteps"] == 2048 and summary["params"] == 27 * 2 + 17

@@ -8,15 +8,16 @@ import pytest
 
 from cpgmlp import trainers
 from cpgmlp.controllers import architecture
-from cpgmlp.quirks import profile
+from cpgmlp.quirks import quirk_set
 from cpgmlp.rewards import episodic, episodic_all
-from cpgmlp.robot import build_model
+from cpgmlp.robot import DEFAULT_SERVO, build_model
 from cpgmlp.trainers import cma
 from cpgmlp.trainers.base import RunSpec
 
 
 def spec(arch="cpg-0", budget=20, seed=1, reward="speed", workers=1, checkpoint_every=10):
-    return RunSpec(reward, "cma", arch, seed, budget, profile("paper"), workers, checkpoint_every)
+    return RunSpec(reward, "cma", arch, seed, budget, quirk_set("paper"), DEFAULT_SERVO, workers,
+                   checkpoint_every)
 
 
 @pytest.mark.parametrize("arch", ["cpg-0", "cpg-6", "mlp-0-0", "mlp-2-32"])

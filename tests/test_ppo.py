@@ -13,7 +13,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 from cpgmlp import trainers
 from cpgmlp.episode import EPISODE_STEPS
 from cpgmlp.physics import SpiderSim
-from cpgmlp.quirks import QUIRKS, profile
+from cpgmlp.quirks import QUIRKS, quirk_set
 from cpgmlp.rewards import REWARDS, episodic_all
 from cpgmlp.rollout import rollout
 from cpgmlp.trainers import ppo
@@ -25,7 +25,8 @@ BUDGET = 2 * ROLLOUT
 
 
 def make_spec(**changes) -> RunSpec:
-    spec = RunSpec("gym", "ppo", "mlp-1-4", seed=3, budget=BUDGET, profile=profile("paper"))
+    spec = RunSpec("gym", "ppo", "mlp-1-4", seed=3, budget=BUDGET,
+                   quirk_set=quirk_set("paper"), servo="legacy")
     return replace(spec, **changes)
 
 
@@ -116,8 +117,8 @@ def test_paper_quirks_reach_the_training_env(paper_run):
         assert env.unwrapped.reward_name == "gym"
 
 
-def test_corrected_profile_has_no_quirks():
-    model = ppo.make_model(make_spec(profile=profile("corrected"), reward="kernels"))
+def test_corrected_quirk_set_has_no_quirks():
+    model = ppo.make_model(make_spec(quirk_set=quirk_set("corrected"), reward="kernels"))
     for env in model.get_env().envs:
         assert env.unwrapped.quirks == ()
         assert env.unwrapped.reward_name == "kernels"
@@ -125,7 +126,7 @@ def test_corrected_profile_has_no_quirks():
 
 @pytest.mark.parametrize(("name", "bootstrapped"), [("paper", False), ("corrected", True)])
 def test_timeout_as_terminal_decides_sb3_bootstrapping(name, bootstrapped):
-    env = ppo.make_env(make_spec(profile=profile(name)))
+    env = ppo.make_env(make_spec(quirk_set=quirk_set(name)))
     env.reset()
     zeros = np.zeros((env.num_envs, 8), dtype=np.float32)
     for _ in range(EPISODE_STEPS - 1):
@@ -196,7 +197,7 @@ def test_final_episode_replays_from_the_saved_model(paper_run):
     spec, workdir, result = paper_run
     model = ppo.load_champion(workdir / ppo.MODEL_FILE)
     assert_same_parameters(model, result.champion)
-    replay = rollout(ppo.deterministic_policy(model), SpiderSim(servo=spec.profile.servo))
+    replay = rollout(ppo.deterministic_policy(model), SpiderSim(servo=spec.servo))
     assert episodic_all(replay) == episodic_all(result.final_episode)
     np.testing.assert_array_equal(replay.core_pos, result.final_episode.core_pos)
     np.testing.assert_array_equal(replay.action, result.final_episode.action)

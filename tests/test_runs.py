@@ -22,10 +22,10 @@ def finished_run(tmp_path_factory):
 
 def test_make_spec_defaults_are_the_papers():
     cma = runs.make_spec("speed", "cma", "cpg-4", 1)
-    assert cma.budget == 10_000 and cma.profile.name == "paper" and cma.profile.servo == "legacy"
-    assert set(cma.profile.quirks) == {"gym-reward-stall", "timeout-as-terminal", "reward-lag"}
-    ppo = runs.make_spec("speed", "ppo", "mlp-1-8", 1, profile_name="corrected", servo="optuna")
-    assert ppo.budget == 2_000_000 and ppo.profile.quirks == () and ppo.profile.servo == "optuna"
+    assert cma.budget == 10_000 and cma.quirk_set.name == "paper" and cma.servo == "legacy"
+    assert set(cma.quirk_set.quirks) == {"gym-reward-stall", "timeout-as-terminal", "reward-lag"}
+    ppo = runs.make_spec("speed", "ppo", "mlp-1-8", 1, quirk_set="corrected", servo="optuna")
+    assert ppo.budget == 2_000_000 and ppo.quirk_set.quirks == () and ppo.servo == "optuna"
 
 
 @pytest.mark.parametrize(
@@ -37,7 +37,7 @@ def test_make_spec_defaults_are_the_papers():
         ({"seed": 0}, "seed 0"),
         ({"seed": -3}, "seed -3"),
         ({"budget": 0}, "budget 0"),
-        ({"profile_name": "papr"}, "'papr'"),
+        ({"quirk_set": "papr"}, "'papr'"),
         ({"servo": "fast"}, "'fast'"),
         ({"workers": 0}, "got 0"),
     ],
@@ -51,7 +51,7 @@ def test_make_spec_names_the_bad_value(kwargs, match):
 def test_finished_run_folder(finished_run):
     summary = json.loads((finished_run / runs.SUMMARY).read_text())
     for key in ("reward", "trainer", "arch", "depth", "width", "neighbourhood", "seed", "params",
-                "budget", "evaluations", "stop_reason", "profile", "quirks", "metrics",
+                "budget", "evaluations", "stop_reason", "quirk_set", "quirks", "metrics",
                 "wall_time_s", "versions", "git_commit", "host", "command"):
         assert key in summary, key
     assert summary["versions"]["mujoco"] == "4.0.1"
@@ -118,7 +118,7 @@ def test_physics_checks_are_added_to_an_older_summary_only_if_it_replays(finishe
 
 def test_collect_runs_names_a_run_made_otherwise_than_expected(finished_run):
     expected = {"reward": "gym", "trainer": "cma", "arch": "cpg-0", "seed": 2,
-                "profile": "paper", "servo": "legacy", "budget": 10}
+                "quirk_set": "paper", "servo": "legacy", "budget": 10}
     assert len(collect_runs([finished_run], [expected])) == 1
     for key, value in (("servo", "early"), ("budget", 10_000), ("seed", 3), ("arch", "cpg-2")):
         with pytest.raises(ValueError, match=f"has {key} .* instead of {value!r}"):

@@ -19,7 +19,7 @@ from cpgmlp import report
 from cpgmlp import workflow as wf  # not "workflow": snakemake.utils.validate reads that global
 from cpgmlp.analysis import GROUPS, SUBGROUPS, align_gait, cross_performance_matrix
 from cpgmlp.conditions import GRID, parse_condition
-from cpgmlp.quirks import DESCRIPTIONS, PROFILES, QUIRKS
+from cpgmlp.quirks import DESCRIPTIONS, QUIRK_SETS, QUIRKS
 from cpgmlp.rewards import REWARDS
 from cpgmlp.robot import SERVO_SETS
 from cpgmlp.runs import default_budget
@@ -62,14 +62,14 @@ def tiny_config(tmp_path, **changes):
 
 def test_paper_and_corrected_configs_are_the_papers_grid():
     names = [condition.name for condition in GRID]
-    for name, profile in (("paper", "paper"), ("corrected", "corrected")):
+    for name, quirks in (("paper", "paper"), ("corrected", "corrected")):
         config = load(name)
         validate(config, str(SCHEMA))
         assert config["conditions"] == names and len(names) == 35
         assert config["rewards"] == list(REWARDS)
         assert config["seeds"] == list(range(1, 11))
         assert config["budgets"] == {t: default_budget(t) for t in ("cma", "ppo")}
-        assert config["profile"] == profile and config["servo"] == "legacy"
+        assert config["quirk_set"] == quirks and config["servo"] == "legacy"
         assert not report.is_smoke(config)
         assert len(wf.check_config(config)) == 1050
     assert load("paper")["data_root"] != load("corrected")["data_root"]
@@ -106,7 +106,7 @@ def test_calibration_configs_run_the_papers_champion_cells(servo, cells, seeds):
     config = load(f"calibration-{servo}")
     validate(config, str(SCHEMA))
     runs = wf.check_config(config)
-    assert config["servo"] == servo and config["profile"] == "paper"
+    assert config["servo"] == servo and config["quirk_set"] == "paper"
     assert config["budgets"] == {t: default_budget(t) for t in ("cma", "ppo")}
     assert {(run.reward, run.condition.name) for run in runs} == cells
     assert sorted({run.seed for run in runs}) == seeds and len(runs) == len(cells) * len(seeds)
@@ -136,7 +136,7 @@ def test_schema_enums_and_names_match_the_package():
     assert re.fullmatch(names, "cma-cpg-4") and not re.fullmatch(names, "cma-cpg-04")
     schema = yaml.safe_load(SCHEMA.read_text())["properties"]
     assert schema["rewards"]["items"]["enum"] == list(REWARDS)
-    assert schema["profile"]["enum"] == list(PROFILES)
+    assert schema["quirk_set"]["enum"] == list(QUIRK_SETS)
     assert schema["servo"]["enum"] == list(SERVO_SETS)
 
 
@@ -144,7 +144,7 @@ def test_schema_enums_and_names_match_the_package():
     ({"seedz": [1]}, "seedz"),
     ({"budgets": {"cma": 30, "ppo": 2048, "pop": 3}}, "pop"),
     ({"rewards": ["speed", "gymm"]}, "gymm"),
-    ({"profile": "papr"}, "papr"),
+    ({"quirk_set": "papr"}, "papr"),
     ({"servo": "fast"}, "fast"),
     ({"seeds": [0, 1]}, "0"),
     ({"seeds": [1, 2.5]}, "2.5"),

@@ -13,7 +13,7 @@ import numpy as np
 
 from cpgmlp import rewards
 from cpgmlp.gl import RenderingUnavailable
-from cpgmlp.quirks import PROFILES
+from cpgmlp.quirks import QUIRK_SETS
 from cpgmlp.robot import DEFAULT_SERVO, SERVO_SETS
 from cpgmlp.trainers import TRAINERS
 from cpgmlp.trainers import get as get_trainer
@@ -186,7 +186,7 @@ def _train(args: argparse.Namespace) -> None:
                              f"{' or '.join(readers)}, not {args.trainer}")
     with _bad_input():
         spec = make_spec(args.reward, args.trainer, args.arch, args.seed, args.budget,
-                         profile_name=args.profile, servo=args.servo,
+                         quirk_set=args.quirk_set, servo=args.servo or DEFAULT_SERVO,
                          workers=args.workers or 1, checkpoint_every=args.checkpoint_every or 10)
         ensure_not_finished(args.out)
     progress = sys.stderr.isatty() if args.progress is None else args.progress
@@ -205,7 +205,7 @@ def _parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="cpgmlp", description=__doc__)
     commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     servo = {"choices": sorted(SERVO_SETS), "default": None,
-             "help": f"servo constants set (default: the profile's, {DEFAULT_SERVO!r})"}
+             "help": f"servo constants set (default {DEFAULT_SERVO!r}; evaluate: the run's own)"}
 
     robot = commands.add_parser("robot", help="write the spider45 model as MJCF")
     robot.add_argument("--xml", type=Path, required=True, help="output MJCF path")
@@ -229,7 +229,8 @@ def _parser() -> argparse.ArgumentParser:
     train.add_argument("--seed", type=int, required=True, help="integer >= 1")
     train.add_argument("--budget", type=int,
                        help="evaluations (cma, default 10000) or timesteps (ppo, default 2000000)")
-    train.add_argument("--profile", default="paper", choices=sorted(PROFILES))
+    train.add_argument("--quirk-set", default="paper", choices=sorted(QUIRK_SETS),
+                       help="the released code's quirks: paper (all on) or corrected (all off)")
     train.add_argument("--servo", **servo)
     train.add_argument("--workers", type=int, help="threads evaluating CMA-ES (default 1)")
     train.add_argument("--checkpoint-every", type=int,

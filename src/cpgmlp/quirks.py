@@ -1,16 +1,14 @@
 """The quirks of the authors' released code (docs/methods.md §8): their names, what each does,
-the named profiles that switch them on or off, and what is known but not replicated.
+the named quirk sets that switch them on or off, and what is known but not replicated.
 
 The rewards apply them (:class:`cpgmlp.rewards.StepRewardQuirks`), the environment reports the
-time limit by them (:func:`ends_as_terminal`), and every run records its profile.
+time limit by them (:func:`ends_as_terminal`), and every run records its quirk set.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass
-
-from cpgmlp.robot import DEFAULT_SERVO, servo_set
 
 DESCRIPTIONS: dict[str, str] = {
     "gym-reward-stall": "In PPO training with R_g, each environment's reward stops updating after "
@@ -56,27 +54,22 @@ def ends_as_terminal(quirks: Iterable[str]) -> bool:
 
 
 @dataclass(frozen=True)
-class Profile:
-    """A named bundle of quirk switches and the servo constants set."""
+class QuirkSet:
+    """A named bundle of quirk switches."""
 
     name: str
     quirks: tuple[str, ...]
-    servo: str = DEFAULT_SERVO
 
 
-PROFILES: dict[str, Profile] = {
-    "paper": Profile("paper", quirks=QUIRKS),
-    "corrected": Profile("corrected", quirks=()),
+QUIRK_SETS: dict[str, QuirkSet] = {
+    "paper": QuirkSet("paper", quirks=QUIRKS),
+    "corrected": QuirkSet("corrected", quirks=()),
 }
-"""The quirk profiles: every quirk on (the paper's numbers), every quirk off."""
+"""The quirk sets: every quirk on (the paper's numbers), every quirk off."""
 
 
-def profile(name: str, servo: str | None = None) -> Profile:
-    """The named profile, optionally with another servo set; ``ValueError`` naming a bad name."""
-    if name not in PROFILES:
-        raise ValueError(f"unknown profile {name!r}; expected one of {', '.join(PROFILES)}")
-    base = PROFILES[name]
-    if servo is None:
-        return base
-    servo_set(servo)
-    return Profile(base.name, base.quirks, servo)
+def quirk_set(name: str) -> QuirkSet:
+    """The named quirk set; ``ValueError`` naming a bad name."""
+    if name not in QUIRK_SETS:
+        raise ValueError(f"unknown quirk set {name!r}; expected one of {', '.join(QUIRK_SETS)}")
+    return QUIRK_SETS[name]

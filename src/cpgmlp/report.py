@@ -102,7 +102,8 @@ def is_smoke(config: Mapping[str, Any]) -> bool:
 def report_title(config: Mapping[str, Any]) -> str:
     """The report's title: the config's name, for a smoke config that its numbers are not
     results, and for fewer seeds than the paper's how many."""
-    title = f"cpgmlp reproduction report: config {config['name']!r} (profile {config['profile']})"
+    title = (f"cpgmlp reproduction report: config {config['name']!r} "
+             f"(quirk set {config['quirk_set']})")
     if is_smoke(config):
         return f"SMOKE TEST, numbers are not results. {title}"
     if len(config["seeds"]) < len(PAPER_SEEDS):

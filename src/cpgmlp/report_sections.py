@@ -19,7 +19,7 @@ from cpgmlp import report, workflow
 from cpgmlp.analysis import paper_numbers
 from cpgmlp.analysis.stats import TEST_METHOD
 from cpgmlp.quirks import DESCRIPTIONS, NOT_REPLICATED, QUIRKS
-from cpgmlp.quirks import profile as named_profile
+from cpgmlp.quirks import quirk_set as named_quirk_set
 from cpgmlp.runs import git_commit, versions
 
 FIGURES = {
@@ -55,8 +55,8 @@ def settings(config: Mapping[str, Any], config_files: Sequence[str], runs: pd.Da
               "budgets and few seeds exercise every step of the workflow; its numbers are not "
               "results.</p>" if report.is_smoke(config) else "")
     rows = {"config": config["name"], "config files": ", ".join(config_files),
-            "profile": config["profile"],
-            "quirks on": ", ".join(named_profile(config["profile"]).quirks) or "none",
+            "quirk set": config["quirk_set"],
+            "quirks on": ", ".join(named_quirk_set(config["quirk_set"]).quirks) or "none",
             "servo set": config["servo"], "rewards": ", ".join(config["rewards"]),
             "conditions": workflow.conditions_text(config),
             "seeds": ", ".join(map(str, config["seeds"])),
@@ -217,18 +217,18 @@ def gait_and_cross_performance(gait_pca: pd.DataFrame, cross_performance: pd.Dat
         "Median over seeds of each metric in the final episode, per reward trained on.")
 
 
-def quirks_and_errata(profile: str) -> str:
+def quirks_and_errata(quirk_set: str) -> str:
     """The quirks of the authors' code (on or off here), what is not replicated, the errata."""
-    on = set(named_profile(profile).quirks)
+    on = set(named_quirk_set(quirk_set).quirks)
     table = pd.DataFrame({"quirk": list(QUIRKS),
-                          f"in this config ({profile})": ["on" if q in on else "off"
+                          f"in this config ({quirk_set})": ["on" if q in on else "off"
                                                           for q in QUIRKS],
                           "what it does": [DESCRIPTIONS[q] for q in QUIRKS]})
     missing = "".join(f"<li>{text}</li>" for text in NOT_REPLICATED)
     errata = "".join(f"<li>{text}</li>" for text in report.ERRATA)
     return ('<section id="quirks"><h2>Quirks of the authors’ released code</h2>'
-            "<p>Named switches, all on in the paper profile and all off in the corrected "
-            f"profile.</p>{table.to_html(index=False, border=0)}"
+            "<p>Named switches, all on in the paper quirk set and all off in the corrected "
+            f"quirk set.</p>{table.to_html(index=False, border=0)}"
             f"<h3>Known and not replicated</h3><ul>{missing}</ul></section>"
             '<section id="errata"><h2>Paper errata: where we follow the code</h2>'
             f"<ul>{errata}</ul></section>")
@@ -240,13 +240,13 @@ def provenance(config: Mapping[str, Any], config_files: Sequence[str],
     builder = {**versions(), **{name: metadata.version(name)
                                 for name in ("snakemake", "papermill", "nbconvert")}}
     rows = [("config", config["name"]), ("config files", ", ".join(config_files)),
-            ("profile", config["profile"]), ("servo set", config["servo"]),
+            ("quirk set", config["quirk_set"]), ("servo set", config["servo"]),
             ("budgets", f'cma {config["budgets"]["cma"]} evaluations, ppo '
                         f'{config["budgets"]["ppo"]} timesteps'),
             ("seeds", ", ".join(map(str, config["seeds"]))),
             *((f"runs: {key}", "; ".join(f"{value} ({count})" for value, count in
                                           made_with[key].items()))
-              for key in ("profile", "servo", "budget", "stop_reason", "git_commit", "host",
+              for key in ("quirk_set", "servo", "budget", "stop_reason", "git_commit", "host",
                           "versions")),
             ("runs: training wall time (sum)", f'{made_with["wall_time_s"] / 3600:.2f} h'),
             ("report: git commit", str(git_commit())), ("report: host", platform.node()),
@@ -284,7 +284,7 @@ def page(config: Mapping[str, Any], config_files: Sequence[str], runs: pd.DataFr
         sections.append(calibration(config["calibration_root"]))
     sections += [figures(root / "figures"),
                  gait_and_cross_performance(table["gait_pca"], table["cross_performance"]),
-                 quirks_and_errata(config["profile"]),
+                 quirks_and_errata(config["quirk_set"]),
                  provenance(config, config_files, made_with),
                  wall_time(expected, config["data_root"])]
     return sections

@@ -26,9 +26,9 @@ from cpgmlp import trainers
 from cpgmlp.atomic import write_json_atomic
 from cpgmlp.conditions import parse_condition
 from cpgmlp.episode import FEET, NUM_HINGES, EpisodeRecord
-from cpgmlp.quirks import profile
+from cpgmlp.quirks import quirk_set as named_quirk_set
 from cpgmlp.rewards import check_reward, episodic_all
-from cpgmlp.robot import hinge_names
+from cpgmlp.robot import DEFAULT_SERVO, hinge_names
 from cpgmlp.trainers.base import RunSpec, TrainingResult, check_seed, seed_everything
 
 SUMMARY = "summary.json"
@@ -208,8 +208,8 @@ def make_spec(
     arch: str,
     seed: int,
     budget: int | None = None,
-    profile_name: str = "paper",
-    servo: str | None = None,
+    quirk_set: str = "paper",
+    servo: str = DEFAULT_SERVO,
     workers: int = 1,
     checkpoint_every: int = 10,
 ) -> RunSpec:
@@ -220,7 +220,7 @@ def make_spec(
     trainer_ = trainers.get(trainer)
     budget = trainer_.check_budget(trainer_.default_budget if budget is None else budget, arch)
     return RunSpec(reward=reward, trainer=trainer, arch=arch, seed=int(seed), budget=budget,
-                   profile=profile(profile_name, servo), workers=workers,
+                   quirk_set=named_quirk_set(quirk_set), servo=servo, workers=workers,
                    checkpoint_every=checkpoint_every)
 
 
@@ -245,9 +245,9 @@ def summary(spec: RunSpec, result: TrainingResult, seconds: list[float],
         "budget_unit": unit,
         unit: result.used,
         "stop_reason": result.stop_reason,
-        "profile": spec.profile.name,
-        "quirks": list(spec.profile.quirks),
-        "servo": spec.profile.servo,
+        "quirk_set": spec.quirk_set.name,
+        "quirks": list(spec.quirk_set.quirks),
+        "servo": spec.servo,
         "metrics": episodic_all(result.final_episode),
         "physics_checks": checks,
         **{key: value for key, value in result.extra.items() if _is_json(value)},
@@ -311,7 +311,7 @@ def _write_results(spec: RunSpec, result: TrainingResult, partial: Path, seconds
     pd.DataFrame(result.curve).to_csv(partial / CURVE, index=False)
     write_episode(result.final_episode, partial / FINAL_EPISODE)
     trainer.save_champion(result.champion, partial)
-    checks = _inspect_champion(partial, spec.trainer, spec.arch, spec.profile.servo,
+    checks = _inspect_champion(partial, spec.trainer, spec.arch, spec.servo,
                                episodic_all(result.final_episode))
     (partial / ATTEMPTS).unlink()
     write_json_atomic(partial / SUMMARY, summary(spec, result, seconds, checks, command))

@@ -99,7 +99,7 @@ def expand_runs(rewards: Iterable[str], conditions: ConditionsByReward,
 def check_config(config: Mapping[str, Any]) -> list[Run]:
     """The runs of a schema-validated config, after checking what the schema cannot: every
     condition parses, seeds are distinct, and each condition's budget is at least one generation
-    (cma) or one rollout (ppo) with the config's profile and servo set. ``ValueError`` naming the
+    (cma) or one rollout (ppo) with the config's quirk set and servo set. ``ValueError`` naming the
     first bad value, prefixed by the config's name."""
     name = config.get("name", "?")
     try:
@@ -107,7 +107,7 @@ def check_config(config: Mapping[str, Any]) -> list[Run]:
         for run in runs:
             make_spec(run.reward, run.trainer, run.arch, run.seed,
                       budget=config["budgets"][run.trainer],
-                      profile_name=config["profile"], servo=config["servo"])
+                      quirk_set=config["quirk_set"], servo=config["servo"])
     except ValueError as error:
         raise ValueError(f"config {name!r}: {error}") from None
     return runs
@@ -120,12 +120,12 @@ def finished_runs(runs: Iterable[Run], data_root: str | Path) -> list[Run]:
     return [run for run in runs if is_finished(run.folder(data_root))]
 
 
-def expected_summary(run: Run, profile: str, servo: str,
+def expected_summary(run: Run, quirk_set: str, servo: str,
                      budgets: Mapping[str, int]) -> dict[str, Any]:
     """What the summary of ``run`` must hold under a config: its own reward, trainer,
-    architecture and seed, and the config's profile, servo set and budget."""
+    architecture and seed, and the config's quirk set, servo set and budget."""
     return {"reward": run.reward, "trainer": run.trainer, "arch": run.arch, "seed": run.seed,
-            "profile": profile, "servo": servo, "budget": budgets[run.trainer]}
+            "quirk_set": quirk_set, "servo": servo, "budget": budgets[run.trainer]}
 
 
 def run_folder(data_root: str | Path, reward: str, trainer: str, arch: str,
@@ -163,11 +163,11 @@ def pending_notebook(folder: str | Path) -> Path:
     return folder.with_name(folder.name + ".train.ipynb")
 
 
-def reviewer_out(reward: str, trainer: str, arch: str, seed: int, budget: int, profile: str,
+def reviewer_out(reward: str, trainer: str, arch: str, seed: int, budget: int, quirk_set: str,
                  servo: str, root: str | Path = "data/reviewer") -> Path:
-    """The train notebook's default run folder: ``<root>/<profile>-<servo>-<budget>/`` then the
+    """The train notebook's default run folder: ``<root>/<quirk_set>-<servo>-<budget>/`` then the
     usual ``<reward>/<trainer>-<arch>/seed-<n>``."""
-    return run_dir(Path(root) / f"{profile}-{servo}-{budget}", reward, trainer, arch, seed)
+    return run_dir(Path(root) / f"{quirk_set}-{servo}-{budget}", reward, trainer, arch, seed)
 
 
 def notebook_command(notebook: str, **parameters: Any) -> str:
@@ -199,7 +199,7 @@ def runtime_minutes(trainer: str, budget: int, threads: int = 1) -> int:
 
 def run_provenance(folders: Sequence[str | Path]) -> dict[str, Any]:
     """What the runs were made with, from their ``summary.json``: the distinct package versions,
-    git commits, hosts, profiles, servo sets, budgets and stop reasons (with counts)."""
+    git commits, hosts, quirk sets, servo sets, budgets and stop reasons (with counts)."""
 
     def tally(values: Iterable[Any]) -> dict[str, int]:
         counts: dict[str, int] = {}
@@ -214,7 +214,7 @@ def run_provenance(folders: Sequence[str | Path]) -> dict[str, Any]:
         "versions": tally(s.get("versions") for s in summaries),
         "git_commit": tally(str(s.get("git_commit")) for s in summaries),
         "host": tally(str(s.get("host")) for s in summaries),
-        "profile": tally(s["profile"] for s in summaries),
+        "quirk_set": tally(s["quirk_set"] for s in summaries),
         "servo": tally(s["servo"] for s in summaries),
         "budget": tally(f"{s['trainer']} {s['budget']} {s['budget_unit']}" for s in summaries),
         "stop_reason": tally(f"{s['trainer']}: {s['stop_reason']}" for s in summaries),

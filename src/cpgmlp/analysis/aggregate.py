@@ -16,7 +16,7 @@ from cpgmlp.rewards import REWARDS
 from cpgmlp.runs import SUMMARY, read_summary
 from cpgmlp.trainers import TRAINERS
 
-TEXT_COLUMNS = ("reward", "trainer", "arch", "condition", "group", "subgroup", "profile",
+TEXT_COLUMNS = ("reward", "trainer", "arch", "condition", "group", "subgroup", "quirk_set",
                 "servo", "flags", "run")
 INTEGER_COLUMNS = ("seed", "params")
 FLOAT_COLUMNS = (*REWARDS, "wall_time_s")
@@ -56,7 +56,7 @@ def load_runs(csv: str | Path) -> pd.DataFrame:
 
 
 RUN_COLUMNS = ("reward", "trainer", "arch", "condition", "group", "subgroup", "seed", "params",
-               "speed", "gym", "kernels", "wall_time_s", "profile", "servo", "flags", "run")
+               "speed", "gym", "kernels", "wall_time_s", "quirk_set", "servo", "flags", "run")
 """Columns of ``runs.csv``: one row per finished run."""
 
 
@@ -76,7 +76,7 @@ def run_row(out: Path, expected: Mapping[str, Any] | None = None) -> dict[str, A
             "subgroup": condition.subgroup, "seed": int(record["seed"]),
             "params": int(record["params"]), **{k: float(record["metrics"][k])
                                                  for k in ("speed", "gym", "kernels")},
-            "wall_time_s": float(record["wall_time_s"]), "profile": record["profile"],
+            "wall_time_s": float(record["wall_time_s"]), "quirk_set": record["quirk_set"],
             "servo": record["servo"], "flags": physics_flags(record), "run": str(out),
         }
     except (KeyError, TypeError, ValueError) as error:

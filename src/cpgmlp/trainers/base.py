@@ -14,7 +14,8 @@ from typing import Any
 import numpy as np
 
 from cpgmlp.episode import EpisodeRecord
-from cpgmlp.quirks import Profile
+from cpgmlp.quirks import QuirkSet
+from cpgmlp.robot import servo_set
 
 DEFAULT_BUDGETS = {"cma": 10_000, "ppo": 2_000_000}
 """The paper's budgets: CMA-ES evaluations (2,000,000 control steps / 200 per episode) and PPO
@@ -56,12 +57,14 @@ class RunSpec:
     arch: str
     seed: int
     budget: int
-    profile: Profile
+    quirk_set: QuirkSet
+    servo: str
     workers: int = 1
     checkpoint_every: int = 10
 
     def __post_init__(self) -> None:
         check_seed(self.seed)
+        servo_set(self.servo)
         for name in ("budget", "workers", "checkpoint_every"):
             check_count(name, getattr(self, name))
 
@@ -103,7 +106,7 @@ class Trainer:
         kinds: the controller kinds it trains (``cpg``, ``mlp``).
         unit: what its budget counts (``evaluations``, ``timesteps``).
         default_budget: the paper's budget.
-        smoke_budget: the smoke profile's budget (a few seconds of training).
+        smoke_budget: the smoke config's budget (a few seconds of training).
         minimum_unit: what its smallest budget is (``one generation``, ...).
         champion_file: the champion's file name in a run folder.
         count_params: the parameters it trains for an architecture (Table 1).

@@ -73,7 +73,7 @@ class _State:
 
 def _run_key(spec: RunSpec) -> dict[str, Any]:
     return {"reward": spec.reward, "arch": spec.arch, "seed": spec.seed,
-            "profile": spec.profile.name, "servo": spec.profile.servo}
+            "quirk_set": spec.quirk_set.name, "servo": spec.servo}
 
 
 def _fresh(spec: RunSpec, num_params: int) -> _State:
@@ -115,7 +115,7 @@ def train(spec: RunSpec, workdir: Path, progress: bool = False) -> TrainingResul
     workdir.mkdir(parents=True, exist_ok=True)
     checkpoint = workdir / CHECKPOINT
     state = _load(spec, checkpoint) or _fresh(spec, controller.num_params)
-    model = build_model(spec.profile.servo)
+    model = build_model(spec.servo)
     es = state.es
     bar = tqdm(total=spec.budget, initial=es.countevals, disable=not progress, unit="eval",
                desc=f"{spec.reward} cma-{spec.arch} seed {spec.seed}")

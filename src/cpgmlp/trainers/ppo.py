@@ -2,7 +2,7 @@
 (docs/methods.md §5.2).
 
 The model trains on 8 ``SpiderEnv`` in a ``DummyVecEnv`` (each in SB3's ``Monitor``, which only
-records episode returns) carrying the reward, quirks and servo set of the run's profile.
+records episode returns) carrying the reward, quirks and servo set of the run.
 :data:`HYPERPARAMETERS` holds every setting passed to ``PPO``.
 
 Learning curve and checkpoints: at the first rollout boundary at or after each tenth of the
@@ -99,7 +99,7 @@ def _policy_kwargs(arch: str) -> dict[str, Any]:
 def make_env(spec: RunSpec) -> DummyVecEnv:
     """The training environments of ``spec``: ``n_envs`` monitored ``SpiderEnv``."""
     factory = functools.partial(
-        _monitored_env, spec.reward, spec.profile.quirks, spec.profile.servo
+        _monitored_env, spec.reward, spec.quirk_set.quirks, spec.servo
     )
     return DummyVecEnv([factory] * HYPERPARAMETERS.n_envs)
 
@@ -161,7 +161,8 @@ def _identity(spec: RunSpec) -> dict[str, Any]:
         "arch": spec.arch,
         "seed": spec.seed,
         "budget": spec.budget,
-        "profile": asdict(spec.profile),
+        "quirk_set": asdict(spec.quirk_set),
+        "servo": spec.servo,
     }
     return json.loads(json.dumps(identity))
 
@@ -174,7 +175,7 @@ class _CurveCheckpoint(BaseCallback):
         self.spec = spec
         self.workdir = workdir
         self.curve = curve
-        self.sim = SpiderSim(servo=spec.profile.servo)
+        self.sim = SpiderSim(servo=spec.servo)
         done = curve[-1]["timesteps"] if curve else 0
         self.pending = [t for t in _thresholds(spec.budget) if t > done]
 
