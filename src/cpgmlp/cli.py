@@ -41,11 +41,45 @@ def _robot(args: argparse.Namespace) -> None:
     print(f"wrote {write_xml(args.xml, servo=args.servo or DEFAULT_SERVO)}")
 
 
-def _render(args: argparse.Namespace) -> None:
-    from cpgmlp.render import save_robot_figure
+GAIT_MEDIA = ("video", "filmstrip", "feet")
+"""``render`` outputs of a run folder (:mod:`cpgmlp.gait_media`)."""
 
-    for path in save_robot_figure(args.out, args.width, args.height):
-        print(f"wrote {path}")
+
+def _render(args: argparse.Namespace) -> None:
+    media = [name for name in GAIT_MEDIA if getattr(args, name) is not None]
+    if args.run_dir is None and (args.out is None or media):
+        raise UsageError("give --out FILE (the robot figure) or RUN_DIR with --video, "
+                         "--filmstrip or --feet")
+    if args.run_dir is not None and (args.out is not None or not media):
+        raise UsageError("RUN_DIR takes --video, --filmstrip or --feet (--out is the robot "
+                         "figure)")
+    if args.run_dir is None:
+        from cpgmlp.render import save_robot_figure
+
+        for path in save_robot_figure(args.out, args.width or 800, args.height or 600):
+            print(f"wrote {path}")
+    else:
+        _render_run(args)
+
+
+def _render_run(args: argparse.Namespace) -> None:
+    """The gait pictures of a finished run: the feet figure, then the filmstrip and the video
+    of its replayed champion."""
+    from cpgmlp import gait_media
+    from cpgmlp.gl import require_rendering
+
+    with _bad_input():
+        if args.feet is not None:
+            print(f"wrote {gait_media.save_feet_figure(args.run_dir, args.feet)}")
+        if args.video is None and args.filmstrip is None:
+            return
+        require_rendering()
+        replay = gait_media.replay_gait(args.run_dir)
+    if args.filmstrip is not None:
+        print(f"wrote {gait_media.save_filmstrip(replay, args.filmstrip)}")
+    if args.video is not None:
+        video = gait_media.write_video(replay, args.video, args.width or 640, args.height or 480)
+        print(f"wrote {video}")
 
 
 def _params(args: argparse.Namespace) -> None:
@@ -212,10 +246,19 @@ def _parser() -> argparse.ArgumentParser:
     robot.add_argument("--servo", **servo)
     robot.set_defaults(run=_robot)
 
-    render = commands.add_parser("render", help="the robot picture (Figure 1), PNG and PDF")
-    render.add_argument("--out", type=Path, required=True, help="output path (.png and .pdf)")
-    render.add_argument("--width", type=int, default=800)
-    render.add_argument("--height", type=int, default=600)
+    render = commands.add_parser(
+        "render", help="the robot picture (Figure 1, --out), or a run's gait pictures")
+    render.add_argument("run_dir", nargs="?", type=Path, metavar="RUN_DIR",
+                        help="a finished run folder whose champion's final episode to picture")
+    render.add_argument("--out", type=Path, help="the robot picture's path (.png and .pdf)")
+    render.add_argument("--video", type=Path, help="RUN_DIR's episode as MP4 (20 frames/s)")
+    render.add_argument("--filmstrip", type=Path, help="6 frames of RUN_DIR's episode (PNG)")
+    render.add_argument("--feet", type=Path,
+                        help="RUN_DIR's foot heights with their fitted sinusoids (PNG)")
+    render.add_argument("--width", type=int,
+                        help="pixels (default 800 for the robot picture, 640 for the video)")
+    render.add_argument("--height", type=int,
+                        help="pixels (default 600 for the robot picture, 480 for the video)")
     render.set_defaults(run=_render)
 
     params = commands.add_parser("params", help="the paper's Table 1: parameters per condition")

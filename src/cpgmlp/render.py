@@ -11,25 +11,73 @@ import mujoco
 import numpy as np
 
 from cpgmlp.gl import require_rendering
-from cpgmlp.robot import DEFAULT_SERVO, build_model
+from cpgmlp.robot import DEFAULT_SERVO
+from cpgmlp.robot.build import mjcf
+
+FLOOR_SQUARE = 0.25
+"""Metres per square of the floor's checker, drawn in pictures only (the simulated floor is plain),
+so that a camera following the robot shows it move."""
+SHADOW_EXTENT = 1.0
+SHADOW_CLIP = 0.5
+"""The model scale (``stat.extent``, metres) and ``shadowclip`` pictures are drawn with. MuJoCo's
+map of the sun's shadow spans ``shadowclip · extent`` around the light; at the simulated model's
+5 m (and the default 1), its depth precision is too coarse and the floor shadows itself in dark
+patches (shadow acne). 0.5 m still holds the robot's own shadow, the light moved above it."""
+
+
+def render_model(servo: str = DEFAULT_SERVO) -> mujoco.MjModel:
+    """The simulated model's MJCF (:func:`cpgmlp.robot.build.mjcf`) with visual changes only: a
+    checker floor and the sun's shadow map of :data:`SHADOW_CLIP`. Its data have the simulated
+    model's layout, so a simulated state copies into them."""
+    spec = mujoco.MjSpec.from_string(mjcf(servo))
+    spec.add_texture(name="floor", type=mujoco.mjtTexture.mjTEXTURE_2D,
+                     builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER, width=512, height=512,
+                     rgb1=[0.82, 0.82, 0.82], rgb2=[0.7, 0.7, 0.7])
+    material = spec.add_material(name="floor", texuniform=True,
+                                 texrepeat=[1 / (2 * FLOOR_SQUARE)] * 2)
+    material.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "floor"
+    spec.geom("floor").material = "floor"
+    spec.stat.extent = SHADOW_EXTENT
+    spec.visual.map.shadowclip = SHADOW_CLIP
+    return spec.compile()
+
+
+def camera(lookat: np.ndarray) -> mujoco.MjvCamera:
+    """The pictures' camera: above-front of ``lookat``, 1.1 m away."""
+    view = mujoco.MjvCamera()
+    view.lookat[:] = lookat
+    view.distance = 1.1
+    view.azimuth = -115.0
+    view.elevation = -30.0
+    return view
+
+
+def draw(renderer: mujoco.Renderer, data: mujoco.MjData, view: mujoco.MjvCamera) -> np.ndarray:
+    """One RGB picture of ``data``, the shadow-casting light moved above the camera's target
+    (its shadow map covers only :data:`SHADOW_CLIP` around the light)."""
+    renderer.update_scene(data, view)
+    scene = renderer.scene
+    for light in scene.lights[:scene.nlight]:
+        if light.castshadow:
+            light.pos[:2] = view.lookat[:2]
+    return renderer.render().copy()
 
 
 def robot_image(width: int = 800, height: int = 600, servo: str = DEFAULT_SERVO) -> np.ndarray:
     """An RGB picture ``(height, width, 3)`` of the spider45 at spawn, seen from above-front."""
     require_rendering()
-    model = build_model(servo)
-    model.vis.global_.offwidth = max(width, model.vis.global_.offwidth)
-    model.vis.global_.offheight = max(height, model.vis.global_.offheight)
+    model = sized(render_model(servo), width, height)
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
-    camera = mujoco.MjvCamera()
-    camera.lookat[:] = [0.0, 0.0, 0.05]
-    camera.distance = 1.1
-    camera.azimuth = -115.0
-    camera.elevation = -30.0
     with mujoco.Renderer(model, height=height, width=width) as renderer:
-        renderer.update_scene(data, camera)
-        return renderer.render().copy()
+        return draw(renderer, data, camera(np.array([0.0, 0.0, 0.05])))
+
+
+def sized(model: mujoco.MjModel, width: int, height: int) -> mujoco.MjModel:
+    """``model`` with an offscreen buffer of at least ``width`` × ``height``."""
+    model.vis.global_.offwidth = max(width, model.vis.global_.offwidth)
+    model.vis.global_.offheight = max(height, model.vis.global_.offheight)
+    return model
 
 
 def save_robot_figure(out: Path, width: int = 800, height: int = 600) -> list[Path]:

@@ -58,16 +58,39 @@ def fit_sinusoid(t: np.ndarray, z: np.ndarray) -> tuple[float, float, float, flo
     return float(amplitude), float(omega / (2 * np.pi)), float(phase), float(offset)
 
 
+def kept_samples(t: np.ndarray, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The samples a foot's sinusoid is fitted to: the first ``int(0.1 n)`` dropped."""
+    skip = int(TRANSIENT_FRACTION * len(t))
+    return np.asarray(t)[skip:], np.asarray(z)[skip:]
+
+
+@dataclass(frozen=True)
+class FootFit:
+    """A foot's sinusoid (A, f, φ, c) as fitted (None if ``curve_fit`` raised) and why the rules
+    of the module zero it (None if it is kept)."""
+
+    fit: tuple[float, float, float, float] | None
+    rejection: str | None
+
+
+def fit_foot(t: np.ndarray, z: np.ndarray) -> FootFit:
+    """A foot's fit after the transient is dropped, with the rule that rejects it, if any."""
+    t, z = kept_samples(t, z)
+    fit = fit_sinusoid(t, z)
+    if fit is None:
+        return FootFit(None, "no convergence" if np.isfinite(z).all() else "non-finite heights")
+    amplitude, frequency, _, offset = fit
+    rules = ((not np.isfinite(fit).all(), "non-finite fit"),
+             (abs(amplitude) >= MAX_AMPLITUDE, f"|A| ≥ {MAX_AMPLITUDE}"),
+             (abs(offset) >= MAX_OFFSET, f"|c| ≥ {MAX_OFFSET}"),
+             (abs(frequency) < MIN_FREQUENCY, f"f < {MIN_FREQUENCY} Hz"))
+    return FootFit(fit, next((reason for broken, reason in rules if broken), None))
+
+
 def foot_features(t: np.ndarray, z: np.ndarray) -> np.ndarray:
     """A foot's (A, f, φ, c) after the transient is dropped, zeroed by the rules of the module."""
-    skip = int(TRANSIENT_FRACTION * len(t))
-    fit = fit_sinusoid(np.asarray(t)[skip:], np.asarray(z)[skip:])
-    if fit is None:
-        return np.zeros(len(FOOT_PARAMETERS))
-    amplitude, frequency, _, offset = fit
-    plausible = abs(amplitude) < MAX_AMPLITUDE and abs(offset) < MAX_OFFSET \
-        and abs(frequency) >= MIN_FREQUENCY and np.isfinite(fit).all()
-    return np.array(fit) if plausible else np.zeros(len(FOOT_PARAMETERS))
+    foot = fit_foot(t, z)
+    return np.zeros(len(FOOT_PARAMETERS)) if foot.rejection else np.array(foot.fit)
 
 
 def gait_features(record: EpisodeRecord) -> np.ndarray:

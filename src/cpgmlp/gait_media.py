@@ -1,0 +1,183 @@
+"""Pictures of a run's gait: its champion's final episode filmed by a camera following the core
+(an MP4 video and a filmstrip), and its feet's heights with the sinusoids the gait-diversity
+analysis fits to them (docs/methods.md §7.6).
+
+The episode is replayed on the simulated model by :func:`cpgmlp.rollout.rollout` (the engine PPO
+evaluates with, bit for bit the batch engine of CMA-ES) and checked against the run's recorded
+``final_episode.csv``; each frame draws the very state a row of that record was read from.
+"""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import mujoco
+import numpy as np
+from matplotlib.figure import Figure
+
+from cpgmlp import trainers
+from cpgmlp.analysis.diversity import fit_foot, kept_samples, sinusoid
+from cpgmlp.episode import CONTROL_PERIOD, FEET, SUBSTEPS, EpisodeRecord
+from cpgmlp.gl import require_rendering
+from cpgmlp.physics import SpiderSim
+from cpgmlp.render import camera, draw, render_model, sized
+from cpgmlp.rollout import rollout
+from cpgmlp.runs import FINAL_EPISODE, read_episode, read_summary
+
+VIDEO_FPS = round(1 / CONTROL_PERIOD)
+"""One video frame per control step: 20 frames per second, so the video plays in real time."""
+CAMERA_HEIGHT = 0.05
+"""Metres: the height the camera looks at, above the core's (x, y)."""
+TITLE_PIXELS = 40
+"""Pixels above a filmstrip's frames for its title and the frames' times."""
+
+
+@dataclass(frozen=True)
+class GaitReplay:
+    """A run's final episode replayed: its summary, the record and, per row, the state read."""
+
+    summary: dict[str, Any]
+    record: EpisodeRecord
+    states: list[mujoco.MjData]
+
+    @property
+    def title(self) -> str:
+        s = self.summary
+        return f"{s['condition']} on {s['reward']}, seed {s['seed']} ({s['servo']} servos)"
+
+
+class _RowStates:
+    """An ``each_substep`` hook keeping a copy of the data after each control step's last
+    physics step: the state the record's row is read from."""
+
+    def __init__(self, model: mujoco.MjModel) -> None:
+        reset = mujoco.MjData(model)
+        mujoco.mj_forward(model, reset)
+        self.states = [reset]
+        self.substeps = 0
+
+    def __call__(self, data: mujoco.MjData) -> None:
+        self.substeps += 1
+        if self.substeps % SUBSTEPS == 0:
+            self.states.append(copy.copy(data))
+
+
+def replay_gait(run: Path) -> GaitReplay:
+    """Replay the champion of the finished run ``run`` on its servo set, keeping every row's
+    state; ``ValueError`` if the replay is not the recorded ``final_episode.csv`` exactly."""
+    summary = read_summary(run)
+    policy = trainers.get(summary["trainer"]).champion_policy(Path(run), summary["arch"])
+    sim = SpiderSim(servo=summary["servo"])
+    hook = _RowStates(sim.model)
+    record = rollout(policy, sim, each_substep=hook)
+    recorded = read_episode(run)
+    for name in ("core_pos", "action", "feet"):
+        if not np.array_equal(getattr(record, name), getattr(recorded, name)):
+            raise ValueError(f"the champion of {str(run)!r} replays to another episode than its "
+                             f"{FINAL_EPISODE} ({name} differs)")
+    return GaitReplay(summary, record, hook.states)
+
+
+def frames(replay: GaitReplay, rows: Sequence[int], width: int,
+           height: int) -> Iterator[np.ndarray]:
+    """RGB pictures ``(height, width, 3)`` of the given rows, the camera following the core."""
+    require_rendering()
+    model = sized(render_model(replay.summary["servo"]), width, height)
+    data = mujoco.MjData(model)
+    with mujoco.Renderer(model, height=height, width=width) as renderer:
+        for row in rows:
+            mujoco.mj_copyData(data, model, replay.states[row])
+            x, y, _ = replay.record.core_pos[row]
+            yield draw(renderer, data, camera(np.array([x, y, CAMERA_HEIGHT])))
+
+
+def write_video(replay: GaitReplay, path: Path, width: int = 640, height: int = 480) -> Path:
+    """The whole episode as H.264 MP4: every row (201 frames, the reset state first) at
+    :data:`VIDEO_FPS`. Odd sizes are rounded up to even ones, as H.264 needs."""
+    import imageio.v2 as imageio
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with imageio.get_writer(path, format="FFMPEG", fps=VIDEO_FPS, codec="libx264",
+                            macro_block_size=2, ffmpeg_log_level="error") as writer:
+        for frame in frames(replay, range(len(replay.states)), width, height):
+            writer.append_data(frame)
+    return path
+
+
+def filmstrip_rows(record: EpisodeRecord, count: int) -> np.ndarray:
+    """``count`` rows evenly spaced from the reset state to the last step."""
+    return np.linspace(0, record.steps, count).round().astype(int)
+
+
+def filmstrip_figure(replay: GaitReplay, count: int = 6, width: int = 320,
+                     height: int = 240) -> Figure:
+    """``count`` frames side by side, each titled with its time: ``count · width`` ×
+    ``height + TITLE_PIXELS`` pixels at 100 dpi."""
+    rows = filmstrip_rows(replay.record, count)
+    figure = Figure(figsize=(count * width / 100, (height + TITLE_PIXELS) / 100), dpi=100)
+    figure.subplots_adjust(left=0, right=1, bottom=0, top=height / (height + TITLE_PIXELS),
+                           wspace=0)
+    figure.suptitle(replay.title, fontsize=9, y=0.995, va="top")
+    axes = np.atleast_1d(figure.subplots(1, count))
+    for ax, row, image in zip(axes, rows, frames(replay, rows, width, height), strict=True):
+        ax.imshow(image)
+        ax.set_axis_off()
+        ax.set_title(f"t = {replay.record.time[row]:.1f} s", fontsize=8, pad=2)
+    return figure
+
+
+def save_filmstrip(replay: GaitReplay, path: Path, count: int = 6, width: int = 320,
+                   height: int = 240) -> Path:
+    """Write :func:`filmstrip_figure` as PNG."""
+    return _save(filmstrip_figure(replay, count, width, height), path)
+
+
+def feet_figure(record: EpisodeRecord, title: str = "") -> Figure:
+    """Each foot's height z(t) (rows 1…n) with the sinusoid fitted to its kept samples, or why
+    the fit is rejected (:func:`cpgmlp.analysis.diversity.fit_foot`)."""
+    figure = Figure(figsize=(8, 7), dpi=100, layout="constrained")
+    axes = figure.subplots(len(FEET), 1, sharex=True)
+    time, heights = record.time[1:], record.feet[1:, :, 2]
+    for ax, foot, z in zip(axes, FEET, heights.T, strict=True):
+        kept_t, kept_z = kept_samples(time, z)
+        ax.plot(time, z, color="0.75", lw=1, label="z(t)")
+        ax.plot(kept_t, kept_z, ".", ms=3, color="C0", label="fitted samples (transient dropped)")
+        ax.set_title(_foot_label(foot, time, z, ax), fontsize=9, loc="left")
+        ax.set_ylabel("z (m)")
+    axes[0].legend(fontsize=7, loc="upper right", ncols=3)
+    axes[-1].set_xlabel("time (s)")
+    if title:
+        figure.suptitle(title, fontsize=10)
+    return figure
+
+
+def _foot_label(foot: str, time: np.ndarray, z: np.ndarray, ax: Any) -> str:
+    """Draw the foot's accepted fit on ``ax``; its title: the fitted values or the rejection."""
+    fitted = fit_foot(time, z)
+    if fitted.rejection is not None:
+        return f"{foot}: fit rejected ({fitted.rejection})"
+    amplitude, frequency, phase, offset = fitted.fit
+    kept_t, _ = kept_samples(time, z)
+    ax.plot(kept_t, sinusoid(kept_t, amplitude, 2 * np.pi * frequency, phase, offset),
+            color="C3", lw=1.2, label="A·sin(2πft + φ) + c")
+    return (f"{foot}: A = {amplitude:.4f} m, f = {frequency:.3f} Hz, φ = {phase:.2f}, "
+            f"c = {offset:.4f} m")
+
+
+def save_feet_figure(run: Path, path: Path) -> Path:
+    """Write the feet figure of the run folder's ``final_episode.csv`` as PNG."""
+    summary = read_summary(run)
+    title = f"{summary['condition']} on {summary['reward']}, seed {summary['seed']}: foot heights"
+    return _save(feet_figure(read_episode(run), title), path)
+
+
+def _save(figure: Figure, path: Path) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    figure.savefig(path)
+    return path

@@ -1,0 +1,142 @@
+"""Pictures of a run's gait: the replayed champion, its video, filmstrip and foot heights."""
+
+import os
+import shutil
+
+import imageio.v3 as iio
+import numpy as np
+import pandas as pd
+import pytest
+
+from cpgmlp import gait_media, runs
+from cpgmlp.analysis.diversity import FootFit, fit_foot
+from cpgmlp.cli import main
+from cpgmlp.episode import EpisodeRecord
+from cpgmlp.gl import RenderingUnavailable, require_rendering
+from cpgmlp.physics import SpiderSim
+
+T = 0.05 * np.arange(1, 201)
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    out = runs.run_dir(tmp_path_factory.mktemp("runs"), "speed", "cma", "cpg-0", 2)
+    runs.train_run(runs.make_spec("speed", "cma", "cpg-0", seed=2, budget=10), out)
+    return out
+
+
+@pytest.fixture(scope="module")
+def replay(run):
+    return gait_media.replay_gait(run)
+
+
+def rendering_or_skip():
+    try:
+        require_rendering()
+    except RenderingUnavailable as error:
+        if os.environ.get("CI"):
+            raise
+        pytest.skip(str(error))
+
+
+def test_each_state_is_the_recorded_row(run, replay):
+    recorded = runs.read_episode(run)
+    assert len(replay.states) == len(recorded.time) == 201
+    sim = SpiderSim()
+    for row in (0, 1, 100, 200):
+        state = replay.states[row]
+        np.testing.assert_array_equal(state.xpos[sim.core], recorded.core_pos[row])
+        np.testing.assert_array_equal(state.site_xpos[sim.feet], recorded.feet[row])
+
+
+def test_a_replay_that_differs_from_the_record_is_refused(run, tmp_path):
+    copy = shutil.copytree(run, tmp_path / "run")
+    episode = pd.read_csv(copy / runs.FINAL_EPISODE)
+    episode.loc[50, "core_x"] += 1e-9
+    episode.to_csv(copy / runs.FINAL_EPISODE, index=False, float_format="%.17g")
+    with pytest.raises(ValueError, match="core_pos differs"):
+        gait_media.replay_gait(copy)
+
+
+def test_video_has_one_frame_per_row(replay, tmp_path):
+    rendering_or_skip()
+    path = gait_media.write_video(replay, tmp_path / "gait.mp4", width=64, height=48)
+    video = iio.imread(path, plugin="FFMPEG")
+    assert video.shape == (201, 48, 64, 3)
+
+
+def test_filmstrip_size_and_times(replay, tmp_path):
+    rendering_or_skip()
+    figure = gait_media.filmstrip_figure(replay, count=3, width=80, height=60)
+    assert [ax.get_title() for ax in figure.axes] == ["t = 0.0 s", "t = 5.0 s", "t = 10.0 s"]
+    path = gait_media.save_filmstrip(replay, tmp_path / "strip.png", count=3, width=80, height=60)
+    assert iio.imread(path).shape[:2] == (60 + gait_media.TITLE_PIXELS, 240)
+
+
+def test_feet_figure_size(run, tmp_path):
+    path = gait_media.save_feet_figure(run, tmp_path / "feet.png")
+    assert iio.imread(path).shape[:2] == (700, 800)
+
+
+def test_a_rejected_foot_is_labelled_with_its_rule():
+    rows = 201
+    time = 0.05 * np.arange(rows)
+    feet = np.zeros((rows, 4, 3))
+    for foot, amplitude in enumerate((0.05, 0.6, 0.05, 0.05)):
+        feet[:, foot, 2] = amplitude * np.sin(2 * np.pi * 1.2 * time) + 0.04
+    record = EpisodeRecord(time, np.zeros((rows, 3)), np.zeros((rows, 8)), np.zeros(rows), feet)
+    titles = [ax.get_title(loc="left") for ax in gait_media.feet_figure(record).axes]
+    assert titles[0].startswith("front: A = 0.0500 m, f = 1.200 Hz")
+    assert titles[1] == "left: fit rejected (|A| ≥ 0.5)"
+    assert len(gait_media.feet_figure(record).axes[1].lines) == 2  # no fitted curve
+
+
+@pytest.mark.parametrize(
+    ("amplitude", "frequency", "offset", "reason"),
+    [(0.05, 1.2, 0.04, None), (0.6, 1.2, 0.0, "|A| ≥ 0.5"), (0.05, 1.2, -0.7, "|c| ≥ 0.5"),
+     (0.05, 0.1, 0.0, "f < 0.25 Hz")],
+)
+def test_fit_foot_names_the_rule(amplitude, frequency, offset, reason):
+    z = amplitude * np.sin(2 * np.pi * frequency * T) + offset
+    assert fit_foot(T, z).rejection == reason
+
+
+def test_fit_foot_without_a_fit():
+    z = np.sin(T)
+    z[100] = np.nan
+    assert fit_foot(T, z) == FootFit(None, "non-finite heights")
+
+
+def test_render_command_makes_a_runs_pictures(run, tmp_path, capsys):
+    rendering_or_skip()
+    assert main(["render", str(run), "--video", str(tmp_path / "v.mp4"), "--filmstrip",
+                 str(tmp_path / "s.png"), "--feet", str(tmp_path / "f.png"), "--width", "64",
+                 "--height", "48"]) == 0
+    assert iio.imread(tmp_path / "v.mp4", plugin="FFMPEG").shape == (201, 48, 64, 3)
+    assert (tmp_path / "s.png").stat().st_size > 1000 and (tmp_path / "f.png").is_file()
+    assert capsys.readouterr().out.count("wrote") == 3
+
+
+def test_render_command_refuses_a_folder_without_a_run(tmp_path, capsys):
+    assert main(["render", str(tmp_path), "--feet", str(tmp_path / "f.png")]) == 2
+    error = capsys.readouterr().err
+    assert error.count("\n") == 1 and "no finished run" in error and "summary.json" in error
+    assert not (tmp_path / "f.png").exists()
+
+
+@pytest.mark.parametrize("argv", [["render"], ["render", "--video", "v.mp4"],
+                                  ["render", "RUN"], ["render", "RUN", "--out", "r.png"]])
+def test_render_command_needs_one_kind_of_output(argv, capsys):
+    assert main(argv) == 2
+    assert capsys.readouterr().err.count("\n") == 1
+
+
+def test_render_command_without_rendering_says_so(run, tmp_path, monkeypatch, capsys):
+    def unavailable() -> None:
+        raise RenderingUnavailable("rendering needs a display or libosmesa6")
+
+    monkeypatch.setattr("cpgmlp.gl.require_rendering", unavailable)
+    assert main(["render", str(run), "--video", str(tmp_path / "v.mp4")]) == 1
+    assert capsys.readouterr().err == "cpgmlp render: error: rendering needs a display or " \
+                                      "libosmesa6\n"
+    assert not (tmp_path / "v.mp4").exists()
