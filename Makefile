@@ -16,10 +16,11 @@ LOCK := environment.lock
 # torch is always installed first and by exact version: left free, pip would pick a multi-GB CUDA build.
 TORCH := torch==2.13.0
 
-.PHONY: help system venv test lint lock smoke smoke-slurm clean
+.PHONY: help system system-test venv test lint lock smoke smoke-slurm clean
 
 help:
 	@echo "make system install Debian's libosmesa6 for rendering (as root), or say how"
+	@echo "make system-test  the same, and chromium for the report's browser test"
 	@echo "make test   build .venv from $(LOCK) if needed, then ruff and pytest"
 	@echo "make lint   ruff check src tests bench"
 	@echo "make smoke  the embedded default reproduction (config/smoke.yaml) through snakemake"
@@ -32,6 +33,9 @@ help:
 system:
 	bash scripts/system-packages.sh
 
+system-test:
+	bash scripts/system-packages.sh --test
+
 venv: $(STAMP)
 
 $(STAMP): $(LOCK) pyproject.toml
@@ -43,7 +47,7 @@ $(STAMP): $(LOCK) pyproject.toml
 lint: $(STAMP)
 	$(BIN)/ruff check src tests bench
 
-test: system $(STAMP)
+test: system-test $(STAMP)
 	$(BIN)/ruff check src tests bench
 	$(BIN)/python -m pytest
 

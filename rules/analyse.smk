@@ -54,13 +54,14 @@ rule cross_performance:
 
 
 rule diversity:
-    """Gait diversity: PCA of the 16 gait values per run, contours per group."""
+    """Gait diversity: PCA of the 16 gait values per run, contours per group; how many foot fits
+    were kept and rejected (and why) per group."""
     input:
         notebook=notebook("diversity"),
         runs=f"{DATA}/aggregate/runs.csv",
         gait=f"{DATA}/aggregate/gait.csv",
     output:
-        tables("gait_pca"),
+        tables("gait_pca", "gait_fits"),
         reported_figures("diversity_pca", category="Gait diversity"),
         notebook=executed("diversity"),
     log:
@@ -116,3 +117,25 @@ rule robot:
     shell:
         "MUJOCO_GL=${{MUJOCO_GL:-osmesa}} {params.python} -m cpgmlp.cli render "
         "--out {output.png:q} > {log:q} 2>&1"
+
+
+rule gaits:
+    """The best run of each group on each reward: its video, filmstrip and foot heights with the
+    fitted sinusoids (cpgmlp.gait_media), listed in gaits.csv."""
+    input:
+        notebook=notebook("gaits"),
+        runs=f"{DATA}/aggregate/runs.csv",
+        folders=run_folders(),
+    output:
+        gaits=directory(f"{REPORT}/gaits"),
+        notebook=executed("gaits"),
+    log:
+        stage_log("gaits"),
+    params:
+        python=PYTHON,
+        papermill=PAPERMILL,
+        parameters=analysis_parameters(gaits_dir=f"{REPORT}/gaits"),
+    conda:
+        "envs/cpgmlp.yaml"
+    shell:
+        f"MUJOCO_GL=${{{{MUJOCO_GL:-osmesa}}}} {ANALYSIS_SHELL}"

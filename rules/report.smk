@@ -10,6 +10,7 @@ rule report:
         provenance=f"{DATA}/aggregate/provenance.json",
         tables=tables(*report_page.REPORT_TABLES),
         figures=figures(*report_page.REPORT_FIGURES),
+        gaits=f"{REPORT}/gaits",
     output:
         html=f"{REPORT}/index.html",
         notebook=executed("report"),

@@ -128,7 +128,7 @@ def test_cpg_trend_holds_when_bigger_cpgs_do_better() -> None:
 def test_champion_claims_need_the_architectures_named() -> None:
     row = verdicts(cpgs(1.0)).loc["cpg-fully-connected"]
     assert row["verdict"] == UNDECIDABLE
-    assert row["reason"] == "CMA/CPG lacks cpg-6 for R_k"
+    assert row["reason"] == "CMA/CPG lacks c6 for R_k"
 
 
 def pca(ratios: Sequence[float], spread: dict[str, float], runs: pd.DataFrame) -> GaitPCA:

@@ -11,8 +11,11 @@ import pytest
 from cpgmlp.analysis import diversity
 from cpgmlp.analysis.diversity import (
     FEATURES,
+    REJECTIONS,
+    all_rejected,
     best_runs,
     fit_sinusoid,
+    fit_summary,
     foot_features,
     gait_features,
     gait_pca,
@@ -128,8 +131,32 @@ def test_gait_table_reads_the_run_folders(tmp_path: Path) -> None:
     runs = pd.DataFrame({"run": ["a", "b"]}, index=[7, 9])
     table = gait_table(runs, root=tmp_path)
     assert table.index.tolist() == [7, 9]
-    assert list(table.columns) == list(FEATURES)
+    assert list(table.columns) == [*FEATURES, *REJECTIONS]
     np.testing.assert_allclose(table["left_f"], [1.0, 2.0], atol=1e-6)
+    assert (table[list(REJECTIONS)] == "").all(axis=None)
+
+
+def test_rejected_fits_are_counted_per_group_with_their_reasons(tmp_path: Path) -> None:
+    t = 0.05 * np.arange(201)
+    feet = {"kept": [wave(0.02, 1.0, 0.0, 0.04, t=t)] * 4,
+            "one-big": [wave(0.8, 1.0, 0.0, 0.04, t=t)] + [wave(0.02, 1.0, 0.0, 0.04, t=t)] * 3,
+            "all-slow": [wave(0.02, 0.1, 0.0, 0.04, t=t)] * 4}
+    for name, heights in feet.items():
+        (tmp_path / name).mkdir()
+        write_episode(record(np.column_stack(heights)), tmp_path / name / "final_episode.csv")
+    runs = pd.DataFrame({"run": list(feet), "group": ["CMA/CPG", "CMA/MLP", "CMA/MLP"]})
+    gait = gait_table(runs, root=tmp_path)
+    assert gait.loc[1, "front_rejection"] == "|A| ≥ 0.5" and gait.loc[1, "left_rejection"] == ""
+    assert gait.loc[1, "front_A"] == 0.0 and gait.loc[1, "left_A"] != 0.0
+    gait.insert(0, "run", runs["run"])
+    assert all_rejected(runs, gait).tolist() == [False, False, True]
+    summary = fit_summary(runs, gait).set_index("group")
+    assert summary.loc["CMA/CPG", ["runs", "feet", "fitted"]].tolist() == [1, 4, 4]
+    assert summary.loc["CMA/MLP", ["runs", "feet", "fitted"]].tolist() == [2, 8, 3]
+    assert summary.loc["CMA/MLP", "rejected: |A| ≥ 0.5"] == 1
+    assert summary.loc["CMA/MLP", "rejected: f < 0.25 Hz"] == 4
+    assert summary.loc["CMA/MLP", "runs with every fit rejected"] == 1
+    assert summary.loc["CMA/CPG", "runs with every fit rejected"] == 0
 
 
 def test_pca_of_two_clusters() -> None:

@@ -25,7 +25,7 @@ from cpgmlp.analysis import (
     table2,
     write_tables,
 )
-from cpgmlp.analysis.labels import arch_key
+from cpgmlp.analysis.labels import arch_key, display_label, present
 from cpgmlp.analysis.table2 import column_cells
 
 R_S, R_G, I_S = SUMMARY_COLUMNS[0], SUMMARY_COLUMNS[1], SUMMARY_COLUMNS[3]
@@ -329,3 +329,16 @@ def test_write_tables_writes_csv_and_latex(tmp_path: Path) -> None:
     assert "asymptotic" in latex
     assert pd.read_csv(tmp_path / "tests.csv")["method"].eq("asymptotic").all()
     assert r"p\_corrected" in (tmp_path / "tests.tex").read_text()
+
+
+def test_tables_are_presented_in_the_papers_names():
+    frame = pd.DataFrame({"group": ["CMA/MLP", "PPO/MLP", "CMA/CPG"],
+                          "condition": ["cma-mlp-1-2", "ppo-mlp-1-2", "cma-cpg-6"],
+                          "arch": ["mlp-1-2", "mlp-1-2", "c6"],
+                          "arch_a": ["mlp-0-0", None, "cpg-0"]})
+    shown = present(frame)
+    assert shown["condition"].tolist() == ["CMA/MLP m1_2", "PPO/MLP m1_2", "CMA/CPG c6"]
+    assert shown["arch"].tolist() == ["m1_2", "m1_2", "c6"]
+    assert shown["arch_a"].fillna("").tolist() == ["m0_0", "", "c0"]
+    assert frame["arch"].tolist() == ["mlp-1-2", "mlp-1-2", "c6"]  # the input is unchanged
+    assert display_label("mlp-2-64") == "m2_64" and display_label("m2_64") == "m2_64"

@@ -140,3 +140,18 @@ def test_render_command_without_rendering_says_so(run, tmp_path, monkeypatch, ca
     assert capsys.readouterr().err == "cpgmlp render: error: rendering needs a display or " \
                                       "libosmesa6\n"
     assert not (tmp_path / "v.mp4").exists()
+
+
+def test_the_best_run_of_each_group_and_reward_is_filmed(run, tmp_path):
+    rendering_or_skip()
+    table = pd.DataFrame([{**{key: runs.read_summary(run)[key]
+                              for key in ("reward", "group", "arch", "seed")},
+                           "speed": runs.read_summary(run)["metrics"]["speed"], "run": str(run)}])
+    gaits = gait_media.best_run_gaits(table, tmp_path / "gaits", width=64, height=48)
+    assert list(gaits.columns) == list(gait_media.GAIT_COLUMNS)
+    assert gaits[["reward", "group", "video"]].values.tolist() == [
+        ["speed", "CMA/CPG", "speed-cma-cpg.mp4"]]
+    assert pd.read_csv(tmp_path / "gaits" / "gaits.csv").equals(gaits)
+    for column in ("video", "filmstrip", "feet"):
+        assert (tmp_path / "gaits" / gaits.loc[0, column]).stat().st_size > 0
+    assert iio.imread(tmp_path / "gaits" / gaits.loc[0, "video"], plugin="FFMPEG").shape[0] == 201

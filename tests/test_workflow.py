@@ -27,7 +27,8 @@ from cpgmlp.runs import default_budget
 ROOT = Path(__file__).resolve().parents[1]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
 SCHEMA = ROOT / "config" / "schema.yaml"
-NOTEBOOKS = ("train", "aggregate", "stats", "cross_performance", "diversity", "figures", "report")
+NOTEBOOKS = ("train", "aggregate", "stats", "cross_performance", "diversity", "figures", "gaits",
+             "report")
 
 
 def load(name):
@@ -207,10 +208,10 @@ def test_dry_run_of_the_paper_lists_1050_training_jobs(tmp_path):
     counts = job_counts(result.stdout)
     assert counts["train_cma"] == 3 * 18 * 10 and counts["train_ppo"] == 3 * 17 * 10
     assert counts["train_cma"] + counts["train_ppo"] == 1050
-    for rule in ("aggregate", "stats", "cross_performance", "diversity", "figures", "robot",
-                 "report", "all"):
+    for rule in ("aggregate", "stats", "cross_performance", "diversity", "figures", "gaits",
+                 "robot", "report", "all"):
         assert counts[rule] == 1, rule
-    assert counts["total"] == 1050 + 8
+    assert counts["total"] == 1050 + 9
 
 
 def test_dry_run_of_the_smoke_config_exercises_every_rule(tmp_path):
@@ -219,7 +220,7 @@ def test_dry_run_of_the_smoke_config_exercises_every_rule(tmp_path):
                        check=True)
     counts = job_counts(result.stdout)
     assert counts["train_cma"] == 3 * 5 * 2 and counts["train_ppo"] == 3 * 3 * 2
-    assert counts["total"] == 48 + 8
+    assert counts["total"] == 48 + 9
 
 
 def test_lint_is_clean():
@@ -336,9 +337,14 @@ def test_check_report_names_what_is_missing(tmp_path):
     problems = report.check_report(tmp_path)
     assert f"missing {tmp_path / 'index.html'}" in problems
     assert f"missing {tmp_path / 'figures' / 'robot.pdf'}" in problems
+    assert f"missing {tmp_path / 'gaits' / 'gaits.csv'}" in problems
+    (tmp_path / "gaits").mkdir()
+    (tmp_path / "gaits" / "gaits.csv").write_text("video,filmstrip,feet\na.mp4,a.png,a-feet.png\n")
+    assert f"missing {tmp_path / 'gaits' / 'a.mp4'}" in report.check_report(tmp_path)
     for path in report.report_files(tmp_path):
         path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text("x")
+        if path.name != "gaits.csv":
+            path.write_text("x")
     sections = "".join(f'<section id="{name}"></section>' for name in report.REPORT_SECTIONS)
     (tmp_path / "index.html").write_text(sections)
     assert report.check_report(tmp_path) == []
@@ -437,3 +443,11 @@ def test_the_report_page_stands_alone_with_its_contents():
     assert page.startswith("<!DOCTYPE html>") and "<title>Title &amp; more</title>" in page
     assert all(f'<a href="#{name}">' in page for name in ("config", "a", "b"))
     assert "http" not in page and "<script" not in page
+
+
+def test_the_files_section_links_every_table_and_figure_file():
+    files = report.files_html()
+    for name in report.REPORT_TABLES:
+        assert f'href="tables/{name}.csv"' in files and f'href="tables/{name}.tex"' in files
+    for name in report.REPORT_FIGURES:
+        assert f'href="figures/{name}.png"' in files and f'href="figures/{name}.pdf"' in files

@@ -17,10 +17,12 @@ from typing import Any
 
 import mujoco
 import numpy as np
+import pandas as pd
 from matplotlib.figure import Figure
 
 from cpgmlp import trainers
-from cpgmlp.analysis.diversity import fit_foot, kept_samples, sinusoid
+from cpgmlp.analysis.diversity import best_runs, fit_foot, kept_samples, sinusoid
+from cpgmlp.analysis.labels import REWARD_SUFFIX, paper_label
 from cpgmlp.episode import CONTROL_PERIOD, FEET, SUBSTEPS, EpisodeRecord
 from cpgmlp.gl import require_rendering
 from cpgmlp.physics import SpiderSim
@@ -46,8 +48,13 @@ class GaitReplay:
 
     @property
     def title(self) -> str:
-        s = self.summary
-        return f"{s['condition']} on {s['reward']}, seed {s['seed']} ({s['servo']} servos)"
+        return f"{run_title(self.summary)} ({self.summary['servo']} servos)"
+
+
+def run_title(summary: dict[str, Any]) -> str:
+    """A run in the paper's names: ``CMA/CPG c6 on R_s, seed 1``."""
+    return (f"{summary['group']} {paper_label(summary['arch'])} on "
+            f"R_{REWARD_SUFFIX[summary['reward']]}, seed {summary['seed']}")
 
 
 class _RowStates:
@@ -172,7 +179,7 @@ def _foot_label(foot: str, time: np.ndarray, z: np.ndarray, ax: Any) -> str:
 def save_feet_figure(run: Path, path: Path) -> Path:
     """Write the feet figure of the run folder's ``final_episode.csv`` as PNG."""
     summary = read_summary(run)
-    title = f"{summary['condition']} on {summary['reward']}, seed {summary['seed']}: foot heights"
+    title = f"{run_title(summary)}: foot heights"
     return _save(feet_figure(read_episode(run), title), path)
 
 
@@ -181,3 +188,32 @@ def _save(figure: Figure, path: Path) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     figure.savefig(path)
     return path
+
+
+GAIT_COLUMNS = ("reward", "group", "arch", "seed", "value", "run", "video", "filmstrip", "feet")
+"""``gaits.csv``: per (reward, group) the best run and its three files (names in the folder)."""
+
+
+def best_run_gaits(runs: pd.DataFrame, folder: Path, root: str | Path = ".",
+                   width: int = 320, height: int = 240) -> pd.DataFrame:
+    """The video, filmstrip and feet figure of the best run of each group on each reward
+    (:func:`cpgmlp.analysis.diversity.best_runs`, the run table's ``run`` folders under
+    ``root``) in ``folder``, listed in ``folder/gaits.csv`` (:data:`GAIT_COLUMNS`)."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    rows = []
+    for best in best_runs(runs).itertuples():
+        stem = f"{best.reward}-{best.group.replace('/', '-').lower()}"
+        run = Path(root) / best.run
+        replay = replay_gait(run)
+        files = {"video": f"{stem}.mp4", "filmstrip": f"{stem}-filmstrip.png",
+                 "feet": f"{stem}-feet.png"}
+        write_video(replay, folder / files["video"], width, height)
+        save_filmstrip(replay, folder / files["filmstrip"], width=width // 2, height=height // 2)
+        save_feet_figure(run, folder / files["feet"])
+        rows.append({"reward": best.reward, "group": best.group, "arch": best.arch,
+                     "seed": best.seed, "value": getattr(best, best.reward), "run": best.run,
+                     **files})
+    table = pd.DataFrame(rows, columns=list(GAIT_COLUMNS))
+    table.to_csv(folder / "gaits.csv", index=False)
+    return table

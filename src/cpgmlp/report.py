@@ -19,12 +19,13 @@ from typing import Any
 import pandas as pd
 
 from cpgmlp.analysis.aggregate import UNCHECKED
+from cpgmlp.analysis.labels import present
 from cpgmlp.runs import default_budget
 from cpgmlp.workflow import PAPER_SEEDS
 
 REPORT_TABLES = ("table1", "table2_summary", "table2_cross", "tests", "tests_exact",
-                 "paper_comparison", "baselines", "cross_performance", "gait_pca", "claims",
-                 "uncertainty", "improvement", "held_out")
+                 "paper_comparison", "baselines", "cross_performance", "gait_pca", "gait_fits",
+                 "claims", "uncertainty", "improvement", "held_out")
 """Tables in ``<report_root>/tables/``, each as ``.csv`` and ``.tex``."""
 REPORT_FIGURES = ("robot", "performance_vs_params", "impact_vs_params", "violins",
                   "learning_curves", "diversity_pca")
@@ -34,9 +35,9 @@ REPORT_SECTIONS = ("config", "claims", "table-1", "table-2-left", "table-2-right
                    "table-tests",
                    "physics-checks",
                    "fig-robot", "fig-performance", "fig-impact", "fig-violins",
-                   "fig-learning-curves", "fig-diversity",
-                   "table-gait-pca", "table-cross-performance", "quirks", "errata", "provenance",
-                   "wall-time")
+                   "fig-learning-curves", "fig-diversity", "gaits",
+                   "table-gait-pca", "table-gait-fits", "table-cross-performance", "quirks",
+                   "errata", "provenance", "wall-time", "files")
 """The ``id`` of every section ``index.html`` must hold."""
 
 
@@ -58,7 +59,19 @@ def report_files(report_root: str | Path) -> list[Path]:
             *(root / "tables" / f"{name}{suffix}" for name in REPORT_TABLES
               for suffix in (".csv", ".tex")),
             *(root / "figures" / f"{name}{suffix}" for name in REPORT_FIGURES
-              for suffix in (".png", ".pdf"))]
+              for suffix in (".png", ".pdf")),
+            *gait_files(root)]
+
+
+def gait_files(report_root: str | Path) -> list[Path]:
+    """``gaits/gaits.csv`` and every video and picture it lists."""
+    folder = Path(report_root) / "gaits"
+    index = folder / "gaits.csv"
+    if not index.is_file():
+        return [index]
+    table = pd.read_csv(index)
+    return [index, *(folder / name for column in ("video", "filmstrip", "feet")
+                     for name in table[column])]
 
 
 def check_report(report_root: str | Path) -> list[str]:
@@ -147,8 +160,9 @@ def side_by_side(comparison: pd.DataFrame, table: str, digits: int = 2) -> pd.Da
 
 def table_html(frame: pd.DataFrame, section: str, title: str, caption: str = "",
                index: bool = False, escape: bool = True) -> str:
-    """A report section holding one table: ``<section id=…><h2>…</h2><table>…<p>caption</p>``."""
-    table = frame.to_html(index=index, escape=escape, border=0, na_rep="–",
+    """A report section holding one table, in the paper's names (:func:`present`):
+    ``<section id=…><h2>…</h2><table>…<p>caption</p>``."""
+    table = present(frame).to_html(index=index, escape=escape, border=0, na_rep="–",
                           float_format=_number)
     note = f"<p>{caption}</p>" if caption else ""
     return f'<section id="{section}"><h2>{title}</h2>{table}{note}</section>'
@@ -159,14 +173,35 @@ def _number(value: float) -> str:
     return f"{value:.0f}" if float(value).is_integer() else f"{value:.4g}"
 
 
-def figure_html(png: str | Path, section: str, title: str, caption: str = "") -> str:
-    """A report section holding one figure, the PNG embedded (the page is self-contained)."""
-
+def image_html(png: str | Path, alt: str) -> str:
+    """A PNG embedded in the page."""
     data = base64.b64encode(Path(png).read_bytes()).decode("ascii")
-    return (f'<section id="{section}"><h2>{title}</h2><figure>'
-            f'<img src="data:image/png;base64,{data}" alt="{title}" style="max-width:100%"/>'
-            f"<figcaption>{caption} (files: {Path(png).name}, "
-            f"{Path(png).with_suffix('.pdf').name})</figcaption></figure></section>")
+    return f'<img src="data:image/png;base64,{data}" alt="{html.escape(alt)}"/>'
+
+
+def figure_html(png: str | Path, section: str, title: str, caption: str = "") -> str:
+    """A report section holding one figure, the PNG embedded (the page is self-contained),
+    with links to its PNG and PDF files."""
+    png = Path(png)
+    return (f'<section id="{section}"><h2>{title}</h2><figure>{image_html(png, title)}'
+            f"<figcaption>{caption} (files: {file_links(png.parent.name, png.stem)})"
+            "</figcaption></figure></section>")
+
+
+def file_links(folder: str, name: str) -> str:
+    """Links to a table's (``tables``) or a figure's (``figures``) files, relative to the page."""
+    suffixes = (".csv", ".tex") if folder == "tables" else (".png", ".pdf")
+    return ", ".join(f'<a href="{folder}/{name}{suffix}">{name}{suffix}</a>'
+                     for suffix in suffixes)
+
+
+def files_html() -> str:
+    """The section linking every table and figure file of the report."""
+    tables = "".join(f"<li>{file_links('tables', name)}</li>" for name in REPORT_TABLES)
+    figures = "".join(f"<li>{file_links('figures', name)}</li>" for name in REPORT_FIGURES)
+    return ('<section id="files"><h2>Files of this report</h2><p>Tables (tidy CSV at full '
+            f"precision, LaTeX as typeset):</p><ul>{tables}</ul><p>Figures (PNG, PDF):</p>"
+            f"<ul>{figures}</ul></section>")
 
 
 def _bold(text: str, bold: bool) -> str:
@@ -177,8 +212,10 @@ STYLE = """
 body { font-family: system-ui, sans-serif; max-width: 72rem; margin: 1rem auto; padding: 0 1rem;
        line-height: 1.4; text-align: left; }
 section { margin: 1.5rem 0; overflow-x: auto; }
+figcaption, p { max-width: 60rem; }
 table { border-collapse: collapse; font-size: 0.85rem; margin: 0.5rem 0; }
-th, td { padding: 0.2rem 0.5rem; border-bottom: 1px solid #ddd; text-align: right; }
+th, td { padding: 0.2rem 0.5rem; border-bottom: 1px solid #ddd; text-align: left;
+         vertical-align: top; }
 th { background: #f4f4f4; }
 img { max-width: 100%; height: auto; }
 nav ol { columns: 2; }

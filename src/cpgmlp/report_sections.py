@@ -17,10 +17,15 @@ import pandas as pd
 
 from cpgmlp import report, workflow
 from cpgmlp.analysis import paper_numbers
+from cpgmlp.analysis.labels import present
 from cpgmlp.analysis.stats import TEST_METHOD
 from cpgmlp.quirks import DESCRIPTIONS, NOT_REPLICATED, QUIRKS
 from cpgmlp.quirks import quirk_set as named_quirk_set
 from cpgmlp.runs import git_commit, versions
+
+REPORT_PACKAGES = ("pandas", "statsmodels", "scikit-learn", "matplotlib", "seaborn", "snakemake",
+                   "papermill", "nbconvert")
+"""The analysis and workflow libraries the report's provenance lists beside the runs' own."""
 
 FIGURES = {
     "robot": ("fig-robot", "The robot: spider45",
@@ -40,8 +45,11 @@ FIGURES = {
                         "best so far, PPO's deterministic policy at each tenth of its budget; "
                         "median over seeds with the interquartile band, coloured by group."),
     "diversity_pca": ("fig-diversity", "Gait diversity: PCA of the 16 gait values",
-                      "Per group one KDE contour at the 5 % level of the joint density; points: "
-                      "every run; large markers: the best run per (group, reward)."),
+                      "Per group one KDE contour covering 95 % of the density (seaborn's "
+                      "iso-proportion level 0.05 of all groups' joint density, as the paper's); "
+                      "points: every run; large markers: the best run per (group, reward); "
+                      "grey cross: the runs whose every foot fit was rejected (one shared "
+                      "point, counted in the PCA and the contours)."),
 }
 """Each figure's section id, heading and caption, in the report's order."""
 
@@ -141,7 +149,8 @@ def uncertainty(cells: pd.DataFrame, pairs: pd.DataFrame, held_out: pd.DataFrame
 
 
 def _plain(frame: pd.DataFrame) -> str:
-    return frame.to_html(index=False, border=0, na_rep="–", float_format="{:.3g}".format)
+    return present(frame).to_html(index=False, border=0, na_rep="–",
+                                  float_format="{:.3g}".format)
 
 
 def baselines(table: pd.DataFrame) -> str:
@@ -177,7 +186,7 @@ def physics_checks(runs: pd.DataFrame) -> str:
         "gait stays within (docs/methods.md §10). A flagged champion moves in a way the robot "
         "cannot without exploiting the simulation; its numbers count in every table, as in the "
         "paper, and are listed here.")
-    return html + (flagged.to_html(index=False, border=0) if len(flagged) else "")
+    return html + (present(flagged).to_html(index=False, border=0) if len(flagged) else "")
 
 
 def calibration(root: str | Path) -> str:
@@ -206,13 +215,46 @@ def figures(folder: str | Path) -> str:
                    for name, texts in FIGURES.items())
 
 
-def gait_and_cross_performance(gait_pca: pd.DataFrame, cross_performance: pd.DataFrame) -> str:
+def gaits(folder: str | Path) -> str:
+    """The best run of each group on each reward: its video, filmstrip and foot heights."""
+    from cpgmlp.analysis.labels import REWARD_SUFFIX, display_label
+
+    folder = Path(folder)
+    table = pd.read_csv(folder / "gaits.csv")
+    entries = []
+    for best in table.itertuples():
+        title = (f"{best.group} {display_label(best.arch)} on R_{REWARD_SUFFIX[best.reward]}: "
+                 f"seed {best.seed}, {best.value:.4g}")
+        entries.append(
+            f"<h3>{title}</h3>{report.image_html(folder / best.filmstrip, title)}"
+            f'<video controls preload="metadata" width="320" src="{folder.name}/{best.video}">'
+            f'</video> <a href="{folder.name}/{best.video}">{best.video}</a>'
+            f"<details><summary>Foot heights and fitted sinusoids</summary>"
+            f"{report.image_html(folder / best.feet, title + ': foot heights')}</details>")
+    return ('<section id="gaits"><h2>Gaits to watch</h2><p>The best run of each group on each '
+            "reward it was trained on (run folders: gaits/gaits.csv): its champion's final "
+            "episode replayed, filmed by a camera following the core (10 s at 20 frames/s), "
+            "six frames of it, and its feet's heights with the sinusoids of the gait-diversity "
+            "analysis. <code>cpgmlp render RUN --video gait.mp4</code> films any run.</p>"
+            + "".join(entries) + "</section>")
+
+
+def gait_and_cross_performance(gait_pca: pd.DataFrame, gait_fits: pd.DataFrame,
+                               cross_performance: pd.DataFrame) -> str:
     paper = paper_numbers()["gait_pca_explained_variance_ratio"]
     ratios = gait_pca.set_index("component")["explained_variance_ratio"]
+    fits = gait_fits.set_index("group")
+    failed = int(fits["runs with every fit rejected"].sum())
     return report.table_html(
         gait_pca, "table-gait-pca", "Gait PCA: explained variance and loadings",
         f"Explained variance ratios: ours {ratios.iloc[0]:.1%} and {ratios.iloc[1]:.1%}; the "
         f"paper's {paper[0]:.1%} and {paper[1]:.1%}.") + report.table_html(
+        gait_fits, "table-gait-fits", "Gait fits kept and rejected",
+        f"Per group, the feet (four per run) whose sinusoid is kept, and why the others are "
+        f"rejected (docs/methods.md §7.6: no convergence, |A| ≥ 0.5, |c| ≥ 0.5 or f < 0.25 "
+        f"Hz); a rejected foot's four values are 0. {failed} of {int(fits['runs'].sum())} runs "
+        "have every fit rejected: they share one point of the PCA, drawn apart in the "
+        "figure.") + report.table_html(
         cross_performance, "table-cross-performance", "Cross-performance of every condition",
         "Median over seeds of each metric in the final episode, per reward trained on.")
 
@@ -237,8 +279,7 @@ def quirks_and_errata(quirk_set: str) -> str:
 def provenance(config: Mapping[str, Any], config_files: Sequence[str],
                made_with: Mapping[str, Any]) -> str:
     """What the runs and the report were made with (``made_with``: the runs' provenance)."""
-    builder = {**versions(), **{name: metadata.version(name)
-                                for name in ("snakemake", "papermill", "nbconvert")}}
+    builder = {**versions(), **{name: metadata.version(name) for name in REPORT_PACKAGES}}
     rows = [("config", config["name"]), ("config files", ", ".join(config_files)),
             ("quirk set", config["quirk_set"]), ("servo set", config["servo"]),
             ("budgets", f'cma {config["budgets"]["cma"]} evaluations, ppo '
@@ -246,9 +287,14 @@ def provenance(config: Mapping[str, Any], config_files: Sequence[str],
             ("seeds", ", ".join(map(str, config["seeds"]))),
             *((f"runs: {key}", "; ".join(f"{value} ({count})" for value, count in
                                           made_with[key].items()))
-              for key in ("quirk_set", "servo", "budget", "stop_reason", "git_commit", "host",
+              for key in ("quirk_set", "servo", "budget", "used", "stop_reason", "git_commit",
+                          "host",
                           "versions")),
-            ("runs: training wall time (sum)", f'{made_with["wall_time_s"] / 3600:.2f} h'),
+            ("runs: training wall time (sum)",
+             f'{made_with["wall_time_s"] / 3600:.2f} h, summed from summary.json: the training '
+             "only, every attempt of a resumed run included (the wall-time section's benchmark "
+             "files time each workflow job: notebook start-up and the final episode's checks "
+             "too, and only a job's last attempt)"),
             ("report: git commit", str(git_commit())), ("report: host", platform.node()),
             ("report: versions", ", ".join(f"{k} {v}" for k, v in builder.items()))]
     return report.table_html(pd.DataFrame(rows, columns=["what", "value"]), "provenance",
@@ -282,9 +328,10 @@ def page(config: Mapping[str, Any], config_files: Sequence[str], runs: pd.DataFr
                 physics_checks(runs)]
     if config.get("calibration_root"):
         sections.append(calibration(config["calibration_root"]))
-    sections += [figures(root / "figures"),
-                 gait_and_cross_performance(table["gait_pca"], table["cross_performance"]),
+    sections += [figures(root / "figures"), gaits(root / "gaits"),
+                 gait_and_cross_performance(table["gait_pca"], table["gait_fits"],
+                                            table["cross_performance"]),
                  quirks_and_errata(config["quirk_set"]),
                  provenance(config, config_files, made_with),
-                 wall_time(expected, config["data_root"])]
+                 wall_time(expected, config["data_root"]), report.files_html()]
     return sections

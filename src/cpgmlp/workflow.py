@@ -199,7 +199,8 @@ def runtime_minutes(trainer: str, budget: int, threads: int = 1) -> int:
 
 def run_provenance(folders: Sequence[str | Path]) -> dict[str, Any]:
     """What the runs were made with, from their ``summary.json``: the distinct package versions,
-    git commits, hosts, quirk sets, servo sets, budgets and stop reasons (with counts)."""
+    git commits, hosts, quirk sets, servo sets, budgets, the evaluations or timesteps actually
+    used and stop reasons (with counts), and the training wall time summed over the runs."""
 
     def tally(values: Iterable[Any]) -> dict[str, int]:
         counts: dict[str, int] = {}
@@ -217,6 +218,8 @@ def run_provenance(folders: Sequence[str | Path]) -> dict[str, Any]:
         "quirk_set": tally(s["quirk_set"] for s in summaries),
         "servo": tally(s["servo"] for s in summaries),
         "budget": tally(f"{s['trainer']} {s['budget']} {s['budget_unit']}" for s in summaries),
+        "used": tally(f"{s['trainer']} {s[s['budget_unit']]} {s['budget_unit']}"
+                      for s in summaries),
         "stop_reason": tally(f"{s['trainer']}: {s['stop_reason']}" for s in summaries),
         "wall_time_s": sum(float(s.get("wall_time_s", 0.0)) for s in summaries),
     }

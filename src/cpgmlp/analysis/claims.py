@@ -23,7 +23,7 @@ from scipy.stats import norm, rankdata, spearmanr
 from cpgmlp.analysis.champions import champions
 from cpgmlp.analysis.columns import CROSS_COLUMNS, SUMMARY_COLUMNS, column_values
 from cpgmlp.analysis.diversity import GaitPCA
-from cpgmlp.analysis.labels import GROUPS, arch_key
+from cpgmlp.analysis.labels import GROUPS, arch_key, paper_label
 from cpgmlp.analysis.paper import paper_numbers
 from cpgmlp.analysis.stats import METHODS
 
@@ -135,7 +135,7 @@ def _sizes(tests: pd.DataFrame) -> list[tuple[int, int]]:
 
 def _cell_text(cells: pd.DataFrame, group: str) -> str:
     cell = cells.loc[group]
-    return f"{group} {cell['arch']} {cell['median']:.3g} (n={cell['n']})"
+    return f"{group} {paper_label(cell['arch'])} {cell['median']:.3g} (n={cell['n']})"
 
 
 # ------------------------------------------------------------------------ tests between groups
@@ -278,8 +278,9 @@ def _impact_below_half(ev: Evidence) -> tuple[str, bool, str]:
     values = column_values(ev.runs, BY_NAME["I_s"])
     impact = {g: values.loc[values["arch"] == cells.loc[g, "arch"], "value"].median()
               for g in (CPG, PPO_MLP)}
-    return (f"I_s medians: {PPO_MLP} {cells.loc[PPO_MLP, 'arch']} {impact[PPO_MLP]:.3g}, "
-            f"{CPG} {cells.loc[CPG, 'arch']} {impact[CPG]:.3g}",
+    label = {g: paper_label(cells.loc[g, "arch"]) for g in (CPG, PPO_MLP)}
+    return (f"I_s medians: {PPO_MLP} {label[PPO_MLP]} {impact[PPO_MLP]:.3g}, "
+            f"{CPG} {label[CPG]} {impact[CPG]:.3g}",
             impact[PPO_MLP] < impact[CPG] / 2, "not below half")
 
 
@@ -306,7 +307,7 @@ def _champion_missing(ev: Evidence, name: str, group: str, needed: Sequence[str]
     table = _alternatives(ev, name, group)
     absent = [arch for arch in needed if arch not in table.index]
     if absent:
-        return f"{group} lacks {', '.join(absent)} for {name}"
+        return f"{group} lacks {', '.join(map(paper_label, absent))} for {name}"
     return f"{group} has fewer than {least} architectures for {name}" if len(table) < least \
         else ""
 
@@ -344,7 +345,8 @@ def champion_in(names: Sequence[str], groups: Sequence[str], allowed: Callable[[
         chosen = {f"{name} {group}": _alternatives(ev, name, group)["median"].idxmax()
                   for name in names for group in groups}
         wrong = [key for key, arch in chosen.items() if not allowed(arch)]
-        return ("champions: " + ", ".join(f"{key} {arch}" for key, arch in chosen.items()),
+        return ("champions: " + ", ".join(f"{key} {paper_label(arch)}"
+                                          for key, arch in chosen.items()),
                 not wrong, f"not {what}: {', '.join(wrong)}")
     return on_champions(names, groups, needed, judge)
 

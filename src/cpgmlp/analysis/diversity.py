@@ -89,20 +89,64 @@ def fit_foot(t: np.ndarray, z: np.ndarray) -> FootFit:
 
 def foot_features(t: np.ndarray, z: np.ndarray) -> np.ndarray:
     """A foot's (A, f, φ, c) after the transient is dropped, zeroed by the rules of the module."""
-    foot = fit_foot(t, z)
+    return _values(fit_foot(t, z))
+
+
+def _values(foot: FootFit) -> np.ndarray:
     return np.zeros(len(FOOT_PARAMETERS)) if foot.rejection else np.array(foot.fit)
 
 
-def gait_features(record: EpisodeRecord) -> np.ndarray:
-    """The 16 values of an episode (rows k = 1…n; row 0, the reset state, is not used)."""
+def foot_fits(record: EpisodeRecord) -> list[FootFit]:
+    """Each foot's fit of an episode (rows k = 1…n; row 0, the reset state, is not used)."""
     time, heights = record.time[1:], record.feet[1:, :, 2]
-    return np.concatenate([foot_features(time, heights[:, foot]) for foot in range(len(FEET))])
+    return [fit_foot(time, heights[:, foot]) for foot in range(len(FEET))]
+
+
+def _features(fits: list[FootFit]) -> np.ndarray:
+    return np.concatenate([_values(fit) for fit in fits])
+
+
+def gait_features(record: EpisodeRecord) -> np.ndarray:
+    """The 16 values of an episode, a rejected foot's four as 0."""
+    return _features(foot_fits(record))
+
+
+REJECTIONS = tuple(f"{foot}_rejection" for foot in FEET)
+"""Columns of :func:`gait_table` naming why a foot's fit is rejected ("" when it is kept)."""
 
 
 def gait_table(runs: pd.DataFrame, root: str | Path = ".") -> pd.DataFrame:
-    """The 16 values of every run (``final_episode.csv`` of ``root / run``), indexed as ``runs``."""
-    rows = [gait_features(read_episode(Path(root) / run)) for run in runs["run"]]
-    return pd.DataFrame(rows, index=runs.index, columns=list(FEATURES))
+    """The 16 values of every run (``final_episode.csv`` of ``root / run``) and why each foot's
+    fit is rejected (:data:`REJECTIONS`), indexed as ``runs``."""
+    fits = [foot_fits(read_episode(Path(root) / run)) for run in runs["run"]]
+    values = pd.DataFrame([_features(run) for run in fits], index=runs.index,
+                          columns=list(FEATURES))
+    reasons = pd.DataFrame([[fit.rejection or "" for fit in run] for run in fits],
+                           index=runs.index, columns=list(REJECTIONS))
+    return values.join(reasons)
+
+
+def fit_summary(runs: pd.DataFrame, gait: pd.DataFrame) -> pd.DataFrame:
+    """Per group: runs, feet fitted, feet rejected per reason, and the runs whose four fits
+    were all rejected (their 16 values are 0: they sit on one point of the PCA). ``gait`` is
+    ``gait.csv`` (:func:`gait_table` with a ``run`` column)."""
+    reasons = gait.set_index("run").loc[runs["run"], list(REJECTIONS)].fillna("")
+    reasons.index = runs.index
+    rows = []
+    for group, frame in reasons.groupby(runs["group"], sort=False):
+        feet = frame.to_numpy().ravel()
+        counts = pd.Series(feet[feet != ""]).value_counts()
+        rows.append({"group": group, "runs": len(frame), "feet": feet.size,
+                     "fitted": int((feet == "").sum()),
+                     **{f"rejected: {reason}": int(n) for reason, n in counts.items()},
+                     "runs with every fit rejected": int(frame.ne("").all(axis=1).sum())})
+    return pd.DataFrame(rows).fillna(0)
+
+
+def all_rejected(runs: pd.DataFrame, gait: pd.DataFrame) -> pd.Series:
+    """Per run (indexed as ``runs``), whether every foot's fit is rejected."""
+    reasons = gait.set_index("run").loc[runs["run"], list(REJECTIONS)].fillna("")
+    return pd.Series(reasons.ne("").all(axis=1).to_numpy(), index=runs.index)
 
 
 @dataclass(frozen=True)

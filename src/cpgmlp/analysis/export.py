@@ -8,7 +8,7 @@ from typing import Any
 import pandas as pd
 
 from cpgmlp.analysis.columns import CROSS, SUMMARY
-from cpgmlp.analysis.labels import GROUPS, latex_column, latex_label
+from cpgmlp.analysis.labels import GROUPS, latex_column, latex_label, present
 from cpgmlp.analysis.stats import METHOD_NAMES
 
 
@@ -38,7 +38,9 @@ def table2_layout(cells: pd.DataFrame, table: str, digits: int = 2) -> pd.DataFr
 def write_table(frame: pd.DataFrame, folder: str | Path, name: str,
                 latex: pd.DataFrame | None = None, **to_latex: Any) -> list[Path]:
     """``<folder>/<name>.csv`` from ``frame`` and ``<name>.tex`` from ``latex`` (default: the
-    frame itself, escaped, without index); ``to_latex`` options go to ``DataFrame.to_latex``."""
+    frame itself, escaped, without index), both in the paper's names (:func:`present`);
+    ``to_latex`` options go to ``DataFrame.to_latex``."""
+    frame = present(frame)
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     csv, tex = folder / f"{name}.csv", folder / f"{name}.tex"

@@ -35,7 +35,8 @@ IMPACT_COLUMNS = SUMMARY_COLUMNS[3:]
 KDE_MIN_RUNS = 3
 """Distinct points a group needs for its density contour."""
 KDE_THRESHOLD = 0.05
-"""One contour at the 5 % iso-proportion level of all groups' joint density (levels=1)."""
+"""One contour at the 5 % iso-proportion level of all groups' joint density (levels=1): it
+encloses 95 % of the probability mass."""
 
 
 def _figure(width: float, height: float) -> Figure:
@@ -72,7 +73,7 @@ def _versus_params(runs: pd.DataFrame, columns: Sequence[Column], path: str | Pa
     lines."""
     groups = _groups(runs)
     figure = _figure(3.2 * len(groups), 2.4 * len(columns))
-    axes = figure.subplots(len(columns), len(groups), squeeze=False, sharex="col", sharey="row")
+    axes = figure.subplots(len(columns), len(groups), squeeze=False, sharex=True, sharey="row")
     for row, column in enumerate(columns):
         values = column_values(runs, column)
         best = champions(runs, column).set_index("group")
@@ -160,11 +161,17 @@ def _draw_stars(ax: Axes, tests: pd.DataFrame, groups: list[str], values: pd.Ser
     ax.set_ylim(top=top + (len(tests) + 1) * step)
 
 
-def diversity_figure(runs: pd.DataFrame, pca: GaitPCA, path: str | Path) -> Figure:
-    """The gait PCA: per-group KDE contour, every run as a point, the best run per (group,
-    reward) highlighted (marker per reward); explained variance ratios on the axes."""
+def diversity_figure(runs: pd.DataFrame, pca: GaitPCA, path: str | Path,
+                     rejected: pd.Series | None = None) -> Figure:
+    """The gait PCA: per-group KDE contour covering 95 % of the density, every run as a point,
+    the best run per (group, reward) highlighted (marker per reward); explained variance ratios
+    on the axes. The runs ``rejected`` marks (every foot's fit rejected, indexed as ``runs``:
+    :func:`~cpgmlp.analysis.diversity.all_rejected`) share one point; they count in the PCA and
+    the contours, as in the paper, but are drawn apart: one grey cross with their number."""
     points = pca.coordinates.join(runs[["group", "reward"]])
     groups = _groups(points)
+    failed = (pd.Series(False, index=points.index) if rejected is None
+              else rejected.reindex(points.index, fill_value=False))
     figure = _figure(6.0, 5.0)
     ax = figure.subplots()
     # A density needs a spread of points: groups of fewer than KDE_MIN_RUNS distinct points (a
@@ -175,12 +182,20 @@ def diversity_figure(runs: pd.DataFrame, pca: GaitPCA, path: str | Path) -> Figu
         sns.kdeplot(data=points[points["group"].isin(dense)], x="PC1", y="PC2", hue="group",
                     hue_order=dense, palette=GROUP_COLOURS, common_norm=True, levels=1,
                     thresh=KDE_THRESHOLD, warn_singular=False, ax=ax)
-    sns.scatterplot(data=points, x="PC1", y="PC2", hue="group", hue_order=groups,
+    fitted = points[~failed]
+    sns.scatterplot(data=fitted, x="PC1", y="PC2", hue="group", hue_order=groups,
                     palette=GROUP_COLOURS, s=10, alpha=0.4, legend=False, ax=ax)
     best = points.loc[best_runs(runs.loc[points.index]).index]
-    sns.scatterplot(data=best, x="PC1", y="PC2", hue="group", hue_order=groups,
-                    palette=GROUP_COLOURS, style="reward", s=120, edgecolor="black",
-                    linewidth=1.2, ax=ax)
+    sns.scatterplot(data=best[~failed.loc[best.index]], x="PC1", y="PC2", hue="group",
+                    hue_order=groups, palette=GROUP_COLOURS, style="reward", s=120,
+                    edgecolor="black", linewidth=1.2, ax=ax)
+    if failed.any():
+        x, y = points.loc[failed, ["PC1", "PC2"]].iloc[0]
+        hidden = int(failed.loc[best.index].sum())
+        ax.scatter([x], [y], marker="X", s=90, color="0.4", zorder=3)
+        ax.annotate(f"{int(failed.sum())} runs with every foot fit rejected"
+                    + (f", {hidden} of them best runs" if hidden else ""),
+                    (x, y), textcoords="offset points", xytext=(8, -12), fontsize=8, color="0.3")
     ratio = pca.explained_variance_ratio
     ax.set(xlabel=f"PC1 ({ratio['PC1']:.1%} of variance)",
            ylabel=f"PC2 ({ratio['PC2']:.1%} of variance)")

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import re
 
+import pandas as pd
+
 from cpgmlp.controllers import CPG, architecture
 
 GROUPS = ("CMA/CPG", "CMA/MLP", "PPO/MLP")
@@ -40,3 +42,31 @@ def latex_label(arch: str) -> str:
 def latex_column(name: str) -> str:
     """A Table 2 column name in math mode: ``R_s`` → ``$R_s$``, ``Rs/Rg`` → ``$R_s/R_g$``."""
     return "$" + re.sub(r"([RI])_?([sgk])", r"\1_\2", name) + "$"
+
+
+ARCH_COLUMNS = ("arch", "arch_a", "arch_b", "arch_ours", "arch_paper")
+"""Columns of the analysis tables that hold an architecture."""
+_PAPER_LABEL = re.compile(r"c\d+|m\d+_\d+")
+
+
+def display_label(arch: str) -> str:
+    """:func:`paper_label` of a project name; a paper label (or a missing value) unchanged."""
+    if not isinstance(arch, str) or _PAPER_LABEL.fullmatch(arch):
+        return arch
+    return paper_label(arch)
+
+
+def present(frame: pd.DataFrame) -> pd.DataFrame:
+    """A table in the paper's names, as the report and its CSV and LaTeX files show it: every
+    architecture column as ``c6`` or ``m2_8``, and a ``condition`` column as group and label
+    (``CMA/MLP m2_8``: the same width exists in both trainers)."""
+    frame = frame.copy()
+    for column in ARCH_COLUMNS:
+        if column in frame.columns:
+            frame[column] = frame[column].map(display_label)
+    if {"condition", "group"} <= set(frame.columns):
+        frame["condition"] = [f"{group} {display_label(condition.split('-', 1)[1])}"
+                              if isinstance(condition, str) and "-" in condition else condition
+                              for group, condition in zip(frame["group"], frame["condition"],
+                                                          strict=True)]
+    return frame

@@ -1,0 +1,111 @@
+"""The rendered report in a real headless browser (Debian's chromium, driven by selenium): it
+loads from the file system alone, every picture, video and link resolves, and every section of
+its contents exists.
+
+The report is rendered by the workflow from a small smoke config (every group, one reward, two
+seeds) into a temporary folder. Without chromium the test skips, in CI it fails.
+"""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+from urllib.parse import unquote, urlparse
+
+import pytest
+import yaml
+
+from cpgmlp import report
+
+ROOT = Path(__file__).resolve().parents[1]
+SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
+CHROMIUM, CHROMEDRIVER = "/usr/bin/chromium", "/usr/bin/chromedriver"
+WIDTH = 1400
+
+
+def _browser_or_skip():
+    missing = [path for path in (CHROMIUM, CHROMEDRIVER) if not Path(path).is_file()]
+    if missing:
+        message = f"no {' or '.join(missing)}: run `make system-test` (Debian's chromium)"
+        if os.environ.get("CI"):
+            pytest.fail(message)
+        pytest.skip(message)
+
+
+@pytest.fixture(scope="module")
+def rendered(tmp_path_factory) -> Path:
+    """``index.html`` of a report rendered by the workflow from a small smoke config."""
+    _browser_or_skip()
+    folder = tmp_path_factory.mktemp("report")
+    smoke = yaml.safe_load((ROOT / "config" / "smoke.yaml").read_text())
+    config = {**smoke, "name": "browser", "rewards": ["speed"],
+              "conditions": ["cma-cpg-0", "cma-mlp-0-0", "ppo-mlp-0-0"], "seeds": [1, 2],
+              "data_root": str(folder / "data"), "report_root": str(folder / "report")}
+    (folder / "browser.yaml").write_text(yaml.safe_dump(config))
+    (folder / "docs").symlink_to(ROOT / "docs")  # the report links to docs/methods.md
+    result = subprocess.run([SNAKEMAKE, "-s", str(ROOT / "Snakefile"), "--configfile",
+                             "browser.yaml", "--cores", "2"], cwd=folder, capture_output=True,
+                            text=True, check=False, timeout=1200)
+    assert result.returncode == 0, result.stderr[-3000:]
+    return folder / "report" / "index.html"
+
+
+@pytest.fixture(scope="module")
+def browser():
+    _browser_or_skip()
+    from selenium import webdriver
+    from selenium.webdriver.chrome.service import Service
+
+    options = webdriver.ChromeOptions()
+    options.binary_location = CHROMIUM
+    for argument in ("--headless=new", "--no-sandbox", "--disable-gpu",
+                     "--disable-dev-shm-usage", f"--window-size={WIDTH},1000"):
+        options.add_argument(argument)
+    options.set_capability("goog:loggingPrefs", {"performance": "ALL"})
+    driver = webdriver.Chrome(service=Service(CHROMEDRIVER), options=options)
+    yield driver
+    driver.quit()
+
+
+def _requested_urls(driver) -> list[str]:
+    """Every URL the page requested, from the DevTools network log."""
+    events = [json.loads(entry["message"])["message"] for entry in driver.get_log("performance")]
+    return [event["params"]["request"]["url"] for event in events
+            if event["method"] == "Network.requestWillBeSent"]
+
+
+def test_the_report_loads_offline_and_everything_in_it_resolves(rendered, browser):
+    browser.get(rendered.as_uri())
+    requested = _requested_urls(browser)
+    assert requested, "the network log recorded nothing"
+    outside = [url for url in requested if urlparse(url).scheme not in ("file", "data")]
+    assert outside == []
+
+    broken_images = browser.execute_script(
+        "return [...document.images].filter(i => !i.complete || i.naturalWidth === 0)"
+        ".map(i => i.alt || i.src.slice(0, 80));")
+    assert broken_images == []
+    assert browser.execute_script("return document.images.length;") >= len(
+        report.REPORT_FIGURES)
+
+    links = browser.execute_script(
+        "return [...document.querySelectorAll('a[href], video source[src], video[src]')]"
+        ".map(e => e.getAttribute('href') || e.getAttribute('src'));")
+    anchors = [link[1:] for link in links if link.startswith("#")]
+    files = [link for link in links if not link.startswith("#")]
+    assert all(urlparse(link).scheme in ("", "file") for link in files), files
+    missing = [link for link in files
+               if not (rendered.parent / unquote(urlparse(link).path)).resolve().is_file()]
+    assert missing == []
+    ids = set(browser.execute_script("return [...document.querySelectorAll('[id]')]"
+                                     ".map(e => e.id);"))
+    assert set(anchors) - ids == set()
+    contents = browser.execute_script(
+        "return [...document.querySelectorAll('#contents a')].map(a => a.hash.slice(1));")
+    assert set(report.REPORT_SECTIONS) <= set(contents) <= ids
+    for name in report.REPORT_TABLES:  # every table's files are linked
+        assert f"tables/{name}.csv" in files and f"tables/{name}.tex" in files
+
+    width = browser.execute_script("return document.documentElement.scrollWidth;")
+    assert width <= WIDTH  # wide tables scroll inside their section, not the page
