@@ -337,6 +337,12 @@ def on_champions(names: Sequence[str], groups: Sequence[str], needed: Sequence[s
     return decide
 
 
+def _at_most_16_hidden(arch: str) -> bool:
+    """Depth × width ≤ 16: m0_0 to m1_16 and m2_8 (the paper's m2_64 has 128)."""
+    _, depth, width = arch_key(arch)
+    return depth * width <= 16
+
+
 def champion_in(names: Sequence[str], groups: Sequence[str], allowed: Callable[[str], bool],
                 needed: Sequence[str], what: str) -> Callable[[Evidence], Finding]:
     """The champion of every group of ``groups`` in every column of ``names`` is ``allowed``;
@@ -484,8 +490,8 @@ CLAIMS: tuple[Claim, ...] = (
           cma_above_ppo(R_COLUMNS, 2)),
     Claim("mlp-shallow", "§5", "MLP champion architectures use between 0 and 16 hidden neurons "
           "(R_s, R_g, R_k, both MLP groups)",
-          champion_in(R_COLUMNS, [CMA_MLP, PPO_MLP], lambda arch: arch_key(arch)[2] <= 16, [],
-                      "at most 16 neurons per layer")),
+          champion_in(R_COLUMNS, [CMA_MLP, PPO_MLP], _at_most_16_hidden, ["mlp-1-32"],
+                      "at most 16 hidden neurons")),
     Claim("pca-variance", "§4.4, Figure 6", "The PCA's explained variance ratios are 25.6 % and "
           f"22.8 % (ours within {PCA_TOLERANCE:.0%} points)", pca_variance),
     Claim("pca-mlp-area", "§4.4, §5", "Both MLP variations occupy a larger area of the PCA "
