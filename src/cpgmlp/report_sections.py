@@ -32,7 +32,8 @@ FIGURES = {
               "The paper's Figure 1, rendered offscreen by MuJoCo (cpgmlp render)."),
     "performance_vs_params": ("fig-performance", "Performance against the number of parameters",
                               "One row per reward (runs trained on it), one panel per group, "
-                              "colour = sub-group; median over seeds with min–max band; dotted "
+                              "colour = sub-group; median over seeds with its 95 % bootstrap "
+                              "interval (seaborn, 1000 resamples); one log axis for all; dotted "
                               "lines: the group's best-median architecture; grey lines: the "
                               "untrained baselines (dashed: still, dash-dotted: random)."),
     "impact_vs_params": ("fig-impact", "Parameter Impact against the number of parameters",

@@ -21,6 +21,7 @@ from cpgmlp.analysis.champions import champion_runs, champions
 from cpgmlp.analysis.columns import SUMMARY_COLUMNS, Column, column_values
 from cpgmlp.analysis.diversity import GaitPCA, best_runs
 from cpgmlp.analysis.labels import GROUPS, REWARD_SUFFIX, SUBGROUPS, paper_label
+from cpgmlp.analysis.uncertainty import CONFIDENCE, SEED
 from cpgmlp.rewards import REWARDS
 
 GROUP_COLOURS = dict(zip(GROUPS, sns.color_palette("tab10", 3), strict=True))
@@ -32,6 +33,8 @@ SUBGROUP_COLOURS = {
 }
 PERFORMANCE_COLUMNS = SUMMARY_COLUMNS[:3]
 IMPACT_COLUMNS = SUMMARY_COLUMNS[3:]
+N_BOOT = 1000
+"""Bootstrap resamples of the figures' confidence bands (seaborn's percentile bootstrap)."""
 KDE_MIN_RUNS = 3
 """Distinct points a group needs for its density contour."""
 KDE_THRESHOLD = 0.05
@@ -57,10 +60,6 @@ def _math(name: str) -> str:
     return f"${name}$"
 
 
-def _min_max(values: pd.Series) -> tuple[float, float]:
-    return values.min(), values.max()
-
-
 def _groups(frame: pd.DataFrame) -> list[str]:
     return [group for group in GROUPS if group in set(frame["group"])]
 
@@ -68,7 +67,8 @@ def _groups(frame: pd.DataFrame) -> list[str]:
 def _versus_params(runs: pd.DataFrame, columns: Sequence[Column], path: str | Path,
                    baselines: pd.DataFrame | None = None) -> Figure:
     """One row per column, one panel per group: median over seeds per architecture against the
-    parameter count (log x) per sub-group, min–max band, the champion marked by dotted lines;
+    parameter count (one log x axis for all) per sub-group, its bootstrap confidence band, the
+    champion marked by dotted lines;
     the ``baselines`` (:func:`cpgmlp.analysis.baselines`) of the column's metric as grey
     lines."""
     groups = _groups(runs)
@@ -81,7 +81,8 @@ def _versus_params(runs: pd.DataFrame, columns: Sequence[Column], path: str | Pa
             ax, data = axes[row, col], values[values["group"] == group]
             subgroups = [s for s in SUBGROUPS if s in set(data["subgroup"])]
             sns.lineplot(data=data, x="params", y="value", hue="subgroup", hue_order=subgroups,
-                         palette=SUBGROUP_COLOURS, estimator="median", errorbar=_min_max,
+                         palette=SUBGROUP_COLOURS, estimator="median",
+                         errorbar=("ci", 100 * CONFIDENCE), n_boot=N_BOOT, seed=SEED,
                          marker="o", ax=ax, legend=row == 0)
             if group in best.index:
                 _mark_champion(ax, data, best.loc[group])
