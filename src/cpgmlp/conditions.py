@@ -26,7 +26,7 @@ WIDTHS = (1, 2, 4, 8, 16, 32, 64, 128)
 CMA_EXCLUDED = frozenset({"mlp-1-128", "mlp-2-64", "mlp-2-128"})
 """MLP architectures the grid does not train with CMA-ES."""
 
-_CONDITION_FORMS = "cma-cpg-<k>, cma-mlp-<d>-<w>, ppo-mlp-<d>-<w>"
+_CONDITION_FORMS = "cma-cpg-<k>, cma-mlp-<d>-<w>, ppo-mlp-<d>-<w>, ppocpg-cpg-<k>"
 
 
 def paper_label(arch: str) -> str:
@@ -142,6 +142,10 @@ GRID: tuple[Condition, ...] = (
 def grid() -> tuple[Condition, ...]:
     """The 35 conditions of :data:`GRID`, in their stable order."""
     return GRID
+
+
+PPO_CPG: tuple[Condition, ...] = tuple(Condition("ppocpg", f"cpg-{k}") for k in NEIGHBOURHOODS)
+"""Beyond the paper, not in :data:`GRID`: PPO/CPG c0, c2, c4, c6 (docs/methods.md §5.4)."""
 
 
 def check_seeds(seeds: Iterable[Any]) -> tuple[int, ...]:

@@ -17,6 +17,12 @@ def _ppo_params(arch: str) -> int:
     return ppo_num_params(controller.depth, controller.width)
 
 
+def _ppo_cpg_params(arch: str) -> int:
+    from cpgmlp.trainers.ppo_cpg_policy import num_params
+
+    return num_params(arch)
+
+
 CMA = Trainer(
     name="cma", label="CMA", kinds=("cpg", "mlp"), unit="evaluations",
     default_budget=DEFAULT_BUDGETS["cma"], smoke_budget=30, minimum_unit="one generation",
@@ -36,8 +42,17 @@ PPO = Trainer(
 )
 """The smoke budgets are 2–3 CMA-ES generations and one PPO rollout; the memory estimates are
 about twice the measured peak (≈ 260 MB cma, 480 MB ppo) plus the papermill kernel."""
+PPOCPG = Trainer(
+    name="ppocpg", label="PPO", kinds=("cpg",), unit="timesteps",
+    default_budget=DEFAULT_BUDGETS["ppo"], smoke_budget=PPO.smoke_budget,
+    minimum_unit=PPO.minimum_unit, champion_file="champion.npy", count_params=_ppo_cpg_params,
+    # measured ≈ 200 timesteps/s for cpg-4 on a loaded 2-core machine (a trajectory per minibatch)
+    seconds_per_unit=1 / 100, memory_mb=PPO.memory_mb, threaded=False, options=(),
+    module="cpgmlp.trainers.ppo_cpg",
+)
+"""PPO training CPGs (:mod:`cpgmlp.trainers.ppo_cpg`), beyond the paper: its group is PPO/CPG."""
 
-_BY_NAME = {trainer.name: trainer for trainer in (CMA, PPO)}
+_BY_NAME = {trainer.name: trainer for trainer in (CMA, PPO, PPOCPG)}
 TRAINERS = tuple(_BY_NAME)
 """Trainer names: CMA-ES (pycma) and PPO (stable-baselines3)."""
 
@@ -49,4 +64,4 @@ def get(name: str) -> Trainer:
     return _BY_NAME[name]
 
 
-__all__ = ["CMA", "PPO", "TRAINERS", "MissingChampionError", "Trainer", "get"]
+__all__ = ["CMA", "PPO", "PPOCPG", "TRAINERS", "MissingChampionError", "Trainer", "get"]

@@ -25,6 +25,7 @@ import io
 import json
 import pickle
 import random
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -182,6 +183,10 @@ class _CurveCheckpoint(BaseCallback):
     def _on_step(self) -> bool:
         return True
 
+    def episode(self) -> EpisodeRecord:
+        """The episode of the current policy's deterministic controller on ``self.sim``."""
+        return rollout(deterministic_policy(self.model), self.sim)
+
     def _on_rollout_start(self) -> None:
         self._record_if_due()
 
@@ -193,7 +198,7 @@ class _CurveCheckpoint(BaseCallback):
         if not self.pending or steps < self.pending[0]:
             return
         self.pending = [t for t in self.pending if t > steps]
-        record = rollout(deterministic_policy(self.model), self.sim)
+        record = self.episode()
         self.curve.append({"timesteps": steps, **episodic_all(record)})
         write_atomic(self.workdir / MODEL_FILE, self.model.save)
         checkpoint = _checkpoint(self.spec, self.model, self.curve)
@@ -268,8 +273,13 @@ def _resume(spec: RunSpec, workdir: Path) -> tuple[PPO, list[dict[str, float]]] 
     return model, state["curve"]
 
 
-def train(spec: RunSpec, workdir: Path, progress: bool = False) -> TrainingResult:
+def train(spec: RunSpec, workdir: Path, progress: bool = False, *,
+          make: Callable[[RunSpec], PPO] = make_model,
+          recorder_class: type[_CurveCheckpoint] = _CurveCheckpoint) -> TrainingResult:
     """Train PPO for ``spec.budget`` timesteps, resuming ``workdir``'s checkpoint of ``spec``.
+
+    ``make`` builds a fresh model and ``recorder_class`` evaluates its curve and final episode
+    (another policy's trainer, :mod:`cpgmlp.trainers.ppo_cpg`, passes its own).
 
     The champion is the final model; ``used`` is its timesteps, the budget rounded up to whole
     rollouts (8 x 256 = 2048 timesteps). Torch runs on one thread: the networks are tiny
@@ -280,9 +290,9 @@ def train(spec: RunSpec, workdir: Path, progress: bool = False) -> TrainingResul
     workdir = Path(workdir)
     workdir.mkdir(parents=True, exist_ok=True)
     resumed = _resume(spec, workdir)
-    model, curve = resumed if resumed is not None else (make_model(spec), [])
+    model, curve = resumed if resumed is not None else (make(spec), [])
     start = model.num_timesteps
-    recorder = _CurveCheckpoint(spec, workdir, curve)
+    recorder = recorder_class(spec, workdir, curve)
     callbacks: list[BaseCallback] = [recorder]
     if progress:
         callbacks.append(_ProgressBar(evaluation_points(spec.budget)[-1]))
@@ -291,7 +301,7 @@ def train(spec: RunSpec, workdir: Path, progress: bool = False) -> TrainingResul
         callback=CallbackList(callbacks),
         reset_num_timesteps=resumed is None,
     )
-    final = rollout(deterministic_policy(model), recorder.sim)
+    final = recorder.episode()
     return TrainingResult(
         champion=model,
         final_episode=final,
