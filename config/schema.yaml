@@ -36,7 +36,8 @@ properties:
       enum: [speed, gym, kernels]
   conditions:
     description: >
-      conditions <trainer>-<arch> (cma-cpg-<k>, cma-mlp-<d>-<w>, ppo-mlp-<d>-<w>): one list
+      conditions <trainer>-<arch> (cma-cpg-<k>, cma-mlp-<d>-<w>, ppo-mlp-<d>-<w>; beyond the paper
+      sepcma-…, vkd-… and ppocpg-cpg-<k>): one list
       trained on every reward, or a mapping from reward to the list trained on it
     oneOf:
       - $ref: "#/$defs/condition_list"
@@ -69,6 +70,18 @@ properties:
         description: PPO timesteps (paper 2000000), at least one rollout (2048)
         type: integer
         minimum: 1
+      sepcma:
+        description: sep-CMA-ES evaluations (beyond the paper; 10000 as CMA-ES), needed by sepcma-* conditions
+        type: integer
+        minimum: 1
+      vkd:
+        description: VkD-CMA-ES evaluations (beyond the paper; 10000 as CMA-ES), needed by vkd-* conditions
+        type: integer
+        minimum: 1
+      ppocpg:
+        description: PPO/CPG timesteps (beyond the paper; 2000000 as PPO), needed by ppocpg-* conditions
+        type: integer
+        minimum: 1
   data_root:
     description: folder of runs/, aggregate/ and workflow/ (logs, benchmarks, executed notebooks)
     type: string
@@ -96,4 +109,4 @@ $defs:
     items:
       type: string
       # ARCH_PATTERN of cpgmlp.controllers, after the trainer (a test keeps them equal)
-      pattern: "^(cma|ppo)-(cpg-(0|[1-9][0-9]*)|mlp-(0|[1-9][0-9]*)-(0|[1-9][0-9]*))$"
+      pattern: "^(cma|ppo|sepcma|vkd|ppocpg)-(cpg-(0|[1-9][0-9]*)|mlp-(0|[1-9][0-9]*)-(0|[1-9][0-9]*))$"

@@ -12,6 +12,7 @@ from snakemake.utils import min_version, validate
 from cpgmlp import report as report_page  # not "report": Snakemake's report() flag
 from cpgmlp import workflow as wf
 from cpgmlp.controllers import ARCH_PATTERN
+from cpgmlp.trainers import TRAINERS
 
 min_version("9.0")
 
@@ -125,13 +126,22 @@ TRAIN_SHELL = (
 )
 
 
+def train_resources(trainer):
+    """A training job's memory (growing with each retry) and runtime, from its trainer."""
+    budget = config["budgets"].get(trainer, 1)
+    return {
+        "mem_mb": lambda wildcards, attempt: wf.MEM_MB[trainer] * attempt,
+        "runtime": lambda wildcards, threads: wf.runtime_minutes(trainer, budget, threads),
+    }
+
+
 def train_params(trainer):
     return {
         "python": PYTHON,
         "papermill": PAPERMILL,
         "notebook": notebook("train"),
         "trainer": trainer,
-        "budget": config["budgets"][trainer],
+        "budget": config["budgets"].get(trainer),
         "quirk_set": config["quirk_set"],
         "servo": config["servo"],
         "pending": lambda wildcards, output: str(wf.pending_notebook(output.run)),

@@ -15,44 +15,28 @@
 # PPO runs torch on one thread. Memory grows with each retry (attempt 1, 2, 3), so a job killed
 # for memory does not fail the same way again.
 
-rule train_cma:
-    output:
-        run=directory(str(wf.run_folder(DATA, "{reward}", "cma", "{arch}", "{seed}"))),
-    log:
-        str(wf.log_file(DATA, "{reward}", "cma", "{arch}", "{seed}")),
-    benchmark:
-        str(wf.benchmark_file(DATA, "{reward}", "cma", "{arch}", "{seed}"))
-    threads: 1
-    resources:
-        mem_mb=lambda wildcards, attempt: wf.MEM_MB["cma"] * attempt,
-        runtime=lambda wildcards, threads: wf.runtime_minutes(
-            "cma", config["budgets"]["cma"], threads
-        ),
-    params:
-        **train_params("cma"),
-    conda:
-        "envs/cpgmlp.yaml"
-    shell:
-        TRAIN_SHELL
+# One rule per trainer of the registry (cpgmlp.trainers.TRAINERS: train_cma, train_ppo, then
+# those beyond the paper), so that a new trainer is one new module and one registry entry.
+for trainer_name in TRAINERS:
 
-
-rule train_ppo:
-    output:
-        run=directory(str(wf.run_folder(DATA, "{reward}", "ppo", "{arch}", "{seed}"))),
-    log:
-        str(wf.log_file(DATA, "{reward}", "ppo", "{arch}", "{seed}")),
-    benchmark:
-        str(wf.benchmark_file(DATA, "{reward}", "ppo", "{arch}", "{seed}"))
-    threads: 1
-    resources:
-        mem_mb=lambda wildcards, attempt: wf.MEM_MB["ppo"] * attempt,
-        runtime=wf.runtime_minutes("ppo", config["budgets"]["ppo"]),
-    params:
-        **train_params("ppo"),
-    conda:
-        "envs/cpgmlp.yaml"
-    shell:
-        TRAIN_SHELL
+    rule:
+        name:
+            f"train_{trainer_name}"
+        output:
+            run=directory(str(wf.run_folder(DATA, "{reward}", trainer_name, "{arch}", "{seed}"))),
+        log:
+            str(wf.log_file(DATA, "{reward}", trainer_name, "{arch}", "{seed}")),
+        benchmark:
+            str(wf.benchmark_file(DATA, "{reward}", trainer_name, "{arch}", "{seed}"))
+        threads: 1
+        resources:
+            **train_resources(trainer_name),
+        params:
+            **train_params(trainer_name),
+        conda:
+            "envs/cpgmlp.yaml"
+        shell:
+            TRAIN_SHELL
 
 
 rule runs:

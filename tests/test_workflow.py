@@ -18,6 +18,7 @@ from snakemake.utils import validate
 from cpgmlp import report
 from cpgmlp import workflow as wf  # not "workflow": snakemake.utils.validate reads that global
 from cpgmlp.analysis import GROUPS, SUBGROUPS, align_gait, cross_performance_matrix
+from cpgmlp.analysis.labels import BEYOND_GROUPS
 from cpgmlp.conditions import GRID, parse_condition
 from cpgmlp.quirks import DESCRIPTIONS, QUIRK_SETS, QUIRKS
 from cpgmlp.rewards import REWARDS
@@ -79,9 +80,14 @@ def test_paper_and_corrected_configs_are_the_papers_grid():
 def test_smoke_config_covers_every_group_and_subgroup_cheaply():
     config = load("smoke")
     validate(config, str(SCHEMA))
-    conditions = [parse_condition(name) for name in config["conditions"]]
-    assert {c.group for c in conditions} == set(GROUPS)
-    assert {c.subgroup for c in conditions} == set(SUBGROUPS)
+    per_reward = {reward: [parse_condition(name) for name in names]
+                  for reward, names in config["conditions"].items()}
+    for conditions in per_reward.values():
+        paper = [c for c in conditions if not c.beyond_paper]
+        assert {c.group for c in paper} == set(GROUPS)
+        assert {c.subgroup for c in paper} == set(SUBGROUPS)
+    beyond = {c.group for conditions in per_reward.values() for c in conditions if c.beyond_paper}
+    assert beyond == set(BEYOND_GROUPS)
     assert config["rewards"] == list(REWARDS) and len(config["seeds"]) >= 2
     assert config["budgets"] == wf.SMOKE_BUDGETS
     assert config["smoke"] and report.is_smoke(config)
@@ -89,7 +95,7 @@ def test_smoke_config_covers_every_group_and_subgroup_cheaply():
     results = load("results")
     assert not report.is_smoke(results)
     assert report.report_title(results).endswith("3 of the paper's 10 seeds")
-    assert len(wf.check_config(config)) == 48
+    assert len(wf.check_config(config)) == 48 + 2 * len(BEYOND_GROUPS)
 
 
 CALIBRATION_CELLS = {
@@ -220,7 +226,9 @@ def test_dry_run_of_the_smoke_config_exercises_every_rule(tmp_path):
                        check=True)
     counts = job_counts(result.stdout)
     assert counts["train_cma"] == 3 * 5 * 2 and counts["train_ppo"] == 3 * 3 * 2
-    assert counts["total"] == 48 + 9
+    assert counts["train_sepcma"] == counts["train_vkd"] == 2 * 2  # R_s only, 2 seeds
+    assert counts["train_ppocpg"] == 2
+    assert counts["total"] == 48 + 10 + 9
 
 
 def test_lint_is_clean():

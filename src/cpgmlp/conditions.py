@@ -118,6 +118,13 @@ class Condition:
         """The paper's architecture label (see :func:`paper_label`)."""
         return paper_label(self.arch)
 
+    @property
+    def beyond_paper(self) -> bool:
+        """Whether the paper has no such condition: a trainer it did not use, or an
+        architecture it did not train with full CMA-ES."""
+        return self.trainer not in trainers.PAPER_TRAINERS or (
+            self.trainer == "cma" and self.arch in CMA_EXCLUDED)
+
 
 def parse_condition(name: str) -> Condition:
     """The condition named ``<trainer>-<arch>``, else a one-line ``ValueError`` naming it."""
@@ -138,6 +145,12 @@ GRID: tuple[Condition, ...] = (
 )
 """The 35 conditions trained per reward: CMA/CPG (4), CMA/MLP (14), PPO/MLP (17)."""
 
+LARGE_CMA: tuple[Condition, ...] = tuple(
+    Condition(trainer, arch) for trainer in ("sepcma", "vkd") for arch in ("cpg-6", *_mlp_archs())
+)
+"""Beyond the paper: sep-CMA-ES and VkD-CMA-ES on all 17 MLPs (the three full CMA-ES leaves
+out included) and on c6, where full CMA-ES runs too (docs/methods.md §5.5)."""
+
 
 def grid() -> tuple[Condition, ...]:
     """The 35 conditions of :data:`GRID`, in their stable order."""
@@ -146,6 +159,8 @@ def grid() -> tuple[Condition, ...]:
 
 PPO_CPG: tuple[Condition, ...] = tuple(Condition("ppocpg", f"cpg-{k}") for k in NEIGHBOURHOODS)
 """Beyond the paper, not in :data:`GRID`: PPO/CPG c0, c2, c4, c6 (docs/methods.md §5.4)."""
+BEYOND_PAPER: tuple[Condition, ...] = LARGE_CMA + PPO_CPG
+"""Every condition beyond the paper's grid (config/extended.yaml adds them)."""
 
 
 def check_seeds(seeds: Iterable[Any]) -> tuple[int, ...]:
@@ -193,10 +208,18 @@ def conditions_json() -> list[dict[str, Any]]:
 # ----------------------------------------------------------------------------------------- Table 1
 
 
-def _table1_rows() -> list[dict[str, Any]]:
-    """Rows of Table 1: CPGs, then MLPs by depth and width; None where not applicable."""
-    trained = {(c.trainer, c.arch): c.num_params for c in GRID}
-    archs = dict.fromkeys(c.arch for c in GRID)
+def beyond_column(trainer: str) -> str:
+    """Table 1's column of a trainer beyond the paper."""
+    return f"{trainer} (beyond the paper)"
+
+
+def _table1_rows(beyond: bool = False) -> list[dict[str, Any]]:
+    """Rows of Table 1: CPGs, then MLPs by depth and width; None where not applicable. With
+    ``beyond``, a column per trainer beyond the paper (:data:`BEYOND_PAPER`)."""
+    conditions = GRID + (BEYOND_PAPER if beyond else ())
+    trained = {(c.trainer, c.arch): c.num_params for c in conditions}
+    archs = dict.fromkeys(c.arch for c in conditions)
+    extra = dict.fromkeys(c.trainer for c in BEYOND_PAPER) if beyond else {}
     rows = []
     for arch in sorted(archs, key=_table1_order):
         controller = architecture(arch)
@@ -210,6 +233,7 @@ def _table1_rows() -> list[dict[str, Any]]:
                 "w": None if is_cpg or controller.depth == 0 else controller.width,
                 "CMA-ES": trained.get(("cma", arch)),
                 "PPO": trained.get(("ppo", arch)),
+                **{beyond_column(name): trained.get((name, arch)) for name in extra},
             }
         )
     return rows
@@ -222,17 +246,18 @@ def _table1_order(arch: str) -> tuple[int, int, int]:
     return (1, controller.depth, controller.width)
 
 
-def table1() -> pandas.DataFrame:
+def table1(beyond: bool = False) -> pandas.DataFrame:
     """The paper's Table 1 computed from the implementations, one row per grid architecture.
 
     Columns: ``name`` (paper label), ``family`` (CPG/MLP), ``N`` (CPG neighbourhood), ``d``, ``w``
     (MLP depth and width, ``w`` missing for the perceptron), ``CMA-ES`` and ``PPO`` (parameters
-    trained, missing where the grid does not train that architecture with that trainer).
+    trained, missing where the grid does not train that architecture with that trainer); with
+    ``beyond``, also the architectures and a column per trainer beyond the paper.
     """
     import pandas
 
-    frame = pandas.DataFrame(_table1_rows())
-    for column in ("N", "d", "w", "CMA-ES", "PPO"):
+    frame = pandas.DataFrame(_table1_rows(beyond))
+    for column in frame.columns.drop(["name", "family"]):
         frame[column] = frame[column].astype("Int64")
     return frame
 

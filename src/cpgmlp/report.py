@@ -25,13 +25,13 @@ from cpgmlp.workflow import PAPER_SEEDS
 
 REPORT_TABLES = ("table1", "table2_summary", "table2_cross", "tests", "tests_exact",
                  "paper_comparison", "baselines", "cross_performance", "gait_pca", "gait_fits",
-                 "claims", "uncertainty", "improvement", "held_out")
+                 "claims", "uncertainty", "improvement", "held_out", "beyond_paper")
 """Tables in ``<report_root>/tables/``, each as ``.csv`` and ``.tex``."""
 REPORT_FIGURES = ("robot", "performance_vs_params", "impact_vs_params", "violins",
                   "learning_curves", "diversity_pca")
 """Figures in ``<report_root>/figures/``, each as ``.png`` and ``.pdf``."""
 REPORT_SECTIONS = ("config", "claims", "table-1", "table-2-left", "table-2-right",
-                   "uncertainty", "baselines",
+                   "uncertainty", "beyond-paper", "baselines",
                    "table-tests",
                    "physics-checks",
                    "fig-robot", "fig-performance", "fig-impact", "fig-violins",

@@ -17,7 +17,7 @@ import pandas as pd
 
 from cpgmlp import report, workflow
 from cpgmlp.analysis import paper_numbers
-from cpgmlp.analysis.labels import present
+from cpgmlp.analysis.labels import display_label, present
 from cpgmlp.analysis.stats import TEST_METHOD
 from cpgmlp.quirks import DESCRIPTIONS, NOT_REPLICATED, QUIRKS
 from cpgmlp.quirks import quirk_set as named_quirk_set
@@ -152,6 +152,30 @@ def uncertainty(cells: pd.DataFrame, pairs: pd.DataFrame, held_out: pd.DataFrame
 def _plain(frame: pd.DataFrame) -> str:
     return present(frame).to_html(index=False, border=0, na_rep="–",
                                   float_format="{:.3g}".format)
+
+
+def beyond_paper(table: pd.DataFrame) -> str:
+    """Each group's champion per column, the groups beyond the paper marked (or that there are
+    none in this config)."""
+    extra = table[table["beyond_paper"].astype(bool)]
+    if extra.empty:
+        return ('<section id="beyond-paper"><h2>Beyond the paper</h2><p>This config trains no '
+                "condition beyond the paper's grid (config/extended.yaml adds sep-CMA-ES, "
+                "VkD-CMA-ES and PPO-trained CPGs).</p></section>")
+    wide = table.assign(group=[f"{g} (beyond the paper)" if b else g for g, b in
+                               zip(table["group"], table["beyond_paper"].astype(bool),
+                                   strict=True)])
+    cells = wide.assign(cell=[f"{m:.3g} {display_label(a)} (n={n})" for m, a, n in
+                              zip(wide["median"], wide["arch"], wide["n"], strict=True)])
+    return report.table_html(
+        cells.pivot(index="group", columns="column", values="cell")
+        .reindex(index=list(dict.fromkeys(wide["group"])), columns=list(dict.fromkeys(
+            table["column"]))),
+        "beyond-paper", "Beyond the paper: the new groups beside the paper's",
+        "Per group and Table 2 column (left), the champion's median over seeds, its "
+        "architecture and its runs; the groups marked beyond the paper are not in the paper "
+        "(sep-CMA-ES and VkD-CMA-ES, docs/methods.md §5.5; PPO-trained CPGs, §5.4) and never in "
+        "its tests, bold or stars above.", index=True)
 
 
 def baselines(table: pd.DataFrame) -> str:
@@ -324,6 +348,7 @@ def page(config: Mapping[str, Any], config_files: Sequence[str], runs: pd.DataFr
                 claims(table["claims"], len(config["seeds"])), table1(table["table1"]),
                 table2(table["paper_comparison"]),
                 uncertainty(table["uncertainty"], table["improvement"], table["held_out"]),
+                beyond_paper(table["beyond_paper"]),
                 baselines(table["baselines"]),
                 tests(table["tests"], table["tests_exact"]),
                 physics_checks(runs)]

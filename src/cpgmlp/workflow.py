@@ -105,6 +105,9 @@ def check_config(config: Mapping[str, Any]) -> list[Run]:
     try:
         runs = expand_runs(config["rewards"], config["conditions"], config["seeds"])
         for run in runs:
+            if run.trainer not in config["budgets"]:
+                raise ValueError(f"condition {run.condition.name!r} needs budgets: "
+                                 f"{run.trainer}: <{trainers.get(run.trainer).unit}>")
             make_spec(run.reward, run.trainer, run.arch, run.seed,
                       budget=config["budgets"][run.trainer],
                       quirk_set=config["quirk_set"], servo=config["servo"])

@@ -10,7 +10,7 @@ from typing import Any
 
 import pandas as pd
 
-from cpgmlp.analysis.labels import GROUPS, SUBGROUPS, arch_key
+from cpgmlp.analysis.labels import ALL_GROUPS, ALL_SUBGROUPS, arch_key
 from cpgmlp.conditions import parse_condition
 from cpgmlp.rewards import REWARDS
 from cpgmlp.runs import SUMMARY, read_summary
@@ -21,7 +21,7 @@ TEXT_COLUMNS = ("reward", "trainer", "arch", "condition", "group", "subgroup", "
 INTEGER_COLUMNS = ("seed", "params")
 FLOAT_COLUMNS = (*REWARDS, "wall_time_s")
 
-_ALLOWED = {"reward": REWARDS, "trainer": TRAINERS, "group": GROUPS, "subgroup": SUBGROUPS}
+_ALLOWED = {"reward": REWARDS, "trainer": TRAINERS, "group": ALL_GROUPS, "subgroup": ALL_SUBGROUPS}
 
 
 def check_runs(runs: pd.DataFrame, source: str = "runs table") -> pd.DataFrame:

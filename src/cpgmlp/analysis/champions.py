@@ -2,22 +2,26 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import pandas as pd
 
 from cpgmlp.analysis.columns import Column, column_values
 from cpgmlp.analysis.labels import GROUPS, arch_key
 
 
-def champions(runs: pd.DataFrame, column: Column) -> pd.DataFrame:
-    """Per group present, the champion of ``column``: ``group, arch, median, n`` (n = its runs).
+def champions(runs: pd.DataFrame, column: Column,
+              groups: Sequence[str] = GROUPS) -> pd.DataFrame:
+    """Per group of ``groups`` present (by default the paper's), the champion of ``column``:
+    ``group, arch, median, n`` (n = its runs).
 
     Ties between medians go to the first architecture in the stable order of
     :func:`~cpgmlp.analysis.labels.arch_key` (CPGs by neighbourhood, then MLPs by depth and width,
-    i.e. the smaller architecture). Groups come in the order of ``GROUPS``.
+    i.e. the smaller architecture). Groups come in the order of ``groups``.
     """
     values = column_values(runs, column)
     rows = []
-    for group in GROUPS:
+    for group in groups:
         per_arch = values[values["group"] == group].groupby("arch")["value"]
         if not len(per_arch):
             continue

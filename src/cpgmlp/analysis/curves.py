@@ -12,10 +12,12 @@ from cpgmlp.runs import CURVE
 
 CURVE_COLUMNS = ("reward", "trainer", "group", "condition", "seed", "spent", "value")
 
-_VALUE = {"cma": lambda curve, reward: curve["champion"],
-          "ppo": lambda curve, reward: curve[reward]}
-"""The trained reward's value in a curve row: CMA-ES's best so far, PPO's deterministic
-evaluation of the current policy."""
+
+
+def _trained_value(curve: pd.DataFrame, reward: str) -> pd.Series:
+    """The trained reward's value in each curve row: the best so far where the trainer records
+    a ``champion`` (CMA-ES and its variants), else the evaluation of the current policy (PPO)."""
+    return curve["champion"] if "champion" in curve.columns else curve[reward]
 
 
 def learning_curves(runs: pd.DataFrame) -> pd.DataFrame:
@@ -28,7 +30,7 @@ def learning_curves(runs: pd.DataFrame) -> pd.DataFrame:
         frames.append(pd.DataFrame({
             "reward": run.reward, "trainer": run.trainer, "group": run.group,
             "condition": run.condition, "seed": run.seed, "spent": curve[unit],
-            "value": _VALUE[run.trainer](curve, run.reward)}))
+            "value": _trained_value(curve, run.reward)}))
     return pd.concat(frames, ignore_index=True)[list(CURVE_COLUMNS)] if frames else \
         pd.DataFrame(columns=list(CURVE_COLUMNS))
 

@@ -20,16 +20,27 @@ from matplotlib.lines import Line2D
 from cpgmlp.analysis.champions import champion_runs, champions
 from cpgmlp.analysis.columns import SUMMARY_COLUMNS, Column, column_values
 from cpgmlp.analysis.diversity import GaitPCA, best_runs
-from cpgmlp.analysis.labels import GROUPS, REWARD_SUFFIX, SUBGROUPS, paper_label
+from cpgmlp.analysis.labels import (
+    ALL_GROUPS,
+    BEYOND_GROUPS,
+    BEYOND_SUBGROUPS,
+    GROUPS,
+    REWARD_SUFFIX,
+    SUBGROUPS,
+    paper_label,
+)
 from cpgmlp.analysis.uncertainty import CONFIDENCE, SEED
 from cpgmlp.rewards import REWARDS
+from cpgmlp.trainers import get as get_trainer
 
-GROUP_COLOURS = dict(zip(GROUPS, sns.color_palette("tab10", 3), strict=True))
-"""CPGs blue, CMA-ES MLPs orange, PPO MLPs green, as in the paper."""
+GROUP_COLOURS = dict(zip(ALL_GROUPS, sns.color_palette("tab10", len(ALL_GROUPS)), strict=True))
+"""CPGs blue, CMA-ES MLPs orange, PPO MLPs green, as in the paper; then the groups beyond it."""
 SUBGROUP_COLOURS = {
     "CC": GROUP_COLOURS["CMA/CPG"],
     **dict(zip(SUBGROUPS[1:4], sns.color_palette("Oranges_r", 4)[:3], strict=True)),
     **dict(zip(SUBGROUPS[4:7], sns.color_palette("Greens_r", 4)[:3], strict=True)),
+    **dict(zip(BEYOND_SUBGROUPS, sns.color_palette("Greys_r", len(BEYOND_SUBGROUPS) + 1),
+               strict=False)),
 }
 PERFORMANCE_COLUMNS = SUMMARY_COLUMNS[:3]
 IMPACT_COLUMNS = SUMMARY_COLUMNS[3:]
@@ -61,7 +72,11 @@ def _math(name: str) -> str:
 
 
 def _groups(frame: pd.DataFrame) -> list[str]:
-    return [group for group in GROUPS if group in set(frame["group"])]
+    return [group for group in ALL_GROUPS if group in set(frame["group"])]
+
+
+def _title(group: str) -> str:
+    return f"{group}\n(beyond the paper)" if group in BEYOND_GROUPS else group
 
 
 def _versus_params(runs: pd.DataFrame, columns: Sequence[Column], path: str | Path,
@@ -76,10 +91,10 @@ def _versus_params(runs: pd.DataFrame, columns: Sequence[Column], path: str | Pa
     axes = figure.subplots(len(columns), len(groups), squeeze=False, sharex=True, sharey="row")
     for row, column in enumerate(columns):
         values = column_values(runs, column)
-        best = champions(runs, column).set_index("group")
+        best = champions(runs, column, groups).set_index("group")
         for col, group in enumerate(groups):
             ax, data = axes[row, col], values[values["group"] == group]
-            subgroups = [s for s in SUBGROUPS if s in set(data["subgroup"])]
+            subgroups = [s for s in (*SUBGROUPS, *BEYOND_SUBGROUPS) if s in set(data["subgroup"])]
             sns.lineplot(data=data, x="params", y="value", hue="subgroup", hue_order=subgroups,
                          palette=SUBGROUP_COLOURS, estimator="median",
                          errorbar=("ci", 100 * CONFIDENCE), n_boot=N_BOOT, seed=SEED,
@@ -92,7 +107,7 @@ def _versus_params(runs: pd.DataFrame, columns: Sequence[Column], path: str | Pa
                            linewidth=1)
             ax.set(xscale="log", xlabel="parameters", ylabel=_math(column.name))
             if row == 0:
-                ax.set_title(group)
+                ax.set_title(_title(group))
     return _save(figure, path)
 
 
@@ -204,16 +219,19 @@ def diversity_figure(runs: pd.DataFrame, pca: GaitPCA, path: str | Path,
 
 
 def learning_curve_figure(bands: pd.DataFrame, path: str | Path) -> Figure:
-    """One row per reward, one panel per trainer (its budget unit on x): per condition the median
-    over seeds of the trained reward's value with its interquartile band, coloured by group.
-    ``bands`` is :func:`cpgmlp.analysis.curves.curve_bands`."""
+    """One row per reward, one panel per budget unit (CMA-ES and its variants count
+    evaluations, PPO timesteps): per condition the median over seeds of the trained reward's
+    value with its interquartile band, coloured by group. ``bands`` is
+    :func:`cpgmlp.analysis.curves.curve_bands`."""
     rewards = [reward for reward in REWARDS if reward in set(bands["reward"])]
-    units = {"CMA": "evaluations", "PPO": "timesteps"}
+    units = {"evaluations": "CMA-ES", "timesteps": "PPO"}
+    unit_of = {condition: get_trainer(condition.split("-", 1)[0]).unit
+               for condition in set(bands.get("condition", []))}
     figure = _figure(9.0, 2.8 * max(1, len(rewards)))
     axes = figure.subplots(max(1, len(rewards)), 2, squeeze=False)
     for row, reward in zip(axes, rewards, strict=True):
-        for ax, (trainer, unit) in zip(row, units.items(), strict=True):
-            mine = bands[(bands["reward"] == reward) & bands["group"].str.startswith(trainer)]
+        for ax, (unit, trainer) in zip(row, units.items(), strict=True):
+            mine = bands[(bands["reward"] == reward) & bands["condition"].map(unit_of).eq(unit)]
             if mine.empty:
                 ax.text(0.5, 0.5, "not run", ha="center", va="center", transform=ax.transAxes)
             for (group, _), line in mine.groupby(["group", "condition"], sort=False):
@@ -223,6 +241,7 @@ def learning_curve_figure(bands: pd.DataFrame, path: str | Path) -> Figure:
                                 lw=0)
             ax.set(xlabel=unit, ylabel=_math(f"R_{REWARD_SUFFIX[reward]}"),
                    title=f"{trainer} on {_math(f'R_{REWARD_SUFFIX[reward]}')}")
-    handles = [Line2D([], [], color=colour, label=group) for group, colour in GROUP_COLOURS.items()]
+    shown = _groups(bands) if len(bands) else list(GROUPS)
+    handles = [Line2D([], [], color=GROUP_COLOURS[group], label=group) for group in shown]
     figure.legend(handles=handles, loc="outside lower center", ncols=len(handles))
     return _save(figure, path)

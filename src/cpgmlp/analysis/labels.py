@@ -10,12 +10,20 @@ import re
 
 import pandas as pd
 
+from cpgmlp.conditions import BEYOND_PAPER
 from cpgmlp.controllers import CPG, architecture
 
 GROUPS = ("CMA/CPG", "CMA/MLP", "PPO/MLP")
 """The three trainer/controller groups, in the paper's order."""
 SUBGROUPS = ("CC", "CM0", "CM1", "CM2", "PM0", "PM1", "PM2")
 """Colour sub-groups: CPGs, then MLPs by trainer and depth."""
+BEYOND_GROUPS = tuple(dict.fromkeys(condition.group for condition in BEYOND_PAPER))
+"""The groups beyond the paper (:data:`cpgmlp.conditions.BEYOND_PAPER`): never in the paper's
+tests, champions or Table 2, shown apart and marked."""
+BEYOND_SUBGROUPS = tuple(dict.fromkeys(condition.subgroup for condition in BEYOND_PAPER
+                                       if condition.subgroup not in SUBGROUPS))
+ALL_GROUPS = GROUPS + BEYOND_GROUPS
+ALL_SUBGROUPS = SUBGROUPS + BEYOND_SUBGROUPS
 REWARD_SUFFIX = {"speed": "s", "gym": "g", "kernels": "k"}
 """The paper's subscript of each reward: R_s, R_g, R_k."""
 

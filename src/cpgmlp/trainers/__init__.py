@@ -52,9 +52,30 @@ PPOCPG = Trainer(
 )
 """PPO training CPGs (:mod:`cpgmlp.trainers.ppo_cpg`), beyond the paper: its group is PPO/CPG."""
 
-_BY_NAME = {trainer.name: trainer for trainer in (CMA, PPO, PPOCPG)}
+
+def _large_cma(name: str, label: str) -> Trainer:
+    """A large-scale CMA-ES variant (beyond the paper): CMA-ES's budget, genome and files."""
+    return Trainer(
+        name=name, label=label, kinds=("cpg", "mlp"), unit="evaluations",
+        default_budget=DEFAULT_BUDGETS["cma"], smoke_budget=CMA.smoke_budget,
+        minimum_unit="one generation", champion_file=CMA.champion_file,
+        count_params=CMA.count_params, seconds_per_unit=CMA.seconds_per_unit,
+        # the covariance model is O(n) (sep) or O(kn) (VkD): ≈ 100 MB at n = 36,497 (bench/)
+        memory_mb=CMA.memory_mb, threaded=True, options=CMA.options,
+        module="cpgmlp.trainers.large_cma",
+    )
+
+
+SEPCMA = _large_cma("sepcma", "sepCMA")
+VKD = _large_cma("vkd", "VkD")
+"""sep-CMA-ES and VkD-CMA-ES (:mod:`cpgmlp.trainers.large_cma`), beyond the paper."""
+
+_BY_NAME = {trainer.name: trainer for trainer in (CMA, PPO, SEPCMA, VKD, PPOCPG)}
 TRAINERS = tuple(_BY_NAME)
-"""Trainer names: CMA-ES (pycma) and PPO (stable-baselines3)."""
+"""Trainer names: CMA-ES (pycma) and PPO (stable-baselines3), the paper's; then the ones
+beyond it."""
+PAPER_TRAINERS = ("cma", "ppo")
+"""The paper's trainers: the others make the groups beyond the paper."""
 
 
 def get(name: str) -> Trainer:
@@ -64,4 +85,5 @@ def get(name: str) -> Trainer:
     return _BY_NAME[name]
 
 
-__all__ = ["CMA", "PPO", "PPOCPG", "TRAINERS", "MissingChampionError", "Trainer", "get"]
+__all__ = ["CMA", "PAPER_TRAINERS", "PPO", "PPOCPG", "SEPCMA", "TRAINERS", "VKD",
+           "MissingChampionError", "Trainer", "get"]

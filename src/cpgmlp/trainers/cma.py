@@ -11,6 +11,7 @@ change any result.
 from __future__ import annotations
 
 import pickle
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -72,12 +73,12 @@ class _State:
 
 
 def _run_key(spec: RunSpec) -> dict[str, Any]:
-    return {"reward": spec.reward, "arch": spec.arch, "seed": spec.seed,
+    return {"trainer": spec.trainer, "reward": spec.reward, "arch": spec.arch, "seed": spec.seed,
             "quirk_set": spec.quirk_set.name, "servo": spec.servo}
 
 
-def _fresh(spec: RunSpec, num_params: int) -> _State:
-    options = {**OPTIONS, **QUIET, "seed": spec.seed}
+def _fresh(spec: RunSpec, num_params: int, variant: Mapping[str, Any]) -> _State:
+    options = {**OPTIONS, **variant, **QUIET, "seed": spec.seed}
     es = cma.CMAEvolutionStrategy(np.full(num_params, X0), SIGMA0, options)
     return _State(key=_run_key(spec), es=es, numpy_random=np.random.get_state())
 
@@ -103,8 +104,12 @@ def _stop_reason(es: cma.CMAEvolutionStrategy) -> str:
     return ", ".join(sorted(fired)) if fired else "budget"
 
 
-def train(spec: RunSpec, workdir: Path, progress: bool = False) -> TrainingResult:
+def train(spec: RunSpec, workdir: Path, progress: bool = False,
+          variant: Mapping[str, Any] | None = None) -> TrainingResult:
     """Run (or resume from ``workdir``) one CMA-ES training and return its champion.
+
+    ``variant``: pycma options that change the covariance model (the large-scale variants of
+    :mod:`cpgmlp.trainers.large_cma`); None is the full CMA-ES of the paper.
 
     The state is checkpointed to ``workdir`` every ``spec.checkpoint_every`` generations, with
     numpy's global random state that pycma samples from, so a resumed run ends with the same
@@ -114,11 +119,11 @@ def train(spec: RunSpec, workdir: Path, progress: bool = False) -> TrainingResul
     workdir = Path(workdir)
     workdir.mkdir(parents=True, exist_ok=True)
     checkpoint = workdir / CHECKPOINT
-    state = _load(spec, checkpoint) or _fresh(spec, controller.num_params)
+    state = _load(spec, checkpoint) or _fresh(spec, controller.num_params, variant or {})
     model = build_model(spec.servo)
     es = state.es
     bar = tqdm(total=spec.budget, initial=es.countevals, disable=not progress, unit="eval",
-               desc=f"{spec.reward} cma-{spec.arch} seed {spec.seed}")
+               desc=f"{spec.reward} {spec.trainer}-{spec.arch} seed {spec.seed}")
     while es.countevals < spec.budget and not es.stop():
         genomes = np.array(es.ask())
         records = evaluate_genomes(controller, genomes, model, spec.workers,

@@ -1,0 +1,88 @@
+"""The large-scale CMA-ES trainers (sep-CMA-ES, VkD-CMA-ES) on tiny budgets."""
+
+import pickle
+
+import numpy as np
+import pytest
+from cma.restricted_gaussian_sampler import GaussVkDSampler
+
+from cpgmlp import runs, trainers
+from cpgmlp.conditions import CMA_EXCLUDED, LARGE_CMA, parse_condition
+from cpgmlp.controllers import architecture
+from cpgmlp.trainers import cma, large_cma
+
+VARIANTS = ("sepcma", "vkd")
+
+
+def spec(trainer, arch="mlp-1-2", budget=45, seed=1, checkpoint_every=10):
+    return runs.make_spec("speed", trainer, arch, seed, budget,
+                          checkpoint_every=checkpoint_every)
+
+
+@pytest.mark.parametrize("trainer", VARIANTS)
+def test_a_run_folder_is_complete_and_replays_to_its_metrics(trainer, tmp_path):
+    out = runs.train_run(spec(trainer), tmp_path / "run")
+    summary = runs.read_summary(out)
+    assert summary["trainer"] == trainer
+    assert summary["group"] == f"{trainers.get(trainer).label}/MLP"
+    assert summary["params"] == architecture("mlp-1-2").num_params  # the genome, as CMA-ES's
+    assert {path.name for path in out.iterdir()} >= {"summary.json", "curve.csv",
+                                                     "final_episode.csv", "champion.npy"}
+    assert runs.episodic_all(runs.replay(out)) == summary["metrics"]
+
+
+@pytest.mark.parametrize("trainer", VARIANTS)
+def test_pycma_runs_the_variants_covariance_model(trainer, tmp_path):
+    large_cma.train(spec(trainer, budget=15), tmp_path)
+    state = pickle.loads((tmp_path / cma.CHECKPOINT).read_bytes())
+    options = state.es.opts
+    assert options["tolfun"] == 0 and options["tolflatfitness"] == 10  # the paper's options
+    assert state.es.sigma0 == cma.SIGMA0 and np.all(state.es.x0 == cma.X0)
+    if trainer == "sepcma":
+        assert options["CMA_diagonal"] is True
+    else:
+        assert isinstance(state.es.sm, GaussVkDSampler)
+
+
+@pytest.mark.parametrize("trainer", VARIANTS)
+def test_a_variant_differs_from_full_cma_es_on_the_same_seed(trainer, tmp_path):
+    full = cma.train(runs.make_spec("speed", "cma", "mlp-1-2", 1, 45), tmp_path / "cma")
+    variant = large_cma.train(spec(trainer), tmp_path / trainer)
+    assert not np.array_equal(full.champion, variant.champion)
+
+
+@pytest.mark.parametrize("trainer", VARIANTS)
+def test_resume_after_interruption_gives_the_same_champion(trainer, tmp_path, monkeypatch):
+    uninterrupted = large_cma.train(spec(trainer, checkpoint_every=1), tmp_path / "full")
+    calls = {"n": 0}
+    evaluate = cma.evaluate_genomes
+
+    def dies_in_generation_3(*args, **kwargs):
+        calls["n"] += 1
+        if calls["n"] == 3:
+            raise KeyboardInterrupt
+        return evaluate(*args, **kwargs)
+
+    monkeypatch.setattr(cma, "evaluate_genomes", dies_in_generation_3)
+    with pytest.raises(KeyboardInterrupt):
+        large_cma.train(spec(trainer, checkpoint_every=1), tmp_path / "killed")
+    monkeypatch.setattr(cma, "evaluate_genomes", evaluate)
+    np.random.seed(12345)  # a fresh process would not share the killed one's random state
+    resumed = large_cma.train(spec(trainer, checkpoint_every=1), tmp_path / "killed")
+    np.testing.assert_array_equal(resumed.champion, uninterrupted.champion)
+    assert resumed.curve == uninterrupted.curve
+
+
+def test_a_full_cma_es_checkpoint_is_not_resumed_by_a_variant(tmp_path):
+    cma.train(runs.make_spec("speed", "cma", "mlp-1-2", 1, 15), tmp_path)
+    with pytest.raises(ValueError, match="another run"):
+        large_cma.train(spec("sepcma", budget=15), tmp_path)
+
+
+def test_the_variants_cover_every_mlp_and_c6():
+    for trainer in VARIANTS:
+        archs = {c.arch for c in LARGE_CMA if c.trainer == trainer}
+        assert archs >= CMA_EXCLUDED and "cpg-6" in archs and len(archs) == 18
+    assert all(parse_condition(c.name).beyond_paper for c in LARGE_CMA)
+    largest = parse_condition("sepcma-mlp-2-128")
+    assert largest.num_params == architecture("mlp-2-128").num_params == 18_696
