@@ -187,3 +187,16 @@ def test_best_run_per_group_and_reward() -> None:
     }, index=list("abcdef"))
     best = best_runs(runs)
     assert sorted(best.index) == ["b", "c", "e", "f"]
+
+
+def test_pca_fitted_on_some_runs_places_the_others_without_moving() -> None:
+    rng = np.random.default_rng(5)
+    paper = pd.DataFrame(rng.normal(size=(20, 16)), columns=list(FEATURES))
+    extra = pd.DataFrame(rng.normal(5.0, 1.0, size=(4, 16)), columns=list(FEATURES),
+                         index=range(20, 24))
+    both = pd.concat([paper, extra])
+    alone, placed = gait_pca(paper), gait_pca(both, fit_on=paper.index)
+    pd.testing.assert_series_equal(placed.explained_variance_ratio,
+                                   alone.explained_variance_ratio)
+    pd.testing.assert_frame_equal(placed.coordinates.loc[paper.index], alone.coordinates)
+    assert list(placed.coordinates.index) == list(both.index)

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pandas as pd
 
-from cpgmlp.analysis.labels import GROUPS, arch_key
+from cpgmlp.analysis.labels import ALL_GROUPS, arch_key
 from cpgmlp.rewards import REWARDS
 
 
@@ -22,5 +22,5 @@ def cross_performance_matrix(runs: pd.DataFrame) -> pd.DataFrame:
     table.insert(0, "n", runs.groupby(keys, sort=False).size())
     table = table.reset_index().rename(columns={"reward": "trained_on"})
     order = table.apply(lambda row: (list(REWARDS).index(row["trained_on"]),
-                                     GROUPS.index(row["group"]), arch_key(row["arch"])), axis=1)
+                                     ALL_GROUPS.index(row["group"]), arch_key(row["arch"])), axis=1)
     return table.loc[order.sort_values().index].reset_index(drop=True)

@@ -158,11 +158,15 @@ class GaitPCA:
     coordinates: pd.DataFrame
 
 
-def gait_pca(features: pd.DataFrame, n_components: int = 2) -> GaitPCA:
-    """PCA of the gait table over all its runs (centred, not scaled)."""
+def gait_pca(features: pd.DataFrame, n_components: int = 2,
+             fit_on: pd.Index | None = None) -> GaitPCA:
+    """PCA of the gait table (centred, not scaled), fitted on the runs ``fit_on`` (default all:
+    the paper's groups, so that runs beyond the paper are placed in its space without moving
+    it) and giving the coordinates of every run."""
     names = [f"PC{i + 1}" for i in range(n_components)]
     pca = PCA(n_components=n_components)
-    coordinates = pca.fit_transform(features.to_numpy())
+    pca.fit(features.to_numpy() if fit_on is None else features.loc[fit_on].to_numpy())
+    coordinates = pca.transform(features.to_numpy())
     return GaitPCA(
         components=pd.DataFrame(pca.components_, index=names, columns=features.columns),
         explained_variance_ratio=pd.Series(pca.explained_variance_ratio_, index=names),
