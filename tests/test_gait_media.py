@@ -154,4 +154,5 @@ def test_the_best_run_of_each_group_and_reward_is_filmed(run, tmp_path):
     assert pd.read_csv(tmp_path / "gaits" / "gaits.csv").equals(gaits)
     for column in ("video", "filmstrip", "feet"):
         assert (tmp_path / "gaits" / gaits.loc[0, column]).stat().st_size > 0
-    assert iio.imread(tmp_path / "gaits" / gaits.loc[0, "video"], plugin="FFMPEG").shape[0] == 201
+    video = iio.imread(tmp_path / "gaits" / gaits.loc[0, "video"], plugin="FFMPEG")
+    assert video.shape[0] == 101  # every second row: 10 frames per second

@@ -102,16 +102,18 @@ def frames(replay: GaitReplay, rows: Sequence[int], width: int,
             yield draw(renderer, data, camera(np.array([x, y, CAMERA_HEIGHT])))
 
 
-def write_video(replay: GaitReplay, path: Path, width: int = 640, height: int = 480) -> Path:
-    """The whole episode as H.264 MP4: every row (201 frames, the reset state first) at
-    :data:`VIDEO_FPS`. Odd sizes are rounded up to even ones, as H.264 needs."""
+def write_video(replay: GaitReplay, path: Path, width: int = 640, height: int = 480,
+                every: int = 1) -> Path:
+    """The whole episode as H.264 MP4 in real time: every ``every``-th row (all 201 by default,
+    the reset state first) at :data:`VIDEO_FPS` / ``every`` frames per second. Odd sizes are
+    rounded up to even ones, as H.264 needs."""
     import imageio.v2 as imageio
 
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    with imageio.get_writer(path, format="FFMPEG", fps=VIDEO_FPS, codec="libx264",
+    with imageio.get_writer(path, format="FFMPEG", fps=VIDEO_FPS / every, codec="libx264",
                             macro_block_size=2, ffmpeg_log_level="error") as writer:
-        for frame in frames(replay, range(len(replay.states)), width, height):
+        for frame in frames(replay, range(0, len(replay.states), every), width, height):
             writer.append_data(frame)
     return path
 
@@ -190,6 +192,8 @@ def _save(figure: Figure, path: Path) -> Path:
     return path
 
 
+REPORT_VIDEO_EVERY = 2
+"""The report's videos keep every second row: 10 frames per second, still in real time."""
 GAIT_COLUMNS = ("reward", "group", "arch", "seed", "value", "run", "video", "filmstrip", "feet")
 """``gaits.csv``: per (reward, group) the best run and its three files (names in the folder)."""
 
@@ -208,7 +212,7 @@ def best_run_gaits(runs: pd.DataFrame, folder: Path, root: str | Path = ".",
         replay = replay_gait(run)
         files = {"video": f"{stem}.mp4", "filmstrip": f"{stem}-filmstrip.png",
                  "feet": f"{stem}-feet.png"}
-        write_video(replay, folder / files["video"], width, height)
+        write_video(replay, folder / files["video"], width, height, every=REPORT_VIDEO_EVERY)
         save_filmstrip(replay, folder / files["filmstrip"], width=width // 2, height=height // 2)
         save_feet_figure(run, folder / files["feet"])
         rows.append({"reward": best.reward, "group": best.group, "arch": best.arch,

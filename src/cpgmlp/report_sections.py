@@ -258,7 +258,7 @@ def gaits(folder: str | Path) -> str:
             f"{report.image_html(folder / best.feet, title + ': foot heights')}</details>")
     return ('<section id="gaits"><h2>Gaits to watch</h2><p>The best run of each group on each '
             "reward it was trained on (run folders: gaits/gaits.csv): its champion's final "
-            "episode replayed, filmed by a camera following the core (10 s at 20 frames/s), "
+            "episode replayed, filmed by a camera following the core (10 s at 10 frames/s), "
             "six frames of it, and its feet's heights with the sinusoids of the gait-diversity "
             "analysis. <code>cpgmlp render RUN --video gait.mp4</code> films any run.</p>"
             + "".join(entries) + "</section>")
