@@ -1,7 +1,8 @@
 """Names used across the analysis: groups, sub-groups, architecture order and paper labels.
 
 Project names (``cpg-4``, ``mlp-2-8``) are the data's; the paper's labels (``c4``, ``m2_8``, the
-spelling of its Table 2) are made here, for presentation only.
+spelling of its Table 2; :func:`cpgmlp.conditions.paper_label`) are for presentation only, and
+:func:`present` puts a table in them.
 """
 
 from __future__ import annotations
@@ -10,7 +11,7 @@ import re
 
 import pandas as pd
 
-from cpgmlp.conditions import BEYOND_PAPER
+from cpgmlp.conditions import BEYOND_PAPER, paper_label
 from cpgmlp.controllers import CPG, architecture
 
 GROUPS = ("CMA/CPG", "CMA/MLP", "PPO/MLP")
@@ -33,12 +34,6 @@ def arch_key(arch: str) -> tuple[int, int, int]:
     if isinstance(controller, CPG):
         return (0, controller.neighbourhood, 0)
     return (1, controller.depth, controller.width)
-
-
-def paper_label(arch: str) -> str:
-    """The paper's label of an architecture: ``cpg-4`` → ``c4``, ``mlp-2-8`` → ``m2_8``."""
-    family, first, second = arch_key(arch)
-    return f"c{first}" if family == 0 else f"m{first}_{second}"
 
 
 def latex_label(arch: str) -> str:
