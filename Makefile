@@ -59,11 +59,11 @@ smoke: system $(STAMP)
 
 # The smoke workflow through SLURM (profiles/slurm), e.g. on the local cluster of
 # scripts/local-slurm.sh. Without an accounting database the plugin must poll with squeue; the
-# 48 tiny training runs go to SLURM as two bundles of 24 run one after another on one core each,
-# so the cluster is not flooded with jobs of seconds.
+# 58 tiny training runs (every trainer's) go to SLURM as two bundles of 29 run one after another on
+# one core each, so the cluster is not flooded with jobs of seconds.
 SLURM_SMOKE := --profile profiles/slurm --configfile config/smoke.yaml \
 	--slurm-status-command squeue --slurm-init-seconds-before-status-checks 2 --latency-wait 5 \
-	--groups train_cma=smoke train_ppo=smoke --group-components smoke=24 \
+	--groups $(foreach t,cma ppo sepcma vkd ppocpg,train_$(t)=smoke) --group-components smoke=29 \
 	--resources mem_mb=8000 cpus_per_task=1 --set-resource-scopes cpus_per_task=local
 smoke-slurm: system $(STAMP)
 	$(BIN)/snakemake $(SLURM_SMOKE)

@@ -76,7 +76,7 @@ latency-wait: 60
 # line; `--resources` with local scope caps what one bundle asks for (jobs of a bundle that would
 # run side by side have their cores and memory added up), see README.md:
 #   snakemake --profile profiles/slurm --configfile config/smoke.yaml \
-#     --groups train_cma=smoke train_ppo=smoke --group-components smoke=24 \
+#     --groups train_cma=smoke train_ppo=smoke train_sepcma=smoke train_vkd=smoke train_ppocpg=smoke --group-components smoke=29 \
 #     --resources mem_mb=8000 cpus_per_task=4 --set-resource-scopes cpus_per_task=local
 
 # Executor plugin settings (snakemake --help, "slurm" section).
