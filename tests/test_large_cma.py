@@ -86,3 +86,12 @@ def test_the_variants_cover_every_mlp_and_c6():
     assert all(parse_condition(c.name).beyond_paper for c in LARGE_CMA)
     largest = parse_condition("sepcma-mlp-2-128")
     assert largest.num_params == architecture("mlp-2-128").num_params == 18_696
+
+
+@pytest.mark.parametrize("trainer", VARIANTS)
+def test_the_variants_keep_the_papers_cma_es_budget_and_population(trainer):
+    variant = trainers.get(trainer)
+    assert variant.default_budget == trainers.CMA.default_budget == 10_000
+    assert variant.unit == "evaluations" and variant.champion_file == "champion.npy"
+    n = architecture("mlp-2-128").num_params
+    assert variant.minimum_budget(n) == cma.popsize(n) == 4 + int(3 * np.log(n))

@@ -130,8 +130,7 @@ def fit_summary(runs: pd.DataFrame, gait: pd.DataFrame) -> pd.DataFrame:
     """Per group: runs, feet fitted, feet rejected per reason, and the runs whose four fits
     were all rejected (their 16 values are 0: they sit on one point of the PCA). ``gait`` is
     ``gait.csv`` (:func:`gait_table` with a ``run`` column)."""
-    reasons = gait.set_index("run").loc[runs["run"], list(REJECTIONS)].fillna("")
-    reasons.index = runs.index
+    reasons = _rejections(runs, gait)
     rows = []
     for group, frame in reasons.groupby(runs["group"], sort=False):
         feet = frame.to_numpy().ravel()
@@ -145,8 +144,14 @@ def fit_summary(runs: pd.DataFrame, gait: pd.DataFrame) -> pd.DataFrame:
 
 def all_rejected(runs: pd.DataFrame, gait: pd.DataFrame) -> pd.Series:
     """Per run (indexed as ``runs``), whether every foot's fit is rejected."""
+    return _rejections(runs, gait).ne("").all(axis=1)
+
+
+def _rejections(runs: pd.DataFrame, gait: pd.DataFrame) -> pd.DataFrame:
+    """The :data:`REJECTIONS` of ``gait.csv`` in the order and with the index of ``runs``."""
     reasons = gait.set_index("run").loc[runs["run"], list(REJECTIONS)].fillna("")
-    return pd.Series(reasons.ne("").all(axis=1).to_numpy(), index=runs.index)
+    reasons.index = runs.index
+    return reasons
 
 
 @dataclass(frozen=True)
