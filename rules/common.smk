@@ -126,9 +126,15 @@ TRAIN_SHELL = (
 )
 
 
+def budget_of(trainer):
+    """The config's budget of a trainer; a trainer the config does not name (so none of its
+    conditions: wf.check_config requires the budget) gets the paper's, for its unused rule."""
+    return config["budgets"].get(trainer, wf.trainers.get(trainer).default_budget)
+
+
 def train_resources(trainer):
     """A training job's memory (growing with each retry) and runtime, from its trainer."""
-    budget = config["budgets"].get(trainer, 1)
+    budget = budget_of(trainer)
     return {
         "mem_mb": lambda wildcards, attempt: wf.MEM_MB[trainer] * attempt,
         "runtime": lambda wildcards, threads: wf.runtime_minutes(trainer, budget, threads),
@@ -141,7 +147,7 @@ def train_params(trainer):
         "papermill": PAPERMILL,
         "notebook": notebook("train"),
         "trainer": trainer,
-        "budget": config["budgets"].get(trainer),
+        "budget": budget_of(trainer),
         "quirk_set": config["quirk_set"],
         "servo": config["servo"],
         "pending": lambda wildcards, output: str(wf.pending_notebook(output.run)),
