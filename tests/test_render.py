@@ -39,3 +39,13 @@ def test_render_command_writes_png_and_pdf(tmp_path):
     assert np.asarray(bytearray((tmp_path / "robot.png").read_bytes()[:8])).tolist() == [
         137, 80, 78, 71, 13, 10, 26, 10,
     ]
+
+
+@pytest.mark.parametrize(("width", "height", "texels"),
+                         [(320, 240, 1024), (640, 480, 2048), (800, 600, 4096), (4000, 3000, 4096)])
+def test_the_shadow_map_is_sized_for_the_picture(width, height, texels):
+    from cpgmlp.render import render_model, sized
+
+    model = sized(render_model(), width, height)
+    assert model.vis.quality.shadowsize == texels
+    assert model.vis.global_.offwidth >= width and model.vis.global_.offheight >= height

@@ -73,10 +73,19 @@ def robot_image(width: int = 800, height: int = 600, servo: str = DEFAULT_SERVO)
         return draw(renderer, data, camera(np.array([0.0, 0.0, 0.05])))
 
 
+SHADOW_TEXELS_PER_PIXEL = 3
+"""The shadow map's side per pixel of the picture's longer side, rounded up to a power of two and
+at most MuJoCo's default 4096: 1024 for the report's 320 × 240 videos, which then render about four
+times faster on the CPU than with 4096 and look the same; 4096 for the 800 × 600 robot figure."""
+
+
 def sized(model: mujoco.MjModel, width: int, height: int) -> mujoco.MjModel:
-    """``model`` with an offscreen buffer of at least ``width`` × ``height``."""
+    """``model`` with an offscreen buffer of at least ``width`` × ``height`` and a shadow map
+    sized for pictures of that size (:data:`SHADOW_TEXELS_PER_PIXEL`)."""
     model.vis.global_.offwidth = max(width, model.vis.global_.offwidth)
     model.vis.global_.offheight = max(height, model.vis.global_.offheight)
+    side = SHADOW_TEXELS_PER_PIXEL * max(width, height)
+    model.vis.quality.shadowsize = min(4096, 1 << (side - 1).bit_length())
     return model
 
 
