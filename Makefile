@@ -47,9 +47,12 @@ $(STAMP): $(LOCK) pyproject.toml
 lint: $(STAMP)
 	$(BIN)/ruff check src tests bench
 
+# The test files run on TEST_WORKERS processes (pytest-xdist; auto: one per core), each file whole
+# on one of them, so that a module's expensive fixture (a training run) is made once.
+TEST_WORKERS ?= auto
 test: system-test $(STAMP)
 	$(BIN)/ruff check src tests bench
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n $(TEST_WORKERS) --dist loadfile
 
 # The whole workflow on config/smoke.yaml (48 tiny runs, every rule) to report/smoke/index.html, on
 # every core (profiles/default), then a check that the report holds every table and figure.
