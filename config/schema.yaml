@@ -25,8 +25,14 @@ properties:
     description: the quirk switches of docs/methods.md §8 on (paper) or off (corrected) (cpgmlp.quirks.QUIRK_SETS)
     enum: [paper, corrected]
   servo:
-    description: servo constants set (cpgmlp.robot.SERVO_SETS)
-    enum: [legacy, optuna, early]
+    description: >-
+      servo constants set (cpgmlp.robot.SERVO_SETS) of every run, or a set per group
+      ("CMA/CPG": legacy, ...) naming every group of the conditions (cpgmlp.workflow.servo_of)
+    oneOf:
+      - $ref: "#/$defs/servo_set"
+      - type: object
+        minProperties: 1
+        additionalProperties: {$ref: "#/$defs/servo_set"}
   rewards:
     description: rewards to train on (cpgmlp.rewards.REWARDS)
     type: array
@@ -110,3 +116,6 @@ $defs:
       type: string
       # ARCH_PATTERN of cpgmlp.controllers, after the trainer (a test keeps them equal)
       pattern: "^(cma|ppo|sepcma|vkd|ppocpg)-(cpg-(0|[1-9][0-9]*)|mlp-(0|[1-9][0-9]*)-(0|[1-9][0-9]*))$"
+  servo_set:
+    # cpgmlp.robot.SERVO_SETS (a test keeps them equal)
+    enum: [legacy, optuna, early]

@@ -11,6 +11,7 @@ from snakemake.utils import min_version, validate
 
 from cpgmlp import report as report_page  # not "report": Snakemake's report() flag
 from cpgmlp import workflow as wf
+from cpgmlp.conditions import parse_condition
 from cpgmlp.controllers import ARCH_PATTERN
 from cpgmlp.trainers import TRAINERS
 
@@ -149,7 +150,9 @@ def train_params(trainer):
         "trainer": trainer,
         "budget": budget_of(trainer),
         "quirk_set": config["quirk_set"],
-        "servo": config["servo"],
+        # The config's servo set, or its group's (a per-group servo setting).
+        "servo": lambda wildcards: wf.servo_of(config["servo"],
+                                               parse_condition(f"{trainer}-{wildcards.arch}")),
         "pending": lambda wildcards, output: str(wf.pending_notebook(output.run)),
     }
 

@@ -116,3 +116,16 @@ def test_untrained_baselines():
     assert still["kernels"] == pytest.approx(rest * EPISODE_STEPS / EPISODE_DURATION, rel=1e-3)
     assert round(still["kernels"], 2) == 5.02
     assert random["gym"] < still["gym"] < 0  # random actions pay the action-change penalty
+
+
+def test_baselines_per_servo_set_and_each_panel_draws_its_own():
+    from cpgmlp.analysis import baselines
+    from cpgmlp.analysis.figures import _baselines_of
+
+    table = baselines("legacy", "early")
+    assert table["servo"].tolist() == ["legacy", "legacy", "early", "early"]
+    random = table.iloc[[1, 3]]
+    assert random["speed"].iloc[0] != random["speed"].iloc[1]  # other physics, other motion
+    panel = pd.DataFrame({"servo": ["early", "early"]})
+    assert [row.servo for row in _baselines_of(table, panel)] == ["early", "early"]
+    assert _baselines_of(None, panel) == []

@@ -40,3 +40,15 @@ def test_a_fresh_clone_reports_on_the_results_without_training(tmp_path):
     jobs = dict(re.findall(r"^(\w+)\s+(\d+)\s*$", table, re.M))
     assert "report" in jobs and "aggregate" in jobs, table
     assert "train_cma" not in jobs and "train_ppo" not in jobs, table
+
+
+def test_a_champion_replayed_on_its_own_servo_set_scores_its_recorded_value():
+    from cpgmlp.analysis.calibration import load_calibration_runs, transfer
+
+    runs = load_calibration_runs(ROOT / "results" / "calibration")
+    cell = runs[(runs["servo"] == "legacy") & (runs["arch"] == "cpg-6")
+                & (runs["reward"] == "speed")]
+    assert len(cell), "no committed legacy c6 run on R_s"
+    (row,) = transfer(cell, ("legacy", "early")).to_dict("records")
+    assert row["on legacy"] == pytest.approx(cell["speed"].median(), abs=1e-12)
+    assert row["on early"] != row["on legacy"]

@@ -144,7 +144,7 @@ def test_schema_enums_and_names_match_the_package():
     schema = yaml.safe_load(SCHEMA.read_text())["properties"]
     assert schema["rewards"]["items"]["enum"] == list(REWARDS)
     assert schema["quirk_set"]["enum"] == list(QUIRK_SETS)
-    assert schema["servo"]["enum"] == list(SERVO_SETS)
+    assert yaml.safe_load(SCHEMA.read_text())["$defs"]["servo_set"]["enum"] == list(SERVO_SETS)
 
 
 @pytest.mark.parametrize(("change", "named"), [
@@ -188,6 +188,42 @@ def test_check_config_rejects_what_the_schema_cannot(change, named):
     with pytest.raises(ValueError, match=re.escape(named)) as error:
         wf.check_config(config)
     assert "config 'smoke'" in str(error.value)
+
+
+PER_GROUP = {"CMA/CPG": "legacy", "CMA/MLP": "early", "PPO/MLP": "legacy"}
+
+
+def test_a_servo_set_per_group():
+    config = {**load("smoke"), "servo": PER_GROUP,
+              "conditions": ["cma-cpg-0", "cma-mlp-0-0", "ppo-mlp-0-0"]}
+    validate(config, str(SCHEMA))
+    runs = wf.check_config(config)
+    expected = {run.condition.name: wf.expected_summary(run, "paper", PER_GROUP,
+                                                        config["budgets"])["servo"]
+                for run in runs}
+    assert expected == {"cma-cpg-0": "legacy", "cma-mlp-0-0": "early", "ppo-mlp-0-0": "legacy"}
+    assert wf.servo_sets(PER_GROUP) == ["legacy", "early"] and wf.servo_sets("early") == ["early"]
+    assert wf.servo_text(PER_GROUP) == "CMA/CPG: legacy, CMA/MLP: early, PPO/MLP: legacy"
+    with pytest.raises(Exception, match="earley"):
+        validate({**config, "servo": {**PER_GROUP, "CMA/MLP": "earley"}}, str(SCHEMA))
+    with pytest.raises(ValueError, match=re.escape("'CMA/MPL', which is no group")):
+        wf.check_config({**config, "servo": {**PER_GROUP, "CMA/MPL": "early"}})
+    lacking = {"CMA/CPG": "legacy", "CMA/MLP": "early"}
+    with pytest.raises(ValueError, match=re.escape("no set for the group 'PPO/MLP' of "
+                                                   "'ppo-mlp-0-0'")):
+        wf.check_config({**config, "servo": lacking})
+
+
+def test_each_training_job_gets_its_groups_servo_set(tmp_path):
+    path = tiny_config(tmp_path, servo=PER_GROUP, conditions=["cma-cpg-0", "cma-mlp-0-0"],
+                       budgets={"cma": 30, "ppo": 2048}, seeds=[1])
+    result = snakemake("runs", "-n", "--printshellcmds", "--configfile", str(path),
+                       cwd=tmp_path, check=True)
+    commands = [line for line in result.stdout.splitlines() if "papermill" in line]
+    assert len(commands) == 2
+    for command in commands:
+        servo = "early" if "-p arch mlp-0-0" in command else "legacy"
+        assert f"-p servo {servo} " in command, command
 
 
 def test_a_typo_in_a_config_stops_snakemake_before_any_job(tmp_path):

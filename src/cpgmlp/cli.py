@@ -204,6 +204,11 @@ def _calibration(args: argparse.Namespace) -> None:
     for family in calibration.FAMILIES:
         decision = calibration.decide(scored, family)
         print(f"- {family}: {decision.chosen}. {decision.reason}.")
+    if args.transfer:
+        print()
+        print("Each champion replayed on every servo set (median over seeds of the reward it was "
+              "trained on):")
+        print(calibration.transfer(runs).to_markdown(index=False, floatfmt=".3g"))
 
 
 TRAINER_OPTIONS = ("workers", "checkpoint_every")
@@ -307,6 +312,8 @@ def _parser() -> argparse.ArgumentParser:
         "calibration", help="the servo calibration: each set's runs beside the paper's cells")
     calibrate.add_argument("root", type=Path, nargs="?", default=Path("results/calibration"),
                            help="folder of <servo>/runs/... (default: results/calibration)")
+    calibrate.add_argument("--transfer", action="store_true",
+                           help="also replay every champion on every servo set (seconds per run)")
     calibrate.set_defaults(run=_calibration)
     return parser
 

@@ -66,7 +66,8 @@ def settings(config: Mapping[str, Any], config_files: Sequence[str], runs: pd.Da
     rows = {"config": config["name"], "config files": ", ".join(config_files),
             "quirk set": config["quirk_set"],
             "quirks on": ", ".join(named_quirk_set(config["quirk_set"]).quirks) or "none",
-            "servo set": config["servo"], "rewards": ", ".join(config["rewards"]),
+            "servo set": workflow.servo_text(config["servo"]),
+            "rewards": ", ".join(config["rewards"]),
             "conditions": workflow.conditions_text(config),
             "seeds": ", ".join(map(str, config["seeds"])),
             "budgets": f'cma {config["budgets"]["cma"]} evaluations, '
@@ -75,7 +76,18 @@ def settings(config: Mapping[str, Any], config_files: Sequence[str], runs: pd.Da
     table = pd.DataFrame({"setting": list(rows), "value": list(rows.values())})
     return (f'<section id="config"><h1>{title}</h1>{banner}<p>{config["description"]}</p>'
             f'<p>How each number is computed: <a href="{methods}">docs/methods.md</a>.</p>'
-            f"{table.to_html(index=False, border=0)}</section>")
+            f"{mixed_physics(config['servo'])}{table.to_html(index=False, border=0)}</section>")
+
+
+def mixed_physics(servo: workflow.ServoSetting) -> str:
+    """The plain statement a per-group servo setting needs: its groups ran on other physics."""
+    if len(workflow.servo_sets(servo)) < 2:
+        return ""
+    return ('<p style="background:#ffd;padding:0.5em"><b>Mixed physics.</b> The groups of this '
+            f"report ran on different servo sets ({workflow.servo_text(servo)}), each the set "
+            "the calibration found closest to the paper for that group (docs/methods.md §11). "
+            "So a comparison between groups here compares controllers on different robots, "
+            "as the paper's own comparison then did too.</p>")
 
 
 def table1(table: pd.DataFrame) -> str:
@@ -182,8 +194,8 @@ def baselines(table: pd.DataFrame) -> str:
     return report.table_html(
         table, "baselines", "Untrained baselines",
         "The three metrics of a robot that holds its spawn pose (zero actions) and of one driven "
-        "by uniformly random actions, on this config's servo set: a trained value below them "
-        "is no gait at all (a PPO policy that stands still scores the first row's R_k).")
+        "by uniformly random actions, on each servo set of this config: a trained value below "
+        "them is no gait at all (a PPO policy that stands still scores the first row's R_k).")
 
 
 def tests(asymptotic: pd.DataFrame, exact: pd.DataFrame) -> str:
@@ -229,10 +241,16 @@ def calibration(root: str | Path) -> str:
         "CMA-ES at the paper's budget with each servo set (docs/methods.md §11); the cross cells "
         "come from the same runs' final episodes. × paper: our median over the paper's. "
         "Flagged runs: champions whose physics checks fail (docs/methods.md §10).")
+    transfer = report.table_html(
+        rule.transfer(runs), "servo_transfer",
+        "Servo calibration: each champion replayed on every servo set",
+        "The final episode of each calibration champion replayed on each servo set: the median "
+        "over seeds of the reward it was trained on. A gait that scores only on the set it was "
+        "trained with is fitted to that physics (docs/methods.md §11.4).")
     return (html + scored.to_html(index=False, border=0, float_format="{:.3f}".format)
             + "<p>Score: median over the cells of |log(ours / paper)|; seed_min, seed_max: the "
             "same over each seed's values; within_factor: cells within a factor "
-            f"{rule.FACTOR} of the paper.</p><ul>{verdicts}</ul>")
+            f"{rule.FACTOR} of the paper.</p><ul>{verdicts}</ul>" + transfer)
 
 
 def figures(folder: str | Path) -> str:
@@ -306,7 +324,8 @@ def provenance(config: Mapping[str, Any], config_files: Sequence[str],
     """What the runs and the report were made with (``made_with``: the runs' provenance)."""
     builder = {**versions(), **{name: metadata.version(name) for name in REPORT_PACKAGES}}
     rows = [("config", config["name"]), ("config files", ", ".join(config_files)),
-            ("quirk set", config["quirk_set"]), ("servo set", config["servo"]),
+            ("quirk set", config["quirk_set"]),
+            ("servo set", workflow.servo_text(config["servo"])),
             ("budgets", f'cma {config["budgets"]["cma"]} evaluations, ppo '
                         f'{config["budgets"]["ppo"]} timesteps'),
             ("seeds", ", ".join(map(str, config["seeds"]))),

@@ -86,6 +86,33 @@ def conditions_text(config: Mapping[str, Any]) -> str:
     return "; ".join(f"{reward}: " + ", ".join(names) for reward, names in per_reward.items())
 
 
+ServoSetting = str | Mapping[str, str]
+"""A config's ``servo``: one servo set for every group, or a set per group (``CMA/CPG: legacy``)."""
+
+
+def servo_of(servo: ServoSetting, condition: Condition) -> str:
+    """The servo set the runs of ``condition`` use under a config's ``servo``; ``ValueError``
+    naming the group a per-group setting lacks."""
+    if isinstance(servo, str):
+        return servo
+    if condition.group not in servo:
+        raise ValueError(f"servo names no set for the group {condition.group!r} of "
+                         f"{condition.name!r} (it names {', '.join(map(repr, servo))})")
+    return servo[condition.group]
+
+
+def servo_sets(servo: ServoSetting) -> list[str]:
+    """The distinct servo sets of a config's ``servo``, in their order."""
+    return [servo] if isinstance(servo, str) else list(dict.fromkeys(servo.values()))
+
+
+def servo_text(servo: ServoSetting) -> str:
+    """A config's ``servo`` as the report states it: ``legacy``, or ``CMA/CPG: legacy, ...``."""
+    if isinstance(servo, str):
+        return servo
+    return ", ".join(f"{group}: {name}" for group, name in servo.items())
+
+
 def expand_runs(rewards: Iterable[str], conditions: ConditionsByReward,
                 seeds: Iterable[int]) -> list[Run]:
     """Every (reward, condition, seed) of a config, reward-major; ``ValueError`` naming a bad
@@ -98,19 +125,28 @@ def expand_runs(rewards: Iterable[str], conditions: ConditionsByReward,
 
 def check_config(config: Mapping[str, Any]) -> list[Run]:
     """The runs of a schema-validated config, after checking what the schema cannot: every
-    condition parses, seeds are distinct, and each condition's budget is at least one generation
-    (cma) or one rollout (ppo) with the config's quirk set and servo set. ``ValueError`` naming the
+    condition parses, seeds are distinct, a per-group servo setting names only groups and a set
+    for every group of the grid, and each condition's budget is at least one generation (cma)
+    or one rollout (ppo) with the config's quirk set and its servo set. ``ValueError`` naming the
     first bad value, prefixed by the config's name."""
     name = config.get("name", "?")
     try:
         runs = expand_runs(config["rewards"], config["conditions"], config["seeds"])
+        servo = config["servo"]
+        if not isinstance(servo, str):
+            from cpgmlp.analysis.labels import ALL_GROUPS
+
+            unknown = [group for group in servo if group not in ALL_GROUPS]
+            if unknown:
+                raise ValueError(f"servo names a set for {', '.join(map(repr, unknown))}, which "
+                                 f"is no group (the groups: {', '.join(ALL_GROUPS)})")
         for run in runs:
             if run.trainer not in config["budgets"]:
                 raise ValueError(f"condition {run.condition.name!r} needs budgets: "
                                  f"{run.trainer}: <{trainers.get(run.trainer).unit}>")
             make_spec(run.reward, run.trainer, run.arch, run.seed,
                       budget=config["budgets"][run.trainer],
-                      quirk_set=config["quirk_set"], servo=config["servo"])
+                      quirk_set=config["quirk_set"], servo=servo_of(servo, run.condition))
     except ValueError as error:
         raise ValueError(f"config {name!r}: {error}") from None
     return runs
@@ -123,12 +159,14 @@ def finished_runs(runs: Iterable[Run], data_root: str | Path) -> list[Run]:
     return [run for run in runs if is_finished(run.folder(data_root))]
 
 
-def expected_summary(run: Run, quirk_set: str, servo: str,
+def expected_summary(run: Run, quirk_set: str, servo: ServoSetting,
                      budgets: Mapping[str, int]) -> dict[str, Any]:
     """What the summary of ``run`` must hold under a config: its own reward, trainer,
-    architecture and seed, and the config's quirk set, servo set and budget."""
+    architecture and seed, and the config's quirk set, servo set (of the run's group) and
+    budget."""
     return {"reward": run.reward, "trainer": run.trainer, "arch": run.arch, "seed": run.seed,
-            "quirk_set": quirk_set, "servo": servo, "budget": budgets[run.trainer]}
+            "quirk_set": quirk_set, "servo": servo_of(servo, run.condition),
+            "budget": budgets[run.trainer]}
 
 
 def run_folder(data_root: str | Path, reward: str, trainer: str, arch: str,

@@ -17,15 +17,19 @@ STILL = "still (zero actions)"
 RANDOM = f"random actions (median of {RANDOM_EPISODES})"
 
 
-def baselines(servo: str) -> pd.DataFrame:
-    """One row per baseline, the three episodic metrics on the ``servo`` set: zero actions (the
+def baselines(*servos: str) -> pd.DataFrame:
+    """Two rows per servo set of ``servos``, the three episodic metrics on it: zero actions (the
     servos hold the spawn pose), and actions drawn uniformly in [-1, 1] at every control step
     (median over :data:`RANDOM_EPISODES` episodes seeded from :data:`RANDOM_SEED`)."""
-    sim = SpiderSim(servo=servo)
-    still = episodic_all(rollout(np.zeros((EPISODE_STEPS, NUM_HINGES)), sim))
-    rng = np.random.default_rng(RANDOM_SEED)
-    random = [episodic_all(rollout(rng.uniform(-1.0, 1.0, (EPISODE_STEPS, NUM_HINGES)), sim))
-              for _ in range(RANDOM_EPISODES)]
-    median = {reward: float(np.median([metrics[reward] for metrics in random]))
-              for reward in REWARDS}
-    return pd.DataFrame([{"baseline": STILL, **still}, {"baseline": RANDOM, **median}])
+    rows = []
+    for servo in servos:
+        sim = SpiderSim(servo=servo)
+        still = episodic_all(rollout(np.zeros((EPISODE_STEPS, NUM_HINGES)), sim))
+        rng = np.random.default_rng(RANDOM_SEED)
+        random = [episodic_all(rollout(rng.uniform(-1.0, 1.0, (EPISODE_STEPS, NUM_HINGES)), sim))
+                  for _ in range(RANDOM_EPISODES)]
+        median = {reward: float(np.median([metrics[reward] for metrics in random]))
+                  for reward in REWARDS}
+        rows += [{"baseline": STILL, "servo": servo, **still},
+                 {"baseline": RANDOM, "servo": servo, **median}]
+    return pd.DataFrame(rows)

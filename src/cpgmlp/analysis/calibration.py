@@ -192,3 +192,31 @@ def cell_table(cells: pd.DataFrame, runs: pd.DataFrame | None = None) -> pd.Data
             row["flagged runs"] = f"{int(flagged.sum())} of {len(chosen)}"
         rows.append(row)
     return pd.DataFrame(rows)
+
+
+TRANSFER_SETS = ("legacy", "early", "optuna")
+"""The servo sets every calibration champion is replayed on by :func:`transfer`."""
+
+
+def transfer(runs: pd.DataFrame, servos: Sequence[str] = TRANSFER_SETS) -> pd.DataFrame:
+    """Each calibration champion's final episode replayed on every set of ``servos``: per
+    (servo set trained on, group, architecture, reward trained on), the median over seeds of
+    the trained reward's value on each set (column ``on <set>``). A gait that holds only on the
+    physics it was trained on points to that physics, not to the controller."""
+    from cpgmlp.rewards import episodic
+    from cpgmlp.runs import replay
+
+    rows = []
+    keys = ["servo", "group", "arch", "reward"]
+    for (servo, group, arch, reward), chosen in runs.groupby(keys, sort=False):
+        row = {"trained with": servo, "group": group, "arch": paper_label(arch),
+               "trained on": reward, "n": len(chosen)}
+        for other in servos:
+            values = [episodic(reward, replay(Path(run), other)) for run in chosen["run"]]
+            row[f"on {other}"] = float(np.median(values))
+        rows.append(row)
+    table = pd.DataFrame(rows)
+    order = table["trained with"].map(_servo_order)
+    return table.assign(_order=order).sort_values(["_order", "group", "trained on"]).drop(
+        columns="_order").reset_index(drop=True)
+

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import pandas as pd
 import seaborn as sns
@@ -17,6 +18,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
+from cpgmlp.analysis.baselines import RANDOM, STILL
 from cpgmlp.analysis.champions import champion_runs, champions
 from cpgmlp.analysis.columns import SUMMARY_COLUMNS, Column, column_values
 from cpgmlp.analysis.diversity import GaitPCA, best_runs
@@ -84,8 +86,8 @@ def _versus_params(runs: pd.DataFrame, columns: Sequence[Column], path: str | Pa
     """One row per column, one panel per group: median over seeds per architecture against the
     parameter count (one log x axis for all) per sub-group, its bootstrap confidence band, the
     champion marked by dotted lines;
-    the ``baselines`` (:func:`cpgmlp.analysis.baselines`) of the column's metric as grey
-    lines."""
+    the ``baselines`` (:func:`cpgmlp.analysis.baselines`) of the column's metric on the servo
+    set of the panel's runs as grey lines."""
     groups = _groups(runs)
     figure = _figure(3.2 * len(groups), 2.4 * len(columns))
     axes = figure.subplots(len(columns), len(groups), squeeze=False, sharex=True, sharey="row")
@@ -101,14 +103,23 @@ def _versus_params(runs: pd.DataFrame, columns: Sequence[Column], path: str | Pa
                          marker="o", ax=ax, legend=row == 0)
             if group in best.index:
                 _mark_champion(ax, data, best.loc[group])
-            for baseline, style in zip([] if baselines is None else baselines.itertuples(),
-                                       ("--", "-."), strict=False):
-                ax.axhline(getattr(baseline, column.metric), color="0.6", linestyle=style,
-                           linewidth=1)
+            for baseline in _baselines_of(baselines, data):
+                ax.axhline(getattr(baseline, column.metric), color="0.6",
+                           linestyle=BASELINE_STYLES[baseline.baseline], linewidth=1)
             ax.set(xscale="log", xlabel="parameters", ylabel=_math(column.name))
             if row == 0:
                 ax.set_title(_title(group))
     return _save(figure, path)
+
+
+BASELINE_STYLES = {STILL: "--", RANDOM: "-."}
+
+
+def _baselines_of(baselines: pd.DataFrame | None, data: pd.DataFrame) -> list[Any]:
+    """The baselines on the servo sets of a panel's runs."""
+    if baselines is None:
+        return []
+    return list(baselines[baselines["servo"].isin(set(data["servo"]))].itertuples())
 
 
 def _mark_champion(ax: Axes, data: pd.DataFrame, champion: pd.Series) -> None:
