@@ -1,10 +1,15 @@
 # results: the report on the committed runs at the paper's budget (results/), training nothing.
 # Validated by config/schema.yaml (every key required but train and calibration_root).
 name: results
-description: "The committed runs at the paper's budget (results/): the paper's champion cells of Table 2 with the servo set the calibration chose, seeds 1-3; cells without runs are marked not run."
+description: "The committed runs at the paper's budget (results/): the paper's champion cells of Table 2, each group with the servo set the calibration chose for it, seeds 1-3; cells without runs are marked not run."
 smoke: false
 quirk_set: paper
-servo: legacy
+# The servo set of each group, as the servo calibration chose it (docs/methods.md §11.4): the
+# groups run on different physics, as the paper's own groups appear to have.
+servo:
+  CMA/CPG: legacy
+  CMA/MLP: early
+  PPO/MLP: legacy
 rewards: [speed, gym, kernels]
 conditions:
   speed: [cma-cpg-6, cma-mlp-2-8, ppo-mlp-2-64]
@@ -14,7 +19,7 @@ seeds: [1, 2, 3]
 budgets:
   cma: 10000     # evaluations, the paper's
   ppo: 2000000   # timesteps, the paper's
-data_root: results/calibration/legacy
+data_root: results/paper  # scripts/link-results.py links the calibration runs of each group's set here
 report_root: report/results
 train: false
 calibration_root: results/calibration

@@ -5,7 +5,13 @@ import math
 import pandas as pd
 import pytest
 
-from cpgmlp.analysis.calibration import calibration_cells, decide, off_cells, scores
+from cpgmlp.analysis.calibration import (
+    calibration_cells,
+    decide,
+    off_cells,
+    scores,
+    servo_per_group,
+)
 
 PAPER = {("speed", "cma-cpg-6"): 0.63, ("gym", "cma-cpg-4"): 117.34,
          ("kernels", "cma-cpg-6"): 11.22, ("speed", "cma-mlp-2-8"): 0.90,
@@ -70,3 +76,19 @@ def test_candidates_are_compared_on_the_cells_both_have():
     assert table.loc[("legacy", "all"), "cells"] == 1 == table.loc[("early", "all"), "cells"]
     assert table.loc[("early", "all"), "score"] == pytest.approx(math.log(2.0))
     assert decide(scores(cells.iloc[:0])).chosen == "legacy"
+
+
+def test_each_group_gets_its_familys_set_and_beyond_groups_their_controllers():
+    # CPG cells: legacy exact, early off by 2; MLP cells: the reverse.
+    table = pd.DataFrame(
+        [row for row in runs("legacy", {1: 1.0, 2: 1.02}) if row["group"] == "CMA/CPG"]
+        + [row for row in runs("early", {1: 2.0, 2: 2.1}) if row["group"] == "CMA/CPG"]
+        + [row for row in runs("legacy", {1: 0.2, 2: 0.25}) if row["group"] == "CMA/MLP"]
+        + [row for row in runs("early", {1: 0.98, 2: 1.0}) if row["group"] == "CMA/MLP"])
+    cells = calibration_cells(table)
+    chosen = servo_per_group(scores(cells[cells["table"] == "summary"]))
+    assert chosen == {"CMA/CPG": "legacy", "CMA/MLP": "early", "PPO/MLP": "legacy",
+                      "sepCMA/CPG": "legacy", "sepCMA/MLP": "early", "VkD/CPG": "legacy",
+                      "VkD/MLP": "early", "PPO/CPG": "legacy"}
+    reason = decide(scores(cells), "PPO/MLP").reason
+    assert reason == "no PPO/MLP cell is run with both legacy and early: legacy stays"

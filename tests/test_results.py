@@ -52,3 +52,39 @@ def test_a_champion_replayed_on_its_own_servo_set_scores_its_recorded_value():
     (row,) = transfer(cell, ("legacy", "early")).to_dict("records")
     assert row["on legacy"] == pytest.approx(cell["speed"].median(), abs=1e-12)
     assert row["on early"] != row["on legacy"]
+
+
+def test_the_configs_run_each_group_on_the_set_the_calibration_chose():
+    import yaml
+
+    from cpgmlp.analysis.calibration import (
+        calibration_cells,
+        load_calibration_runs,
+        scores,
+        servo_per_group,
+    )
+    from cpgmlp.analysis.labels import GROUPS
+
+    cells = calibration_cells(load_calibration_runs(ROOT / "results" / "calibration"))
+    chosen = servo_per_group(scores(cells))
+    for name in ("paper", "corrected", "results", "extended", "smoke"):
+        servo = yaml.safe_load((ROOT / "config" / f"{name}.yaml").read_text())["servo"]
+        groups = GROUPS if name in ("paper", "corrected", "results") else list(chosen)
+        assert servo == {group: chosen[group] for group in groups}, name
+
+
+def test_the_results_data_root_links_each_cma_condition_to_its_groups_calibration_runs():
+    import yaml
+
+    from cpgmlp import workflow as wf
+
+    config = yaml.safe_load((ROOT / "config" / "results.yaml").read_text())
+    runs = wf.expand_runs(config["rewards"], config["conditions"], config["seeds"])
+    for reward, condition in {(run.reward, run.condition) for run in runs}:
+        if condition.trainer != "cma":
+            continue
+        folder = ROOT / config["data_root"] / "runs" / reward / condition.name
+        servo = wf.servo_of(config["servo"], condition)
+        assert folder.is_symlink(), f"{folder} is not linked (scripts/link-results.py)"
+        assert folder.resolve() == (ROOT / config["calibration_root"] / servo / "runs" / reward
+                                    / condition.name).resolve()

@@ -71,7 +71,7 @@ def test_paper_and_corrected_configs_are_the_papers_grid():
         assert config["rewards"] == list(REWARDS)
         assert config["seeds"] == list(range(1, 11))
         assert config["budgets"] == {t: default_budget(t) for t in ("cma", "ppo")}
-        assert config["quirk_set"] == quirks and config["servo"] == "legacy"
+        assert config["quirk_set"] == quirks  # servo: the calibration's (tests/test_results.py)
         assert not report.is_smoke(config)
         assert len(wf.check_config(config)) == 1050
     assert load("paper")["data_root"] != load("corrected")["data_root"]

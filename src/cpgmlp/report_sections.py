@@ -17,7 +17,7 @@ import pandas as pd
 
 from cpgmlp import report, workflow
 from cpgmlp.analysis import paper_numbers
-from cpgmlp.analysis.labels import display_label, present
+from cpgmlp.analysis.labels import GROUPS, display_label, present
 from cpgmlp.analysis.stats import TEST_METHOD
 from cpgmlp.quirks import DESCRIPTIONS, NOT_REPLICATED, QUIRKS
 from cpgmlp.quirks import quirk_set as named_quirk_set
@@ -84,10 +84,10 @@ def mixed_physics(servo: workflow.ServoSetting) -> str:
     if len(workflow.servo_sets(servo)) < 2:
         return ""
     return ('<p style="background:#ffd;padding:0.5em"><b>Mixed physics.</b> The groups of this '
-            f"report ran on different servo sets ({workflow.servo_text(servo)}), each the set "
-            "the calibration found closest to the paper for that group (docs/methods.md §11). "
-            "So a comparison between groups here compares controllers on different robots, "
-            "as the paper's own comparison then did too.</p>")
+            f"report ran on different servo sets ({workflow.servo_text(servo)}), each group on "
+            "the servo calibration's choice for it (docs/methods.md §11.4). A comparison "
+            "between groups here compares controllers on different robots. Whether the paper's "
+            "groups did too is what the calibration section weighs.</p>")
 
 
 def table1(table: pd.DataFrame) -> str:
@@ -233,6 +233,7 @@ def calibration(root: str | Path) -> str:
     runs = rule.load_calibration_runs(root)
     cells = rule.calibration_cells(runs)
     scored = rule.scores(cells)
+    per_group = workflow.servo_text(rule.servo_per_group(scored, GROUPS))
     verdicts = "".join(f"<li><b>{d.family}</b>: {d.chosen}. {d.reason}.</li>"
                        for d in (rule.decide(scored, family) for family in rule.FAMILIES))
     html = report.table_html(
@@ -250,7 +251,11 @@ def calibration(root: str | Path) -> str:
     return (html + scored.to_html(index=False, border=0, float_format="{:.3f}".format)
             + "<p>Score: median over the cells of |log(ours / paper)|; seed_min, seed_max: the "
             "same over each seed's values; within_factor: cells within a factor "
-            f"{rule.FACTOR} of the paper.</p><ul>{verdicts}</ul>" + transfer)
+            f"{rule.FACTOR} of the paper.</p><ul>{verdicts}</ul>"
+            f"<p>Each paper group's set by this rule: {per_group}. A set kept because the "
+            "candidates are within each other's seed spread fits that group's cells no worse "
+            "than the other set: the rule keeps it by convention, not on evidence.</p>"
+            + transfer)
 
 
 def figures(folder: str | Path) -> str:

@@ -25,7 +25,7 @@ import numpy as np
 import pandas as pd
 
 from cpgmlp.analysis.columns import CROSS_COLUMNS, SUMMARY_COLUMNS
-from cpgmlp.analysis.labels import paper_label
+from cpgmlp.analysis.labels import ALL_GROUPS, GROUPS, paper_label
 from cpgmlp.analysis.paper import paper_table2
 
 FACTOR = 1.3
@@ -142,8 +142,8 @@ def decide(table: pd.DataFrame, family: str = "all") -> Decision:
     rows = table[(table["family"] == family) & table["servo"].isin(CANDIDATES)].set_index("servo")
     missing = [servo for servo in CANDIDATES if servo not in rows.index]
     if missing:
-        return Decision(family, KEEP, f"no cell run with {' and '.join(CANDIDATES)} alike "
-                                      f"({', '.join(missing)} lacks them): {KEEP} stays")
+        return Decision(family, KEEP, f"no {family} cell is run with both "
+                                      f"{' and '.join(CANDIDATES)}: {KEEP} stays")
     best, other = sorted(CANDIDATES, key=lambda servo: rows.loc[servo, "score"])
     a, b = rows.loc[best], rows.loc[other]
     text = (f"{best} scores {a['score']:.3f} (seeds {a['seed_min']:.3f}–{a['seed_max']:.3f}, "
@@ -152,6 +152,15 @@ def decide(table: pd.DataFrame, family: str = "all") -> Decision:
     if a["seed_min"] <= b["seed_max"] and b["seed_min"] <= a["seed_max"]:
         return Decision(family, KEEP, f"{text}: within each other's seed spread, so {KEEP} stays")
     return Decision(family, best, f"{text}: {best} is closer to the paper")
+
+
+def servo_per_group(table: pd.DataFrame,
+                    groups: Sequence[str] = ALL_GROUPS) -> dict[str, str]:
+    """The rule's servo set for each of ``groups`` from the scores ``table``: a paper group's
+    from its own cells (:func:`decide`; PPO/MLP has none, so ``legacy`` stays), a group beyond
+    the paper the set of the paper's CMA-ES group with its controller (CPG or MLP)."""
+    own = {group: decide(table, group).chosen for group in GROUPS}
+    return {group: own.get(group) or own[f"CMA/{group.split('/')[1]}"] for group in groups}
 
 
 def off_cells(cells: pd.DataFrame, servo: str) -> pd.DataFrame:
