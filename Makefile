@@ -54,7 +54,7 @@ test: system-test $(STAMP)
 	$(BIN)/ruff check src tests bench
 	$(BIN)/python -m pytest -n $(TEST_WORKERS) --dist loadfile
 
-# The whole workflow on config/smoke.yaml (48 tiny runs, every rule) to report/smoke/index.html, on
+# The whole workflow on config/smoke.yaml (58 tiny runs, every rule) to report/smoke/index.html, on
 # every core (profiles/default), then a check that the report holds every table and figure.
 smoke: system $(STAMP)
 	$(BIN)/snakemake --profile profiles/default --configfile config/smoke.yaml

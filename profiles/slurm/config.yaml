@@ -72,7 +72,7 @@ latency-wait: 60
 
 # Bundling small jobs: the workflow declares no `group:`, so every job is its own SLURM job. For
 # the paper that is right (1,050 training jobs of 15 min - 2 h, then 7 analysis jobs of minutes).
-# For config/smoke.yaml, whose 48 training runs take seconds each, bundle them on the command
+# For config/smoke.yaml, whose 58 training runs take seconds each, bundle them on the command
 # line; `--resources` with local scope caps what one bundle asks for (jobs of a bundle that would
 # run side by side have their cores and memory added up), see README.md:
 #   snakemake --profile profiles/slurm --configfile config/smoke.yaml \
