@@ -29,7 +29,7 @@ from cpgmlp.quirks import quirk_set
 from cpgmlp.robot import DEFAULT_SERVO, build_model
 from cpgmlp.rollout import rollout_many
 from cpgmlp.trainers import cma, ppo
-from cpgmlp.trainers.base import DEFAULT_BUDGETS, RunSpec
+from cpgmlp.trainers.base import DEFAULT_BUDGETS, RunSpec, popsize
 
 STEPS_PER_EVALUATION = EPISODE_STEPS * SUBSTEPS
 SEEDS = 10
@@ -40,7 +40,7 @@ def population_actions(arch: str = "cpg-4", seed: int = 1) -> np.ndarray:
     """Open-loop actions of a CMA-ES-like first generation: genomes x0 + sigma0 N(0, I)."""
     controller = cma.architecture(arch)
     rng = np.random.default_rng(seed)
-    size = cma.popsize(controller.num_params)
+    size = popsize(controller.num_params)
     genomes = cma.X0 + cma.SIGMA0 * rng.standard_normal((size, controller.num_params))
     return controller.actions_batch(genomes)
 
@@ -67,7 +67,7 @@ def engine_rate(model: mujoco.MjModel, actions: np.ndarray, workers: int) -> flo
 def cma_rate(arch: str, generations: int, workers: int, reward: str = "gym") -> float:
     """CMA-ES evaluations per second over ``generations`` generations (pycma included)."""
     controller = cma.architecture(arch)
-    budget = generations * cma.popsize(controller.num_params)
+    budget = generations * popsize(controller.num_params)
     spec = RunSpec(reward, "cma", arch, 1, budget, quirk_set("paper"), DEFAULT_SERVO, workers)
     with tempfile.TemporaryDirectory() as workdir:
         start = time.perf_counter()

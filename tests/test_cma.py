@@ -12,7 +12,7 @@ from cpgmlp.quirks import quirk_set
 from cpgmlp.rewards import episodic, episodic_all
 from cpgmlp.robot import DEFAULT_SERVO, build_model
 from cpgmlp.trainers import cma
-from cpgmlp.trainers.base import RunSpec
+from cpgmlp.trainers.base import RunSpec, popsize
 
 
 def spec(arch="cpg-0", budget=20, seed=1, reward="speed", workers=1, checkpoint_every=10):
@@ -24,7 +24,7 @@ def spec(arch="cpg-0", budget=20, seed=1, reward="speed", workers=1, checkpoint_
 def test_popsize_is_pycmas_own_default(arch):
     n = architecture(arch).num_params
     es = pycma.CMAEvolutionStrategy(np.zeros(n), 0.5, {"verbose": -9})
-    assert cma.popsize(n) == es.popsize
+    assert popsize(n) == es.popsize
 
 
 def test_cma_learns_and_would_not_with_its_sign_flipped(tmp_path, monkeypatch):

@@ -10,6 +10,7 @@ from cpgmlp import runs, trainers
 from cpgmlp.conditions import CMA_EXCLUDED, LARGE_CMA, parse_condition
 from cpgmlp.controllers import architecture
 from cpgmlp.trainers import cma, large_cma
+from cpgmlp.trainers.base import popsize
 
 VARIANTS = ("sepcma", "vkd")
 
@@ -94,4 +95,4 @@ def test_the_variants_keep_the_papers_cma_es_budget_and_population(trainer):
     assert variant.default_budget == trainers.CMA.default_budget == 10_000
     assert variant.unit == "evaluations" and variant.champion_file == "champion.npy"
     n = architecture("mlp-2-128").num_params
-    assert variant.minimum_budget(n) == cma.popsize(n) == 4 + int(3 * np.log(n))
+    assert variant.minimum_budget("mlp-2-128") == popsize(n) == 4 + int(3 * np.log(n))

@@ -8,13 +8,21 @@ module is imported only when a run is trained or replayed (PPO imports torch).
 from __future__ import annotations
 
 from cpgmlp.controllers import architecture
-from cpgmlp.trainers.base import DEFAULT_BUDGETS, MissingChampionError, Trainer
-from cpgmlp.trainers.ppo_policy import ppo_num_params
+from cpgmlp.trainers.base import DEFAULT_BUDGETS, MissingChampionError, Trainer, popsize
+from cpgmlp.trainers.ppo_policy import HYPERPARAMETERS, ppo_num_params
 
 
 def _ppo_params(arch: str) -> int:
     controller = architecture(arch)
     return ppo_num_params(controller.depth, controller.width)
+
+
+def _one_generation(arch: str) -> int:
+    return popsize(architecture(arch).num_params)
+
+
+def _one_rollout(arch: str) -> int:
+    return HYPERPARAMETERS.rollout_size
 
 
 def _ppo_cpg_params(arch: str) -> int:
@@ -27,6 +35,7 @@ CMA = Trainer(
     name="cma", label="CMA", kinds=("cpg", "mlp"), unit="evaluations",
     default_budget=DEFAULT_BUDGETS["cma"], smoke_budget=30, minimum_unit="one generation",
     champion_file="champion.npy", count_params=lambda arch: architecture(arch).num_params,
+    minimum_budget=_one_generation,
     # measured ≈ 0.16 s per evaluation on a loaded 2-core machine (200 × 25 physics steps)
     seconds_per_unit=0.3, memory_mb=1000, threaded=True, options=("workers", "checkpoint_every"),
     module="cpgmlp.trainers.cma",
@@ -35,7 +44,7 @@ PPO = Trainer(
     name="ppo", label="PPO", kinds=("mlp",), unit="timesteps",
     default_budget=DEFAULT_BUDGETS["ppo"], smoke_budget=2048,
     minimum_unit="one rollout of the 8 environments", champion_file="model.zip",
-    count_params=_ppo_params,
+    count_params=_ppo_params, minimum_budget=_one_rollout,
     # measured ≈ 670 timesteps/s for mlp-2-32 on a loaded 2-core machine; mlp-2-128 is slower
     seconds_per_unit=1 / 300, memory_mb=2000, threaded=False, options=(),
     module="cpgmlp.trainers.ppo",
@@ -46,6 +55,7 @@ PPOCPG = Trainer(
     name="ppocpg", label="PPO", kinds=("cpg",), unit="timesteps",
     default_budget=DEFAULT_BUDGETS["ppo"], smoke_budget=PPO.smoke_budget,
     minimum_unit=PPO.minimum_unit, champion_file="champion.npy", count_params=_ppo_cpg_params,
+    minimum_budget=PPO.minimum_budget,
     # measured ≈ 200 timesteps/s for cpg-4 on a loaded 2-core machine (a trajectory per minibatch)
     seconds_per_unit=1 / 100, memory_mb=PPO.memory_mb, threaded=False, options=(),
     module="cpgmlp.trainers.ppo_cpg",
@@ -59,7 +69,8 @@ def _large_cma(name: str, label: str) -> Trainer:
         name=name, label=label, kinds=("cpg", "mlp"), unit="evaluations",
         default_budget=DEFAULT_BUDGETS["cma"], smoke_budget=CMA.smoke_budget,
         minimum_unit="one generation", champion_file=CMA.champion_file,
-        count_params=CMA.count_params, seconds_per_unit=CMA.seconds_per_unit,
+        count_params=CMA.count_params, minimum_budget=CMA.minimum_budget,
+        seconds_per_unit=CMA.seconds_per_unit,
         # the covariance model is O(n) (sep) or O(kn) (VkD): ≈ 100 MB at n = 36,497 (bench/)
         memory_mb=CMA.memory_mb, threaded=True, options=CMA.options,
         module="cpgmlp.trainers.large_cma",

@@ -18,6 +18,11 @@ from cpgmlp.quirks import QuirkSet
 from cpgmlp.robot import servo_set
 
 DEFAULT_BUDGETS = {"cma": 10_000, "ppo": 2_000_000}
+
+
+def popsize(num_params: int) -> int:
+    """pycma's default population size, 4 + floor(3 ln N)."""
+    return 4 + int(3 * np.log(num_params))
 """The paper's budgets: CMA-ES evaluations (2,000,000 control steps / 200 per episode) and PPO
 timesteps."""
 
@@ -96,7 +101,7 @@ class Trainer:
 
     :data:`cpgmlp.trainers.TRAINERS` lists one per trainer; the work is done by the functions
     of its ``module``, imported on first use: ``train(spec, workdir, progress)`` (resuming
-    ``workdir``'s checkpoint), ``minimum_budget(num_params)``, ``save_champion(champion,
+    ``workdir``'s checkpoint), ``save_champion(champion,
     path)``, ``load_policy(path, arch)`` (the saved champion as :func:`cpgmlp.rollout.rollout`
     takes it) and ``replay(path, arch, model)`` (its episode on the trainer's own engine).
 
@@ -110,6 +115,8 @@ class Trainer:
         minimum_unit: what its smallest budget is (``one generation``, ...).
         champion_file: the champion's file name in a run folder.
         count_params: the parameters it trains for an architecture (Table 1).
+        minimum_budget: its smallest budget for an architecture (one generation, one
+            rollout), computed without importing its libraries.
         seconds_per_unit: a generous estimate of wall seconds per budget unit on one thread.
         memory_mb: a generous estimate of a training job's memory.
         threaded: whether more threads make one run faster.
@@ -126,6 +133,7 @@ class Trainer:
     minimum_unit: str
     champion_file: str
     count_params: Callable[[str], int]
+    minimum_budget: Callable[[str], int]
     seconds_per_unit: float
     memory_mb: int
     threaded: bool
@@ -144,13 +152,9 @@ class Trainer:
         self.check_budget(spec.budget, spec.arch)
         return self.implementation.train(spec, workdir, progress=progress)
 
-    def minimum_budget(self, num_params: int) -> int:
-        """The smallest budget for a controller of ``num_params`` parameters."""
-        return self.implementation.minimum_budget(num_params)
-
     def check_budget(self, budget: Any, arch: str) -> int:
         """``budget`` if it is at least the minimum for ``arch``, else a ``ValueError``."""
-        minimum = self.minimum_budget(self.count_params(arch))
+        minimum = self.minimum_budget(arch)
         if not is_integer(budget) or budget < minimum:
             raise ValueError(f"budget {budget!r} is below {minimum} {self.unit} "
                              f"({self.minimum_unit}) for {self.name}-{arch}")

@@ -38,11 +38,6 @@ QUIET = {"verbose": -9, "verb_disp": 0, "verb_log": 0}
 CHECKPOINT = "checkpoint.pkl"
 
 
-def popsize(num_params: int) -> int:
-    """pycma's default population size, 4 + floor(3 ln N)."""
-    return 4 + int(3 * np.log(num_params))
-
-
 def evaluate_genomes(
     controller: CPG | MLP,
     genomes: np.ndarray,
@@ -189,7 +184,3 @@ def replay(path: Path, arch: str, model: mujoco.MjModel) -> EpisodeRecord:
     """The episode of the genome saved at ``path``, on the batch engine CMA-ES evaluates with."""
     return evaluate_genomes(architecture(arch), _load_genome(path, arch), model)[0]
 
-
-def minimum_budget(num_params: int) -> int:
-    """One generation."""
-    return popsize(num_params)

@@ -25,7 +25,6 @@ VARIANTS: dict[str, dict[str, Any]] = {
 """Per trainer name, the pycma options of its covariance model (VkD: pycma's own set, which
 also switches off active CMA and lets the sampler adapt the step size)."""
 
-minimum_budget = cma.minimum_budget
 save_champion = cma.save_champion
 load_policy = cma.load_policy
 replay = cma.replay

@@ -26,7 +26,7 @@ import json
 import pickle
 import random
 from collections.abc import Callable
-from dataclasses import asdict, dataclass
+from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
@@ -46,7 +46,7 @@ from cpgmlp.physics import SpiderSim
 from cpgmlp.rewards import episodic_all
 from cpgmlp.rollout import Controller, rollout
 from cpgmlp.trainers.base import RunSpec, TrainingResult
-from cpgmlp.trainers.ppo_policy import ppo_policy_kwargs
+from cpgmlp.trainers.ppo_policy import HYPERPARAMETERS, ppo_policy_kwargs
 
 MODEL_FILE = "model.zip"
 """The checkpointed (finally: champion) model in the work directory."""
@@ -56,37 +56,6 @@ CURVE_POINTS = 10
 """Learning-curve evaluations per run: one per tenth of the budget."""
 
 
-@dataclass(frozen=True)
-class PPOHyperparameters:
-    """The PPO settings of docs/methods.md §5; ``n_envs`` environments step together."""
-
-    n_envs: int = 8
-    n_steps: int = 256
-    batch_size: int = 32
-    n_epochs: int = 10
-    learning_rate: float = 2.5e-4
-    gamma: float = 0.99
-    gae_lambda: float = 0.95
-    clip_range: float = 0.2
-    ent_coef: float = 0.0
-    vf_coef: float = 0.5
-    max_grad_norm: float = 0.5
-    normalize_advantage: bool = True
-    device: str = "cpu"
-
-    @property
-    def rollout_size(self) -> int:
-        """Timesteps collected between two policy updates."""
-        return self.n_envs * self.n_steps
-
-    def ppo_kwargs(self) -> dict[str, Any]:
-        """Keyword arguments of ``stable_baselines3.PPO`` (all fields but ``n_envs``)."""
-        kwargs = asdict(self)
-        del kwargs["n_envs"]
-        return kwargs
-
-
-HYPERPARAMETERS = PPOHyperparameters()
 
 
 def _policy_kwargs(arch: str) -> dict[str, Any]:
@@ -325,7 +294,3 @@ def replay(path: Path, arch: str, model: Any) -> EpisodeRecord:
     """The episode of the model saved at ``path``, on the env's simulation PPO trains on."""
     return rollout(load_policy(path, arch), SpiderSim(model))
 
-
-def minimum_budget(num_params: int) -> int:
-    """One rollout of the 8 environments."""
-    return HYPERPARAMETERS.rollout_size
