@@ -27,6 +27,7 @@ import pandas as pd
 from cpgmlp.analysis.columns import CROSS_COLUMNS, SUMMARY_COLUMNS
 from cpgmlp.analysis.labels import ALL_GROUPS, GROUPS, paper_label
 from cpgmlp.analysis.paper import paper_table2
+from cpgmlp.robot import SERVO_SETS
 
 FACTOR = 1.3
 """A set is close to the paper on a cell within this factor of its value."""
@@ -203,8 +204,9 @@ def cell_table(cells: pd.DataFrame, runs: pd.DataFrame | None = None) -> pd.Data
     return pd.DataFrame(rows)
 
 
-TRANSFER_SETS = ("legacy", "early", "optuna")
-"""The servo sets every calibration champion is replayed on by :func:`transfer`."""
+TRANSFER_SETS = tuple(sorted(SERVO_SETS, key=_servo_order))
+"""Every servo set (:data:`cpgmlp.robot.SERVO_SETS`), in the calibration's order: the sets each
+calibration champion is replayed on by :func:`transfer`."""
 
 
 def transfer(runs: pd.DataFrame, servos: Sequence[str] = TRANSFER_SETS) -> pd.DataFrame:
