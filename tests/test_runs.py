@@ -1,6 +1,8 @@
 """Run folders: validation, atomic completion, the episode table and aggregation."""
 
 import json
+import os
+import time
 
 import numpy as np
 import pytest
@@ -156,3 +158,19 @@ def test_wall_time_sums_the_interrupted_attempts(tmp_path, monkeypatch):
     summary = runs.read_summary(out)
     assert summary["attempts"] == 2 and summary["wall_time_s"] > first[0]
     assert summary["command"] == "papermill notebooks/train.ipynb -p seed 1"
+
+
+def test_an_attempt_killed_without_notice_counts_up_to_its_last_checkpoint(tmp_path):
+    spec = runs.make_spec("speed", "cma", "cpg-0", seed=1, budget=10)
+    out = tmp_path / "run"
+    partial = runs.partial_dir(out)
+    partial.mkdir(parents=True)
+    started = time.time() - 100.0
+    (partial / runs.ATTEMPTS).write_text(json.dumps([{"started": started}]))
+    last_write = partial / "log.txt"
+    last_write.write_text("the killed attempt's last write\n")
+    os.utime(last_write, (started + 60.0, started + 60.0))
+    runs.train_run(spec, out)
+    summary = runs.read_summary(out)
+    assert summary["attempts"] == 2
+    assert 60.0 < summary["wall_time_s"] < 90.0

@@ -22,6 +22,6 @@ def write_bytes_atomic(path: Path, payload: bytes) -> None:
     write_atomic(path, lambda partial: partial.write_bytes(payload))
 
 
-def write_json_atomic(path: Path, payload: dict[str, Any]) -> None:
+def write_json_atomic(path: Path, payload: dict[str, Any] | list[Any]) -> None:
     text = json.dumps(payload, indent=2, sort_keys=False) + "\n"
     write_atomic(path, lambda partial: partial.write_text(text))

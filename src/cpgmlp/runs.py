@@ -260,22 +260,34 @@ def _is_json(value: Any) -> bool:
 
 
 ATTEMPTS = "attempts.json"
-"""Wall seconds of each attempt at a run, kept in ``<run>.partial`` until it finishes."""
+"""Wall seconds of each attempt at a run, kept in ``<run>.partial`` until it finishes; the
+attempt under way is kept as ``{"started": <epoch seconds>}``."""
+
+
+def _killed_attempt_seconds(started: float, partial: Path) -> float:
+    """Seconds from ``started`` to the last file an attempt killed without notice (SIGTERM,
+    SIGKILL, a cancelled cluster job) wrote into ``partial``: its work up to its last checkpoint."""
+    written = [path.stat().st_mtime for path in partial.rglob("*")
+               if path.is_file() and path.name != ATTEMPTS]
+    return max(0.0, max(written, default=started) - started)
 
 
 @contextmanager
 def _timed_attempt(partial: Path) -> Iterator[list[float]]:
-    """Time one attempt at a run into ``partial``'s ledger, also when it fails or is
-    interrupted (a killed process leaves its attempt at 0 s); yield the ledger's seconds."""
+    """Time one attempt at a run into ``partial``'s ledger, also when it fails, is interrupted
+    or is killed; yield the seconds of every attempt, this one last."""
     ledger = partial / ATTEMPTS
-    seconds = json.loads(ledger.read_text()) if ledger.is_file() else []
+    entries = json.loads(ledger.read_text()) if ledger.is_file() else []
+    seconds = [entry if isinstance(entry, float | int)
+               else _killed_attempt_seconds(entry["started"], partial) for entry in entries]
+    write_json_atomic(ledger, [*seconds, {"started": time.time()}])
     seconds.append(0.0)
     start = time.perf_counter()
     try:
         yield seconds
     finally:
         seconds[-1] = time.perf_counter() - start
-        ledger.write_text(json.dumps(seconds) + "\n")
+        write_json_atomic(ledger, seconds)
 
 
 def train_run(spec: RunSpec, out: Path, progress: bool = False,
