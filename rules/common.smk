@@ -9,7 +9,6 @@ from pathlib import Path
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import min_version, validate
 
-from cpgmlp import report as report_page  # not "report": Snakemake's report() flag
 from cpgmlp import workflow as wf
 from cpgmlp.conditions import parse_condition
 from cpgmlp.controllers import ARCH_PATTERN
@@ -18,7 +17,10 @@ from cpgmlp.trainers import TRAINERS
 min_version("9.0")
 
 # A typo'd key, a bad reward, quirk set or servo set, or a seed < 1 fails here, naming it.
-validate(config, "../config/schema.yaml")
+# Once, in the main process: a job's own snakemake (a cluster job) gets the checked config,
+# and importing the schema's format checkers costs it seconds.
+if workflow.is_main_process:
+    validate(config, "../config/schema.yaml")
 # What the schema cannot check: conditions (parse_condition), repeated seeds, budgets of at
 # least one generation (cma) or one rollout (ppo).
 try:

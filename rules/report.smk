@@ -8,8 +8,8 @@ rule report:
         notebook=notebook("report"),
         runs=f"{DATA}/aggregate/runs.csv",
         provenance=f"{DATA}/aggregate/provenance.json",
-        tables=tables(*report_page.REPORT_TABLES),
-        figures=figures(*report_page.REPORT_FIGURES),
+        tables=tables(*wf.REPORT_TABLES),
+        figures=figures(*wf.REPORT_FIGURES),
         gaits=f"{REPORT}/gaits",
     output:
         html=f"{REPORT}/index.html",

@@ -21,15 +21,8 @@ import pandas as pd
 from cpgmlp.analysis.aggregate import UNCHECKED
 from cpgmlp.analysis.labels import present
 from cpgmlp.runs import default_budget
-from cpgmlp.workflow import PAPER_SEEDS
+from cpgmlp.workflow import PAPER_SEEDS, REPORT_FIGURES, REPORT_TABLES
 
-REPORT_TABLES = ("table1", "table2_summary", "table2_cross", "tests", "tests_exact",
-                 "paper_comparison", "baselines", "cross_performance", "gait_pca", "gait_fits",
-                 "claims", "uncertainty", "improvement", "held_out", "beyond_paper")
-"""Tables in ``<report_root>/tables/``, each as ``.csv`` and ``.tex``."""
-REPORT_FIGURES = ("robot", "performance_vs_params", "impact_vs_params", "violins",
-                  "learning_curves", "diversity_pca")
-"""Figures in ``<report_root>/figures/``, each as ``.png`` and ``.pdf``."""
 REPORT_SECTIONS = ("config", "claims", "table-1", "table-2-left", "table-2-right",
                    "uncertainty", "beyond-paper", "baselines",
                    "table-tests",
