@@ -39,7 +39,7 @@ def test_a_fresh_clone_reports_on_the_results_without_training(tmp_path):
     table = (result.stdout + result.stderr).split("Job stats:")[-1]
     jobs = dict(re.findall(r"^(\w+)\s+(\d+)\s*$", table, re.M))
     assert "report" in jobs and "aggregate" in jobs, table
-    assert "train_cma" not in jobs and "train_ppo" not in jobs, table
+    assert not [job for job in jobs if job.startswith("train_")], table
 
 
 def test_a_champion_replayed_on_its_own_servo_set_scores_its_recorded_value():
@@ -57,20 +57,21 @@ def test_a_champion_replayed_on_its_own_servo_set_scores_its_recorded_value():
 def test_the_configs_run_each_group_on_the_set_the_calibration_chose():
     import yaml
 
+    from cpgmlp import workflow as wf
     from cpgmlp.analysis.calibration import (
         calibration_cells,
         load_calibration_runs,
         scores,
         servo_per_group,
     )
-    from cpgmlp.analysis.labels import GROUPS
 
     cells = calibration_cells(load_calibration_runs(ROOT / "results" / "calibration"))
     chosen = servo_per_group(scores(cells))
     for name in ("paper", "corrected", "results", "extended", "smoke"):
-        servo = yaml.safe_load((ROOT / "config" / f"{name}.yaml").read_text())["servo"]
-        groups = GROUPS if name in ("paper", "corrected", "results") else list(chosen)
-        assert servo == {group: chosen[group] for group in groups}, name
+        config = yaml.safe_load((ROOT / "config" / f"{name}.yaml").read_text())
+        runs = wf.expand_runs(config["rewards"], config["conditions"], config["seeds"])
+        groups = {run.condition.group for run in runs}
+        assert config["servo"] == {group: chosen[group] for group in groups}, name
 
 
 def test_the_results_data_root_links_each_cma_condition_to_its_groups_calibration_runs():
