@@ -41,11 +41,9 @@ def _robot(args: argparse.Namespace) -> None:
     print(f"wrote {write_xml(args.xml, servo=args.servo or DEFAULT_SERVO)}")
 
 
-GAIT_MEDIA = ("video", "filmstrip", "feet")
-"""``render`` outputs of a run folder (:mod:`cpgmlp.gait_media`)."""
-
-
 def _render(args: argparse.Namespace) -> None:
+    from cpgmlp.gait_media import GAIT_MEDIA
+
     media = [name for name in GAIT_MEDIA if getattr(args, name) is not None]
     if args.run_dir is None and (args.out is None or media):
         raise UsageError("give --out FILE (the robot figure) or RUN_DIR with --video, "

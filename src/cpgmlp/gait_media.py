@@ -194,8 +194,10 @@ def _save(figure: Figure, path: Path) -> Path:
 
 REPORT_VIDEO_EVERY = 2
 """The report's videos keep every second row: 10 frames per second, still in real time."""
-GAIT_COLUMNS = ("reward", "group", "arch", "seed", "value", "run", "video", "filmstrip", "feet")
-"""``gaits.csv``: per (reward, group) the best run and its three files (names in the folder)."""
+GAIT_MEDIA = ("video", "filmstrip", "feet")
+"""The gait files of a run: its video, its filmstrip and its feet figure."""
+GAIT_COLUMNS = ("reward", "group", "arch", "seed", "value", "run", *GAIT_MEDIA)
+"""``gaits.csv``: per (reward, group) the best run and its gait files (names in the folder)."""
 
 
 def best_run_gaits(runs: pd.DataFrame, folder: Path, root: str | Path = ".",
