@@ -1,3 +1,52 @@
 """Test set-up shared by every module."""
 
+import itertools
+from collections.abc import Iterator
+
+import pytest
+
 import cpgmlp  # noqa: F401  (chooses MuJoCo's GL backend before any test imports MuJoCo)
+
+
+class Interruptions:
+    """Stops a training partway with ``KeyboardInterrupt`` (Ctrl-C), until :meth:`off` (or the
+    test's end)."""
+
+    def __init__(self) -> None:
+        self._patches = pytest.MonkeyPatch()
+
+    def at_evaluation(self, n: int) -> None:
+        """At CMA-ES's ``n``-th evaluation of a population."""
+        from cpgmlp.trainers import cma
+
+        evaluate = cma.evaluate_genomes
+        calls = itertools.count(1)
+
+        def evaluate_or_stop(*args, **kwargs):
+            if next(calls) == n:
+                raise KeyboardInterrupt
+            return evaluate(*args, **kwargs)
+
+        self._patches.setattr(cma, "evaluate_genomes", evaluate_or_stop)
+
+    def after_first_checkpoint(self, recorder: type) -> None:
+        """Right after the first checkpoint of a PPO curve recorder class."""
+        record = recorder._record_if_due
+
+        def record_then_stop(callback) -> None:
+            record(callback)
+            if callback.curve:
+                raise KeyboardInterrupt
+
+        self._patches.setattr(recorder, "_record_if_due", record_then_stop)
+
+    def off(self) -> None:
+        """Train normally again."""
+        self._patches.undo()
+
+
+@pytest.fixture
+def interrupt() -> Iterator[Interruptions]:
+    interruptions = Interruptions()
+    yield interruptions
+    interruptions.off()

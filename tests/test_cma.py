@@ -89,24 +89,15 @@ def test_worker_count_does_not_change_the_champion(tmp_path, arch):
     assert one.curve == two.curve
 
 
-def test_resume_after_interruption_gives_the_same_champion(tmp_path, monkeypatch):
+def test_resume_after_interruption_gives_the_same_champion(tmp_path, interrupt):
     uninterrupted = cma.train(spec(budget=50, checkpoint_every=2), tmp_path / "full")
 
-    calls = {"n": 0}
-    evaluate = cma.evaluate_genomes
-
-    def dies_in_generation_4(*args, **kwargs):
-        calls["n"] += 1
-        if calls["n"] == 4:
-            raise KeyboardInterrupt
-        return evaluate(*args, **kwargs)
-
-    monkeypatch.setattr(cma, "evaluate_genomes", dies_in_generation_4)
+    interrupt.at_evaluation(4)
     with pytest.raises(KeyboardInterrupt):
         cma.train(spec(budget=50, checkpoint_every=2), tmp_path / "killed")
     state = pickle.loads((tmp_path / "killed" / cma.CHECKPOINT).read_bytes())
     assert state.es.countiter == 2  # the last checkpoint before the kill
-    monkeypatch.setattr(cma, "evaluate_genomes", evaluate)
+    interrupt.off()
     np.random.seed(12345)  # a fresh process would not share the killed one's random state
     resumed = cma.train(spec(budget=50, checkpoint_every=2), tmp_path / "killed")
     np.testing.assert_array_equal(resumed.champion, uninterrupted.champion)

@@ -53,21 +53,12 @@ def test_a_variant_differs_from_full_cma_es_on_the_same_seed(trainer, tmp_path):
 
 
 @pytest.mark.parametrize("trainer", VARIANTS)
-def test_resume_after_interruption_gives_the_same_champion(trainer, tmp_path, monkeypatch):
+def test_resume_after_interruption_gives_the_same_champion(trainer, tmp_path, interrupt):
     uninterrupted = large_cma.train(spec(trainer, checkpoint_every=1), tmp_path / "full")
-    calls = {"n": 0}
-    evaluate = cma.evaluate_genomes
-
-    def dies_in_generation_3(*args, **kwargs):
-        calls["n"] += 1
-        if calls["n"] == 3:
-            raise KeyboardInterrupt
-        return evaluate(*args, **kwargs)
-
-    monkeypatch.setattr(cma, "evaluate_genomes", dies_in_generation_3)
+    interrupt.at_evaluation(3)
     with pytest.raises(KeyboardInterrupt):
         large_cma.train(spec(trainer, checkpoint_every=1), tmp_path / "killed")
-    monkeypatch.setattr(cma, "evaluate_genomes", evaluate)
+    interrupt.off()
     np.random.seed(12345)  # a fresh process would not share the killed one's random state
     resumed = large_cma.train(spec(trainer, checkpoint_every=1), tmp_path / "killed")
     np.testing.assert_array_equal(resumed.champion, uninterrupted.champion)

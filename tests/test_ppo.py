@@ -217,28 +217,17 @@ def test_load_champion_names_a_missing_file(tmp_path):
         ppo.load_champion(tmp_path / "nothing.zip")
 
 
-class Interrupted(Exception):
-    pass
-
-
-def train_until_the_first_checkpoint(spec, workdir, monkeypatch):
+def train_until_the_first_checkpoint(spec, workdir, interrupt):
     """Train ``spec`` in ``workdir`` and stop it right after its first checkpoint, as a kill."""
-    record = ppo._CurveCheckpoint._record_if_due
-
-    def record_then_stop(self):
-        record(self)
-        if self.curve:
-            raise Interrupted
-
-    monkeypatch.setattr(ppo._CurveCheckpoint, "_record_if_due", record_then_stop)
-    with pytest.raises(Interrupted):
+    interrupt.after_first_checkpoint(ppo._CurveCheckpoint)
+    with pytest.raises(KeyboardInterrupt):
         ppo.train(spec, workdir)
-    monkeypatch.undo()
+    interrupt.off()
 
 
-def test_resume_from_a_checkpoint_finishes_at_the_budget(tmp_path, monkeypatch):
+def test_resume_from_a_checkpoint_finishes_at_the_budget(tmp_path, interrupt):
     spec = make_spec(arch="mlp-0-0")
-    train_until_the_first_checkpoint(spec, tmp_path, monkeypatch)
+    train_until_the_first_checkpoint(spec, tmp_path, interrupt)
     interrupted = ppo.load_champion(tmp_path / ppo.MODEL_FILE)
     assert interrupted.num_timesteps == ROLLOUT
 
@@ -253,9 +242,9 @@ def test_resume_from_a_checkpoint_finishes_at_the_budget(tmp_path, monkeypatch):
 
 
 def test_a_killed_and_resumed_run_is_bit_identical_to_an_uninterrupted_one(paper_run, tmp_path,
-                                                                          monkeypatch):
+                                                                            interrupt):
     spec, _, uninterrupted = paper_run
-    train_until_the_first_checkpoint(spec, tmp_path, monkeypatch)
+    train_until_the_first_checkpoint(spec, tmp_path, interrupt)
     torch.manual_seed(12345)  # whatever ran in between: the checkpoint restores every generator
     np.random.seed(12345)
     resumed = ppo.train(spec, tmp_path)

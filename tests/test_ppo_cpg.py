@@ -143,23 +143,12 @@ def test_one_update_changes_the_genome(run_folder):
     assert not curve.iloc[0].equals(curve.iloc[-1])
 
 
-class Interrupted(Exception):
-    pass
-
-
 def test_a_killed_and_resumed_run_is_identical_to_an_uninterrupted_one(run_folder, tmp_path,
-                                                                       monkeypatch):
-    record = ppo_cpg._CurveCheckpoint._record_if_due
-
-    def record_then_stop(self):
-        record(self)
-        if self.curve:
-            raise Interrupted
-
-    monkeypatch.setattr(ppo_cpg._CurveCheckpoint, "_record_if_due", record_then_stop)
-    with pytest.raises(Interrupted):
+                                                                       interrupt):
+    interrupt.after_first_checkpoint(ppo_cpg._CurveCheckpoint)
+    with pytest.raises(KeyboardInterrupt):
         ppo_cpg.train(make_spec(), tmp_path)
-    monkeypatch.undo()
+    interrupt.off()
     torch.manual_seed(12345)  # whatever ran in between: the checkpoint restores every generator
     np.random.seed(12345)
     resumed = ppo_cpg.train(make_spec(), tmp_path)

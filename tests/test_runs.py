@@ -134,26 +134,15 @@ def test_provenance_names_the_machine_and_every_attempt(finished_run):
     assert not (finished_run / runs.ATTEMPTS).exists()
 
 
-def test_wall_time_sums_the_interrupted_attempts(tmp_path, monkeypatch):
-    from cpgmlp.trainers import cma
-
+def test_wall_time_sums_the_interrupted_attempts(tmp_path, interrupt):
     spec = runs.make_spec("speed", "cma", "cpg-0", seed=1, budget=20, checkpoint_every=1)
     out = tmp_path / "run"
-    original = cma.evaluate_genomes
-    calls = {"n": 0}
-
-    def interrupted(*args, **kwargs):
-        calls["n"] += 1
-        if calls["n"] == 2:
-            raise KeyboardInterrupt
-        return original(*args, **kwargs)
-
-    monkeypatch.setattr(cma, "evaluate_genomes", interrupted)
+    interrupt.at_evaluation(2)
     with pytest.raises(KeyboardInterrupt):
         runs.train_run(spec, out)
     first = json.loads((runs.partial_dir(out) / runs.ATTEMPTS).read_text())
     assert len(first) == 1 and first[0] > 0
-    monkeypatch.setattr(cma, "evaluate_genomes", original)
+    interrupt.off()
     runs.train_run(spec, out, command="papermill notebooks/train.ipynb -p seed 1")
     summary = runs.read_summary(out)
     assert summary["attempts"] == 2 and summary["wall_time_s"] > first[0]
