@@ -49,3 +49,19 @@ def test_the_shadow_map_is_sized_for_the_picture(width, height, texels):
     model = sized(render_model(), width, height)
     assert model.vis.quality.shadowsize == texels
     assert model.vis.global_.offwidth >= width and model.vis.global_.offheight >= height
+
+
+def test_the_floor_is_drawn_where_a_fast_gait_ends():
+    import mujoco
+
+    from cpgmlp.render import camera, draw, render_model, sized
+
+    render_or_skip()
+    model = sized(render_model(), 160, 120)
+    data = mujoco.MjData(model)
+    data.qpos[0] = 30.0  # past the simulated plane's drawn 25 m, as after 10 s at 3 m/s
+    mujoco.mj_forward(model, data)
+    with mujoco.Renderer(model, height=120, width=160) as renderer:
+        image = draw(renderer, data, camera(data.qpos[:3].copy()))
+    black = (image.astype(int).sum(axis=2) < 30).mean()
+    assert black < 0.01, f"{black:.0%} of the picture is black"

@@ -17,6 +17,10 @@ from cpgmlp.robot.build import mjcf
 FLOOR_SQUARE = 0.25
 """Metres per square of the floor's checker, drawn in pictures only (the simulated floor is plain),
 so that a camera following the robot shows it move."""
+DRAWN_FLOOR_HALF_SIZE = 100.0
+"""Metres of floor drawn each side of the origin in pictures. The simulated plane collides
+everywhere but is drawn only over its 25 m; a fast gait leaves that in one 10 s episode (about
+26 m), and the picture behind it would be black."""
 SHADOW_EXTENT = 1.0
 SHADOW_CLIP = 0.5
 """The model scale (``stat.extent``, metres) and ``shadowclip`` pictures are drawn with. MuJoCo's
@@ -27,7 +31,8 @@ patches (shadow acne). 0.5 m still holds the robot's own shadow, the light moved
 
 def render_model(servo: str = DEFAULT_SERVO) -> mujoco.MjModel:
     """The simulated model's MJCF (:func:`cpgmlp.robot.build.mjcf`) with visual changes only: a
-    checker floor and the sun's shadow map of :data:`SHADOW_CLIP`. Its data have the simulated
+    checker floor drawn over :data:`DRAWN_FLOOR_HALF_SIZE` and the sun's shadow map of
+    :data:`SHADOW_CLIP`. Its data have the simulated
     model's layout, so a simulated state copies into them."""
     spec = mujoco.MjSpec.from_string(mjcf(servo))
     spec.add_texture(name="floor", type=mujoco.mjtTexture.mjTEXTURE_2D,
@@ -36,7 +41,9 @@ def render_model(servo: str = DEFAULT_SERVO) -> mujoco.MjModel:
     material = spec.add_material(name="floor", texuniform=True,
                                  texrepeat=[1 / (2 * FLOOR_SQUARE)] * 2)
     material.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "floor"
-    spec.geom("floor").material = "floor"
+    floor = spec.geom("floor")
+    floor.material = "floor"
+    floor.size[:2] = DRAWN_FLOOR_HALF_SIZE
     spec.stat.extent = SHADOW_EXTENT
     spec.visual.map.shadowclip = SHADOW_CLIP
     return spec.compile()
