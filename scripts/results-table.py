@@ -21,7 +21,8 @@ def rows(root: Path) -> list[dict[str, object]]:
         table.append({
             "run": f"`{path.parent.relative_to(root)}`", "servo": summary["servo"],
             "trained on": summary["reward"], "condition": summary["condition"],
-            "seed": summary["seed"], summary["budget_unit"]: summary[summary["budget_unit"]],
+            "seed": summary["seed"],
+            "used": f'{summary[summary["budget_unit"]]:,} {summary["budget_unit"]}',
             "stop": summary["stop_reason"], "R_s": f"{metrics['speed']:.3f}",
             "R_g": f"{metrics['gym']:.2f}", "R_k": f"{metrics['kernels']:.2f}",
             "minutes": round(summary["wall_time_s"] / 60),
@@ -32,7 +33,7 @@ def rows(root: Path) -> list[dict[str, object]]:
 
 def main() -> None:
     root = Path(sys.argv[1] if len(sys.argv) > 1 else "results")
-    print(pd.DataFrame(rows(root)).fillna("–").to_markdown(index=False))
+    print(pd.DataFrame(rows(root)).to_markdown(index=False))
 
 
 if __name__ == "__main__":
