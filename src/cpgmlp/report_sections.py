@@ -166,14 +166,18 @@ def _plain(frame: pd.DataFrame) -> str:
                                   float_format="{:.3g}".format)
 
 
-def beyond_paper(table: pd.DataFrame) -> str:
-    """Each group's champion per column, the groups beyond the paper marked (or that there are
-    none in this config)."""
+def beyond_paper(table: pd.DataFrame, expected: Sequence[workflow.Run] = ()) -> str:
+    """Each group's champion per column, the groups beyond the paper marked (or that this
+    config's ``expected`` runs have none, or none finished)."""
     extra = table[table["beyond_paper"].astype(bool)]
     if extra.empty:
-        return ('<section id="beyond-paper"><h2>Beyond the paper</h2><p>This config trains no '
-                "condition beyond the paper's grid (config/extended.yaml adds sep-CMA-ES, "
-                "VkD-CMA-ES and PPO-trained CPGs).</p></section>")
+        planned = list(dict.fromkeys(f"{run.condition.name} on {run.reward}"
+                                     for run in expected if run.condition.beyond_paper))
+        text = (f"No run of this config's conditions beyond the paper ({', '.join(planned)}) "
+                "is finished: not run." if planned else
+                "This config trains no condition beyond the paper's grid (config/extended.yaml "
+                "adds sep-CMA-ES, VkD-CMA-ES and PPO-trained CPGs).")
+        return f'<section id="beyond-paper"><h2>Beyond the paper</h2><p>{text}</p></section>'
     wide = table.assign(group=[f"{g} (beyond the paper)" if b else g for g, b in
                                zip(table["group"], table["beyond_paper"].astype(bool),
                                    strict=True)])
@@ -372,7 +376,7 @@ def page(config: Mapping[str, Any], config_files: Sequence[str], runs: pd.DataFr
                 claims(table["claims"], len(config["seeds"])), table1(table["table1"]),
                 table2(table["paper_comparison"]),
                 uncertainty(table["uncertainty"], table["improvement"], table["held_out"]),
-                beyond_paper(table["beyond_paper"]),
+                beyond_paper(table["beyond_paper"], expected),
                 baselines(table["baselines"]),
                 tests(table["tests"], table["tests_exact"]),
                 physics_checks(runs)]

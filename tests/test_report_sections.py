@@ -1,0 +1,20 @@
+"""Sections of the report page that state what a config holds."""
+
+import pandas as pd
+
+from cpgmlp import workflow as wf
+from cpgmlp.report_sections import beyond_paper
+
+NO_CHAMPIONS = pd.DataFrame(columns=["group", "column", "median", "arch", "n", "beyond_paper"])
+
+
+def test_beyond_paper_names_the_planned_conditions_that_have_no_finished_run():
+    expected = wf.expand_runs(["speed"], {"speed": ["cma-cpg-6", "sepcma-mlp-2-64"]}, [1])
+    section = beyond_paper(NO_CHAMPIONS, expected)
+    assert "sepcma-mlp-2-64 on speed" in section and "not run" in section
+    assert "cma-cpg-6" not in section
+
+
+def test_beyond_paper_says_when_a_config_has_no_condition_beyond_the_paper():
+    expected = wf.expand_runs(["speed"], {"speed": ["cma-cpg-6"]}, [1])
+    assert "trains no condition beyond the paper" in beyond_paper(NO_CHAMPIONS, expected)
