@@ -32,8 +32,8 @@ patches (shadow acne). 0.5 m still holds the robot's own shadow, the light moved
 def render_model(servo: str = DEFAULT_SERVO) -> mujoco.MjModel:
     """The simulated model's MJCF (:func:`cpgmlp.robot.build.mjcf`) with visual changes only: a
     checker floor drawn over :data:`DRAWN_FLOOR_HALF_SIZE` and the sun's shadow map of
-    :data:`SHADOW_CLIP`. Its data have the simulated
-    model's layout, so a simulated state copies into them."""
+    :data:`SHADOW_CLIP`. Its data have the simulated model's layout, so a simulated state
+    copies into them."""
     spec = mujoco.MjSpec.from_string(mjcf(servo))
     spec.add_texture(name="floor", type=mujoco.mjtTexture.mjTEXTURE_2D,
                      builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER, width=512, height=512,

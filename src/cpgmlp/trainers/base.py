@@ -18,13 +18,13 @@ from cpgmlp.quirks import QuirkSet
 from cpgmlp.robot import servo_set
 
 DEFAULT_BUDGETS = {"cma": 10_000, "ppo": 2_000_000}
+"""The paper's budgets: CMA-ES evaluations (2,000,000 control steps / 200 per episode) and PPO
+timesteps."""
 
 
 def popsize(num_params: int) -> int:
     """pycma's default population size, 4 + floor(3 ln N)."""
     return 4 + int(3 * np.log(num_params))
-"""The paper's budgets: CMA-ES evaluations (2,000,000 control steps / 200 per episode) and PPO
-timesteps."""
 
 
 def is_integer(value: Any) -> bool:

@@ -56,8 +56,6 @@ CURVE_POINTS = 10
 """Learning-curve evaluations per run: one per tenth of the budget."""
 
 
-
-
 def _policy_kwargs(arch: str) -> dict[str, Any]:
     """``MlpPolicy`` kwargs of the ``mlp-<depth>-<width>`` architecture (docs/methods.md §4)."""
     controller = architecture(arch)
