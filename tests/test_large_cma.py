@@ -2,6 +2,7 @@
 
 import pickle
 
+import cma as pycma
 import numpy as np
 import pytest
 from cma.restricted_gaussian_sampler import GaussVkDSampler
@@ -9,6 +10,7 @@ from cma.restricted_gaussian_sampler import GaussVkDSampler
 from cpgmlp import runs, trainers
 from cpgmlp.conditions import CMA_EXCLUDED, LARGE_CMA, parse_condition
 from cpgmlp.controllers import architecture
+from cpgmlp.env import SpiderEnv
 from cpgmlp.trainers import cma, large_cma
 from cpgmlp.trainers.base import popsize
 
@@ -87,3 +89,22 @@ def test_the_variants_keep_the_papers_cma_es_budget_and_population(trainer):
     assert variant.unit == "evaluations" and variant.champion_file == "champion.npy"
     n = architecture("mlp-2-128").num_params
     assert variant.minimum_budget("mlp-2-128") == popsize(n) == 4 + int(3 * np.log(n))
+
+
+def _first_generation_actions_at_spawn(arch: str, trainer: str) -> np.ndarray:
+    """The actions (popsize, 8) that pycma's first generation of ``trainer`` on ``arch``, seed 1,
+    commands from the spawn observation."""
+    mlp = architecture(arch)
+    options = {**cma.OPTIONS, **large_cma.VARIANTS[trainer], **cma.QUIET, "seed": 1}
+    es = pycma.CMAEvolutionStrategy(np.full(mlp.num_params, cma.X0), cma.SIGMA0, options)
+    genomes = np.array(es.ask())
+    spawn = SpiderEnv().reset()[0]
+    return mlp.act_batch(mlp.layers_batch(genomes), np.tile(spawn, (len(genomes), 1)))
+
+
+@pytest.mark.parametrize("trainer", VARIANTS)
+def test_at_the_papers_x0_every_first_candidate_of_m2_64_holds_every_hinge_at_plus_one(trainer):
+    """Why the first look's sep-CMA-ES run on m2_64 stands still (docs/methods.md §5.5): with
+    genes around 0.5, the output layer sums 64 saturated units and every output clips at +1."""
+    assert np.all(_first_generation_actions_at_spawn("mlp-2-64", trainer) == 1.0)
+    assert not np.all(_first_generation_actions_at_spawn("mlp-2-8", trainer) == 1.0)

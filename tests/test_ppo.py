@@ -83,10 +83,12 @@ class Target(gym.Env):
 def test_ppo_with_the_papers_settings_learns_a_simple_target():
     env = DummyVecEnv([Target] * ppo.HYPERPARAMETERS.n_envs)
     model = ppo.make_model(make_spec(arch="mlp-1-4"), env=env)
-    policy = ppo.deterministic_policy(model)
-    before = np.abs(policy(np.zeros(8, np.float32)) - 0.5).mean()
+    def distance_to_target() -> float:
+        return np.abs(ppo.deterministic_policy(model, "mlp-1-4")(np.zeros(8)) - 0.5).mean()
+
+    before = distance_to_target()
     model.learn(4 * ROLLOUT)
-    after = np.abs(policy(np.zeros(8, np.float32)) - 0.5).mean()
+    after = distance_to_target()
     assert after < 0.8 * before  # 0.5 -> 0.37: steadily nearer the target
 
 
@@ -197,19 +199,22 @@ def test_final_episode_replays_from_the_saved_model(paper_run):
     spec, workdir, result = paper_run
     model = ppo.load_champion(workdir / ppo.MODEL_FILE)
     assert_same_parameters(model, result.champion)
-    replay = rollout(ppo.deterministic_policy(model), SpiderSim(servo=spec.servo))
+    replay = rollout(ppo.deterministic_policy(model, spec.arch), SpiderSim(servo=spec.servo))
     assert episodic_all(replay) == episodic_all(result.final_episode)
     np.testing.assert_array_equal(replay.core_pos, result.final_episode.core_pos)
     np.testing.assert_array_equal(replay.action, result.final_episode.action)
 
 
-def test_deterministic_policy_is_the_clipped_gaussian_mean(paper_run):
-    model = paper_run[2].champion
-    observation = np.linspace(-1, 1, 8, dtype=np.float32)
+@pytest.mark.parametrize("arch", ["mlp-0-0", "mlp-1-4", "mlp-2-8"])
+def test_deterministic_policy_is_the_clipped_gaussian_mean_in_float64(arch):
+    model = ppo.make_model(make_spec(arch=arch))
+    observations = np.random.default_rng(0).uniform(-1, 1, (50, 8)).astype(np.float32)
     with torch.no_grad():
-        mean = model.policy.get_distribution(torch.as_tensor(observation[None])).mode()
-    expected = np.clip(mean.numpy()[0], -1, 1)
-    np.testing.assert_array_equal(ppo.deterministic_policy(model)(observation), expected)
+        mean = model.policy.get_distribution(torch.as_tensor(observations)).mode().numpy()
+    policy = ppo.deterministic_policy(model, arch)
+    actions = np.array([policy(observation) for observation in observations])
+    assert actions.dtype == np.float64
+    np.testing.assert_allclose(actions, np.clip(mean, -1, 1), rtol=0, atol=1e-6)  # torch: float32
 
 
 def test_load_champion_names_a_missing_file(tmp_path):

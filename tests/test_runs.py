@@ -118,6 +118,24 @@ def test_physics_checks_are_added_to_an_older_summary_only_if_it_replays(finishe
     assert runs.read_summary(old) == tampered
 
 
+def test_a_reevaluation_rewrites_the_final_episode_and_metrics_and_keeps_the_old(finished_run,
+                                                                                  tmp_path):
+    old = tmp_path / "old"
+    old.mkdir()
+    for path in finished_run.iterdir():
+        (old / path.name).write_bytes(path.read_bytes())
+    summary = runs.read_summary(old)
+    stale = {**summary["metrics"], "gym": 1.0}
+    runs.write_json_atomic(old / runs.SUMMARY, {**summary, "metrics": stale})
+    (old / runs.FINAL_EPISODE).write_text("stale")
+    assert runs.reevaluate(old) == summary["metrics"]
+    updated = runs.read_summary(old)
+    assert updated.pop("reevaluated")["previous_metrics"] == stale
+    assert updated == summary
+    episode = runs.FINAL_EPISODE
+    assert (old / episode).read_bytes() == (finished_run / episode).read_bytes()
+
+
 def test_collect_runs_names_a_run_made_otherwise_than_expected(finished_run):
     expected = {"reward": "gym", "trainer": "cma", "arch": "cpg-0", "seed": 2,
                 "quirk_set": "paper", "servo": "legacy", "budget": 10}

@@ -167,13 +167,16 @@ def _evaluate(args: argparse.Namespace) -> None:
 def _check(args: argparse.Namespace) -> None:
     from cpgmlp.diagnostics import inspect
     from cpgmlp.physics import SpiderSim
-    from cpgmlp.runs import add_physics_checks, read_summary
+    from cpgmlp.runs import add_physics_checks, read_summary, reevaluate
     from cpgmlp.trainers import get
 
     for run in args.run_dirs:
         with _bad_input():
             record = read_summary(run)
-            if args.write and "physics_checks" not in record:
+            if args.reevaluate:
+                reevaluate(run)
+                checks = read_summary(run)["physics_checks"]
+            elif args.write and "physics_checks" not in record:
                 checks = add_physics_checks(run)
             else:
                 policy = get(record["trainer"]).champion_policy(run, record["arch"])
@@ -303,6 +306,9 @@ def _parser() -> argparse.ArgumentParser:
     check.add_argument("--write", action="store_true",
                        help="write the checks into summary.json where it has none (after "
                             "checking that the champion replays to the recorded metrics)")
+    check.add_argument("--reevaluate", action="store_true",
+                       help="evaluate the champion again with this version and rewrite its final "
+                            "episode, metrics and checks (the replaced metrics are kept)")
     check.add_argument("--json", action="store_true", help="one JSON object per run")
     check.set_defaults(run=_check)
 

@@ -370,3 +370,24 @@ def add_physics_checks(out: Path) -> dict[str, Any]:
             updated["physics_checks"] = checks
     write_json_atomic(out / SUMMARY, updated)
     return checks
+
+
+def reevaluate(out: Path) -> dict[str, float]:
+    """Evaluate a finished run's champion again with this version's evaluator, and rewrite its
+    final episode, metrics and physics checks (for runs whose evaluation changed after they
+    trained, docs/methods.md §6.1). ``summary.json`` keeps what it replaced under
+    ``reevaluated``, with the commit and CPU of the re-evaluation; the curve stays as trained."""
+    from cpgmlp.diagnostics import inspect
+    from cpgmlp.physics import SpiderSim
+
+    out = Path(out)
+    record = read_summary(out)
+    policy = trainers.get(record["trainer"]).champion_policy(out, record["arch"])
+    episode, checks = inspect(policy, SpiderSim(servo=record["servo"]))
+    write_episode(episode, out / FINAL_EPISODE)
+    metrics = episodic_all(episode)
+    reevaluated = {"previous_metrics": record["metrics"], "git_commit": git_commit(),
+                   "cpu": cpu_model()}
+    write_json_atomic(out / SUMMARY, {**record, "metrics": metrics, "physics_checks": checks,
+                                      "reevaluated": reevaluated})
+    return metrics

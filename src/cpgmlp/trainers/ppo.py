@@ -58,9 +58,7 @@ CURVE_POINTS = 10
 
 def _policy_kwargs(arch: str) -> dict[str, Any]:
     """``MlpPolicy`` kwargs of the ``mlp-<depth>-<width>`` architecture (docs/methods.md §4)."""
-    controller = architecture(arch)
-    if not isinstance(controller, MLP):
-        raise ValueError(f"PPO trains MLP policies, not the architecture {arch!r}")
+    controller = _mlp(arch)
     return ppo_policy_kwargs(controller.depth, controller.width)
 
 
@@ -89,14 +87,29 @@ def make_model(spec: RunSpec, env: DummyVecEnv | None = None) -> PPO:
     )
 
 
-def deterministic_policy(model: PPO) -> Controller:
-    """The controller of ``model`` used for every evaluation: the Gaussian mean, clipped."""
+def actor_genome(model: PPO, arch: str) -> np.ndarray:
+    """The actor of ``model`` (the policy network and ``action_net``, whose output is the
+    Gaussian mean) as the genome of the MLP ``arch`` (docs/methods.md §4.2), its float32 weights
+    exactly."""
+    modules = [*model.policy.mlp_extractor.policy_net, model.policy.action_net]
+    layers = [(module.weight.detach().double().numpy(), module.bias.detach().double().numpy())
+              for module in modules if isinstance(module, torch.nn.Linear)]
+    return _mlp(arch).genome(layers)
 
-    def act(observation: np.ndarray) -> np.ndarray:
-        action, _ = model.policy.predict(observation, deterministic=True)
-        return action
 
-    return act
+def _mlp(arch: str) -> MLP:
+    controller = architecture(arch)
+    if not isinstance(controller, MLP):
+        raise ValueError(f"PPO trains MLP policies, not the architecture {arch!r}")
+    return controller
+
+
+def deterministic_policy(model: PPO, arch: str) -> Controller:
+    """The controller of ``model``'s current weights used for every evaluation: the Gaussian
+    mean, clipped to [-1, 1], computed in float64 by the MLP ``arch`` as a CMA/MLP genome is
+    (torch's float32 kernels round differently from one CPU to the next, and a closed loop
+    amplifies that)."""
+    return _mlp(arch).policy(actor_genome(model, arch))
 
 
 def load_champion(path: Path | str) -> PPO:
@@ -152,7 +165,7 @@ class _CurveCheckpoint(BaseCallback):
 
     def episode(self) -> EpisodeRecord:
         """The episode of the current policy's deterministic controller on ``self.sim``."""
-        return rollout(deterministic_policy(self.model), self.sim)
+        return rollout(deterministic_policy(self.model, self.spec.arch), self.sim)
 
     def _on_rollout_start(self) -> None:
         self._record_if_due()
@@ -285,7 +298,7 @@ def save_champion(model: PPO, path: Path) -> None:
 
 def load_policy(path: Path, arch: str) -> Controller:
     """The model saved at ``path`` as its deterministic controller."""
-    return deterministic_policy(load_champion(path))
+    return deterministic_policy(load_champion(path), arch)
 
 
 def replay(path: Path, arch: str, model: Any) -> EpisodeRecord:
