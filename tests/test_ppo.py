@@ -83,6 +83,7 @@ class Target(gym.Env):
 def test_ppo_with_the_papers_settings_learns_a_simple_target():
     env = DummyVecEnv([Target] * ppo.HYPERPARAMETERS.n_envs)
     model = ppo.make_model(make_spec(arch="mlp-1-4"), env=env)
+
     def distance_to_target() -> float:
         return np.abs(ppo.deterministic_policy(model, "mlp-1-4")(np.zeros(8)) - 0.5).mean()
 

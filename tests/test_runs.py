@@ -100,11 +100,15 @@ def test_summary_holds_the_champions_physics_checks(finished_run):
     assert collect_runs([finished_run]).loc[0, "flags"] == ""
 
 
+def copy_run(run, to):
+    to.mkdir()
+    for path in run.iterdir():
+        (to / path.name).write_bytes(path.read_bytes())
+    return to
+
+
 def test_physics_checks_are_added_to_an_older_summary_only_if_it_replays(finished_run, tmp_path):
-    old = tmp_path / "old"
-    old.mkdir()
-    for path in finished_run.iterdir():
-        (old / path.name).write_bytes(path.read_bytes())
+    old = copy_run(finished_run, tmp_path / "old")
     summary = runs.read_summary(old)
     checks = summary.pop("physics_checks")
     runs.write_json_atomic(old / runs.SUMMARY, summary)
@@ -120,10 +124,7 @@ def test_physics_checks_are_added_to_an_older_summary_only_if_it_replays(finishe
 
 def test_a_reevaluation_rewrites_the_final_episode_and_metrics_and_keeps_the_old(finished_run,
                                                                                   tmp_path):
-    old = tmp_path / "old"
-    old.mkdir()
-    for path in finished_run.iterdir():
-        (old / path.name).write_bytes(path.read_bytes())
+    old = copy_run(finished_run, tmp_path / "old")
     summary = runs.read_summary(old)
     stale = {**summary["metrics"], "gym": 1.0}
     runs.write_json_atomic(old / runs.SUMMARY, {**summary, "metrics": stale})
