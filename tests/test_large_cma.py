@@ -2,7 +2,6 @@
 
 import pickle
 
-import cma as pycma
 import numpy as np
 import pytest
 from cma.restricted_gaussian_sampler import GaussVkDSampler
@@ -95,9 +94,8 @@ def _first_generation_actions_at_spawn(arch: str, trainer: str) -> np.ndarray:
     """The actions (popsize, 8) that pycma's first generation of ``trainer`` on ``arch``, seed 1,
     commands from the spawn observation."""
     mlp = architecture(arch)
-    options = {**cma.OPTIONS, **large_cma.VARIANTS[trainer], **cma.QUIET, "seed": 1}
-    es = pycma.CMAEvolutionStrategy(np.full(mlp.num_params, cma.X0), cma.SIGMA0, options)
-    genomes = np.array(es.ask())
+    state = cma._fresh(spec(trainer, arch), mlp.num_params, large_cma.VARIANTS[trainer])
+    genomes = np.array(state.es.ask())
     spawn = SpiderEnv().reset()[0]
     return mlp.act_batch(mlp.layers_batch(genomes), np.tile(spawn, (len(genomes), 1)))
 

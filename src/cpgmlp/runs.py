@@ -333,15 +333,22 @@ def _inspect_champion(folder: Path, trainer: str, arch: str, servo: str,
                       metrics: dict[str, float]) -> dict[str, Any]:
     """The physics checks of the champion saved in ``folder`` (:func:`cpgmlp.diagnostics.
     inspect`), after checking that it replays to ``metrics`` bit for bit (``ValueError``)."""
-    from cpgmlp.diagnostics import inspect
-    from cpgmlp.physics import SpiderSim
-
-    policy = trainers.get(trainer).champion_policy(folder, arch)
-    replayed, checks = inspect(policy, SpiderSim(servo=servo))
+    replayed, checks = _replay_champion(folder, trainer, arch, servo)
     if episodic_all(replayed) != metrics:
         raise ValueError(f"{folder}: the champion replays to {episodic_all(replayed)}, not to "
                          f"the recorded {metrics}; physics checks not written")
     return checks
+
+
+def _replay_champion(folder: Path, trainer: str, arch: str,
+                     servo: str) -> tuple[EpisodeRecord, dict[str, Any]]:
+    """The episode of the champion saved in ``folder`` and its physics checks
+    (:func:`cpgmlp.diagnostics.inspect`)."""
+    from cpgmlp.diagnostics import inspect
+    from cpgmlp.physics import SpiderSim
+
+    policy = trainers.get(trainer).champion_policy(folder, arch)
+    return inspect(policy, SpiderSim(servo=servo))
 
 
 def replay(out: Path, servo: str | None = None) -> EpisodeRecord:
@@ -377,13 +384,9 @@ def reevaluate(out: Path) -> dict[str, float]:
     final episode, metrics and physics checks (for runs whose evaluation changed after they
     trained, docs/methods.md §6.1). ``summary.json`` keeps what it replaced under
     ``reevaluated``, with the commit and CPU of the re-evaluation; the curve stays as trained."""
-    from cpgmlp.diagnostics import inspect
-    from cpgmlp.physics import SpiderSim
-
     out = Path(out)
     record = read_summary(out)
-    policy = trainers.get(record["trainer"]).champion_policy(out, record["arch"])
-    episode, checks = inspect(policy, SpiderSim(servo=record["servo"]))
+    episode, checks = _replay_champion(out, record["trainer"], record["arch"], record["servo"])
     write_episode(episode, out / FINAL_EPISODE)
     metrics = episodic_all(episode)
     reevaluated = {"previous_metrics": record["metrics"], "git_commit": git_commit(),
