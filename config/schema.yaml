@@ -26,7 +26,8 @@ properties:
     enum: [paper, corrected]
   servo:
     description: >-
-      servo constants set (cpgmlp.robot.SERVO_SETS) of every run, or a set per group
+      servo setting of every run: a documented set (cpgmlp.robot.SERVO_SETS) or constants
+      kp<kp>-kv<kv>-arm<armature> (cpgmlp.robot.SERVO_PATTERN); or a setting per group
       ("CMA/CPG": legacy, ...) naming every group of the conditions (cpgmlp.workflow.servo_of)
     oneOf:
       - $ref: "#/$defs/servo_set"
@@ -117,5 +118,9 @@ $defs:
       # ARCH_PATTERN of cpgmlp.controllers, after the trainer (a test keeps them equal)
       pattern: "^(cma|ppo|sepcma|vkd|ppocpg)-(cpg-(0|[1-9][0-9]*)|mlp-(0|[1-9][0-9]*)-(0|[1-9][0-9]*))$"
   servo_set:
-    # cpgmlp.robot.SERVO_SETS (a test keeps them equal)
-    enum: [legacy, optuna, early]
+    # a documented set, cpgmlp.robot.SERVO_SETS, or constants, cpgmlp.robot.SERVO_PATTERN (a
+    # test keeps them equal)
+    oneOf:
+      - enum: [legacy, optuna, early]
+      - type: string
+        pattern: "^kp(\\d+(?:\\.\\d+)?)-kv(\\d+(?:\\.\\d+)?)-arm(\\d+(?:\\.\\d+)?)$"

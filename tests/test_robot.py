@@ -2,6 +2,7 @@
 
 import itertools
 import math
+import re
 
 import mujoco
 import numpy as np
@@ -168,6 +169,22 @@ def test_servo_sets_are_specs():
         == (5.0, 0.05, 0.002)
     with pytest.raises(ValueError, match="'fast'"):
         servo_set("fast")
+
+
+def test_a_servo_setting_is_any_constants_and_a_documented_one_keeps_its_name():
+    corner = servo_set("kp5-kv0.5-arm0.1")
+    assert (corner.kp, corner.kv, corner.armature) == (5.0, 0.5, 0.1)
+    assert corner.name == "kp5-kv0.5-arm0.1"
+    assert corner.as_dict() == {"kp": 5.0, "kv": 0.5, "armature": 0.1}
+    assert servo_set("kp4-kv0.5-arm0.1") == SERVO_SETS["legacy"]
+    assert servo_set("kp4-kv0.5-arm0.1").name == "legacy"
+    assert servo_set(corner) is corner
+    model = build_model(servo="kp5-kv0.5-arm0.1")
+    np.testing.assert_allclose(model.actuator_biasprm[:, :3], np.tile([0, -5.0, -0.5], (8, 1)))
+    np.testing.assert_allclose(model.dof_armature[6:], 0.1)
+    for bad in ("kp0-kv0.5-arm0.1", "kp5-kv-0.5-arm0.1", "kp5-kv0.5", "kp1e3-kv0.5-arm0.1"):
+        with pytest.raises(ValueError, match=re.escape(repr(bad))):
+            servo_set(bad)
 
 
 def test_contact_defaults_and_exclusions(model):

@@ -182,3 +182,24 @@ def test_an_attempt_killed_without_notice_counts_up_to_its_last_checkpoint(tmp_p
     summary = runs.read_summary(out)
     assert summary["attempts"] == 2
     assert 60.0 < summary["wall_time_s"] < 90.0
+
+
+def test_a_run_records_its_servo_constants_and_replays_on_them(tmp_path):
+    spec = runs.make_spec("speed", "cma", "cpg-0", seed=1, budget=10, servo="kp5-kv0.5-arm0.1")
+    out = runs.train_run(spec, runs.run_dir(tmp_path, "speed", "cma", "cpg-0", 1))
+    summary = runs.read_summary(out)
+    assert summary["servo"] == "kp5-kv0.5-arm0.1"
+    assert summary["servo_constants"] == {"kp": 5.0, "kv": 0.5, "armature": 0.1}
+    assert runs.episodic_all(runs.replay(out)) == summary["metrics"]
+    assert collect_runs([out]).loc[0, "servo"] == "kp5-kv0.5-arm0.1"
+    # The numbers, not the name, are the physics a run replays on.
+    renamed = copy_run(out, tmp_path / "renamed")
+    runs.write_json_atomic(renamed / runs.SUMMARY, {**summary, "servo": "legacy"})
+    assert runs.episodic_all(runs.replay(renamed)) == summary["metrics"]
+    assert runs.episodic_all(runs.replay(out, "legacy")) != summary["metrics"]
+
+
+def test_a_run_that_records_only_a_name_replays_on_that_sets_constants(finished_run):
+    summary = {key: value for key, value in runs.read_summary(finished_run).items()
+               if key != "servo_constants"}
+    assert runs.recorded_servo(summary) == runs.recorded_servo(runs.read_summary(finished_run))

@@ -22,7 +22,7 @@ from cpgmlp.analysis.labels import BEYOND_GROUPS
 from cpgmlp.conditions import GRID, parse_condition
 from cpgmlp.quirks import DESCRIPTIONS, QUIRK_SETS, QUIRKS
 from cpgmlp.rewards import REWARDS
-from cpgmlp.robot import SERVO_SETS
+from cpgmlp.robot import SERVO_PATTERN, SERVO_SETS
 from cpgmlp.runs import default_budget
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -108,6 +108,9 @@ CALIBRATION_CELLS = {
     ("legacy", CALIBRATION_CELLS, [1, 2, 3]),
     ("early", CALIBRATION_CELLS, [1, 2, 3]),
     ("optuna", {("speed", "cma-cpg-6"), ("gym", "cma-cpg-4")}, [1]),
+    *[(f"kp{kp}-kv{kv}-arm{armature}", CALIBRATION_CELLS, [1, 2, 3])
+      for kp in (4, 5) for kv in (0.05, 0.5) for armature in (0.002, 0.1)
+      if (kp, kv, armature) not in {(4, 0.5, 0.1), (5, 0.05, 0.002)}],
 ])
 def test_calibration_configs_run_the_papers_champion_cells(servo, cells, seeds):
     config = load(f"calibration-{servo}")
@@ -144,7 +147,9 @@ def test_schema_enums_and_names_match_the_package():
     schema = yaml.safe_load(SCHEMA.read_text())["properties"]
     assert schema["rewards"]["items"]["enum"] == list(REWARDS)
     assert schema["quirk_set"]["enum"] == list(QUIRK_SETS)
-    assert yaml.safe_load(SCHEMA.read_text())["$defs"]["servo_set"]["enum"] == list(SERVO_SETS)
+    named, constants = yaml.safe_load(SCHEMA.read_text())["$defs"]["servo_set"]["oneOf"]
+    assert named["enum"] == list(SERVO_SETS)
+    assert constants["pattern"] == SERVO_PATTERN
 
 
 @pytest.mark.parametrize(("change", "named"), [

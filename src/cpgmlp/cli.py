@@ -14,7 +14,7 @@ import numpy as np
 from cpgmlp import rewards
 from cpgmlp.gl import RenderingUnavailable
 from cpgmlp.quirks import QUIRK_SETS
-from cpgmlp.robot import DEFAULT_SERVO, SERVO_SETS
+from cpgmlp.robot import DEFAULT_SERVO, SERVO_SETS, servo_set
 from cpgmlp.trainers import TRAINERS
 from cpgmlp.trainers import get as get_trainer
 
@@ -167,7 +167,7 @@ def _evaluate(args: argparse.Namespace) -> None:
 def _check(args: argparse.Namespace) -> None:
     from cpgmlp.diagnostics import inspect
     from cpgmlp.physics import SpiderSim
-    from cpgmlp.runs import add_physics_checks, read_summary, reevaluate
+    from cpgmlp.runs import add_physics_checks, read_summary, recorded_servo, reevaluate
     from cpgmlp.trainers import get
 
     for run in args.run_dirs:
@@ -180,7 +180,7 @@ def _check(args: argparse.Namespace) -> None:
                 checks = add_physics_checks(run)
             else:
                 policy = get(record["trainer"]).champion_policy(run, record["arch"])
-                checks = inspect(policy, SpiderSim(servo=record["servo"]))[1]
+                checks = inspect(policy, SpiderSim(servo=recorded_servo(record)))[1]
         if args.json:
             print(json.dumps({"run": str(run), **checks}))
         else:
@@ -234,6 +234,15 @@ def _train(args: argparse.Namespace) -> None:
     print(f"finished {out}")
 
 
+def _servo_setting(text: str) -> str:
+    """``text`` if it names a servo setting (:func:`cpgmlp.robot.servo_set`)."""
+    try:
+        servo_set(text)
+    except ValueError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
+    return text
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse with its errors in one line, as every other bad input."""
 
@@ -244,8 +253,9 @@ class _Parser(argparse.ArgumentParser):
 def _parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="cpgmlp", description=__doc__)
     commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    servo = {"choices": sorted(SERVO_SETS), "default": None,
-             "help": f"servo constants set (default {DEFAULT_SERVO!r}; evaluate: the run's own)"}
+    servo = {"type": _servo_setting, "default": None, "metavar": "SETTING",
+             "help": f"servo setting: {', '.join(SERVO_SETS)} or kp<kp>-kv<kv>-arm<armature> "
+                     f"(default {DEFAULT_SERVO!r}; evaluate: the run's own)"}
 
     robot = commands.add_parser("robot", help="write the spider45 model as MJCF")
     robot.add_argument("--xml", type=Path, required=True, help="output MJCF path")

@@ -12,7 +12,7 @@ from cpgmlp import rewards
 from cpgmlp.episode import CONTROL_PERIOD, EPISODE_STEPS, FEET, NUM_HINGES, EpisodeRecord
 from cpgmlp.physics import Sample, SpiderSim
 from cpgmlp.quirks import check_quirks, ends_as_terminal
-from cpgmlp.robot import DEFAULT_SERVO
+from cpgmlp.robot import DEFAULT_SERVO, ServoLike
 
 ENV_ID = "cpgmlp/Spider-v0"
 
@@ -52,7 +52,8 @@ class SpiderEnv(gym.Env[np.ndarray, np.ndarray]):
     - ``reward``: ``"speed" | "gym" | "kernels"``.
     - ``quirks``: names from ``cpgmlp.quirks.QUIRKS`` (``gym-reward-stall``,
       ``timeout-as-terminal``, ``reward-lag``) replicating the released code (docs/methods.md §8).
-    - ``servo``: servo constants set, ``"legacy" | "optuna" | "early"``.
+    - ``servo``: servo setting, ``"legacy" | "optuna" | "early"``, constants as
+      ``"kp5-kv0.5-arm0.1"``, or a :class:`cpgmlp.robot.ServoSet`.
 
     ``info`` also holds ``core_position`` (x, y, z), ``x_position`` and ``step``.
     """
@@ -66,7 +67,7 @@ class SpiderEnv(gym.Env[np.ndarray, np.ndarray]):
         self,
         reward: str = "speed",
         quirks: Iterable[str] = (),
-        servo: str = DEFAULT_SERVO,
+        servo: ServoLike = DEFAULT_SERVO,
         render_mode: str | None = None,
     ) -> None:
         rewards.check_reward(reward)

@@ -28,7 +28,7 @@ from cpgmlp.gl import require_rendering
 from cpgmlp.physics import SpiderSim
 from cpgmlp.render import camera, draw, render_model, sized
 from cpgmlp.rollout import rollout
-from cpgmlp.runs import FINAL_EPISODE, read_episode, read_summary
+from cpgmlp.runs import FINAL_EPISODE, read_episode, read_summary, recorded_servo
 
 VIDEO_FPS = round(1 / CONTROL_PERIOD)
 """One video frame per control step: 20 frames per second, so the video plays in real time."""
@@ -74,11 +74,11 @@ class _RowStates:
 
 
 def replay_gait(run: Path) -> GaitReplay:
-    """Replay the champion of the finished run ``run`` on its servo set, keeping every row's
-    state; ``ValueError`` if the replay is not the recorded ``final_episode.csv`` exactly."""
+    """Replay the champion of the finished run ``run`` on its recorded servo constants, keeping
+    every row's state; ``ValueError`` if the replay is not its ``final_episode.csv`` exactly."""
     summary = read_summary(run)
     policy = trainers.get(summary["trainer"]).champion_policy(Path(run), summary["arch"])
-    sim = SpiderSim(servo=summary["servo"])
+    sim = SpiderSim(servo=recorded_servo(summary))
     hook = _RowStates(sim.model)
     record = rollout(policy, sim, each_substep=hook)
     recorded = read_episode(run)
@@ -93,7 +93,7 @@ def frames(replay: GaitReplay, rows: Sequence[int], width: int,
            height: int) -> Iterator[np.ndarray]:
     """RGB pictures ``(height, width, 3)`` of the given rows, the camera following the core."""
     require_rendering()
-    model = sized(render_model(replay.summary["servo"]), width, height)
+    model = sized(render_model(recorded_servo(replay.summary)), width, height)
     data = mujoco.MjData(model)
     with mujoco.Renderer(model, height=height, width=width) as renderer:
         for row in rows:

@@ -17,7 +17,7 @@ import mujoco
 import numpy as np
 
 from cpgmlp.episode import FEET, NUM_HINGES, SUBSTEPS
-from cpgmlp.robot import DEFAULT_SERVO, build_model, hinge_names
+from cpgmlp.robot import DEFAULT_SERVO, ServoLike, build_model, hinge_names
 
 ACTION_SCALE = math.pi / 2
 """Radians of control per unit of action; also the observation's angle scale."""
@@ -56,7 +56,8 @@ class SpiderSim:
     them as a :class:`Sample`.
     """
 
-    def __init__(self, model: mujoco.MjModel | None = None, servo: str = DEFAULT_SERVO) -> None:
+    def __init__(self, model: mujoco.MjModel | None = None,
+                 servo: ServoLike = DEFAULT_SERVO) -> None:
         self.model = model if model is not None else build_model(servo)
         self.data = mujoco.MjData(self.model)
         names = hinge_names()

@@ -11,7 +11,7 @@ import mujoco
 import numpy as np
 
 from cpgmlp.gl import require_rendering
-from cpgmlp.robot import DEFAULT_SERVO
+from cpgmlp.robot import DEFAULT_SERVO, ServoLike
 from cpgmlp.robot.build import mjcf
 
 FLOOR_SQUARE = 0.25
@@ -29,7 +29,7 @@ map of the sun's shadow spans ``shadowclip · extent`` around the light; at the 
 patches (shadow acne). 0.5 m still holds the robot's own shadow, the light moved above it."""
 
 
-def render_model(servo: str = DEFAULT_SERVO) -> mujoco.MjModel:
+def render_model(servo: ServoLike = DEFAULT_SERVO) -> mujoco.MjModel:
     """The simulated model's MJCF (:func:`cpgmlp.robot.build.mjcf`) with visual changes only: a
     checker floor drawn over :data:`DRAWN_FLOOR_HALF_SIZE` and the sun's shadow map of
     :data:`SHADOW_CLIP`. Its data have the simulated model's layout, so a simulated state
@@ -70,7 +70,8 @@ def draw(renderer: mujoco.Renderer, data: mujoco.MjData, view: mujoco.MjvCamera)
     return renderer.render().copy()
 
 
-def robot_image(width: int = 800, height: int = 600, servo: str = DEFAULT_SERVO) -> np.ndarray:
+def robot_image(width: int = 800, height: int = 600,
+                servo: ServoLike = DEFAULT_SERVO) -> np.ndarray:
     """An RGB picture ``(height, width, 3)`` of the spider45 at spawn, seen from above-front."""
     require_rendering()
     model = sized(render_model(servo), width, height)

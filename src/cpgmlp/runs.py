@@ -28,7 +28,7 @@ from cpgmlp.conditions import parse_condition
 from cpgmlp.episode import FEET, NUM_HINGES, EpisodeRecord
 from cpgmlp.quirks import quirk_set as named_quirk_set
 from cpgmlp.rewards import check_reward, episodic_all
-from cpgmlp.robot import DEFAULT_SERVO, hinge_names
+from cpgmlp.robot import DEFAULT_SERVO, ServoLike, ServoSet, hinge_names, servo_set
 from cpgmlp.trainers.base import RunSpec, TrainingResult, check_seed, seed_everything
 
 SUMMARY = "summary.json"
@@ -248,6 +248,7 @@ def summary(spec: RunSpec, result: TrainingResult, seconds: list[float],
         "quirk_set": spec.quirk_set.name,
         "quirks": list(spec.quirk_set.quirks),
         "servo": spec.servo,
+        "servo_constants": servo_set(spec.servo).as_dict(),
         "metrics": episodic_all(result.final_episode),
         "physics_checks": checks,
         **{key: value for key, value in result.extra.items() if _is_json(value)},
@@ -329,7 +330,15 @@ def _write_results(spec: RunSpec, result: TrainingResult, partial: Path, seconds
     write_json_atomic(partial / SUMMARY, summary(spec, result, seconds, checks, command))
 
 
-def _inspect_champion(folder: Path, trainer: str, arch: str, servo: str,
+def recorded_servo(summary: dict[str, Any]) -> ServoSet:
+    """The servo constants a run was trained on: the three numbers its summary records, or,
+    for a run that records only its setting's name, that setting's constants."""
+    if "servo_constants" in summary:
+        return ServoSet(**summary["servo_constants"])
+    return servo_set(summary["servo"])
+
+
+def _inspect_champion(folder: Path, trainer: str, arch: str, servo: ServoLike,
                       metrics: dict[str, float]) -> dict[str, Any]:
     """The physics checks of the champion saved in ``folder`` (:func:`cpgmlp.diagnostics.
     inspect`), after checking that it replays to ``metrics`` bit for bit (``ValueError``)."""
@@ -341,7 +350,7 @@ def _inspect_champion(folder: Path, trainer: str, arch: str, servo: str,
 
 
 def _replay_champion(folder: Path, trainer: str, arch: str,
-                     servo: str) -> tuple[EpisodeRecord, dict[str, Any]]:
+                     servo: ServoLike) -> tuple[EpisodeRecord, dict[str, Any]]:
     """The episode of the champion saved in ``folder`` and its physics checks
     (:func:`cpgmlp.diagnostics.inspect`)."""
     from cpgmlp.diagnostics import inspect
@@ -351,14 +360,15 @@ def _replay_champion(folder: Path, trainer: str, arch: str,
     return inspect(policy, SpiderSim(servo=servo))
 
 
-def replay(out: Path, servo: str | None = None) -> EpisodeRecord:
-    """The final episode of a finished run's champion, replayed on its servo set (or ``servo``)
+def replay(out: Path, servo: ServoLike | None = None) -> EpisodeRecord:
+    """The final episode of a finished run's champion, replayed on its recorded servo constants
+    (:func:`recorded_servo`; or on ``servo``)
     by its trainer's engine (CMA-ES: the batch engine; PPO: the env's simulation)."""
     from cpgmlp.robot import build_model
 
     record = read_summary(out)
     return trainers.get(record["trainer"]).champion_episode(
-        Path(out), record["arch"], build_model(servo or record["servo"]))
+        Path(out), record["arch"], build_model(servo or recorded_servo(record)))
 
 
 def add_physics_checks(out: Path) -> dict[str, Any]:
@@ -367,7 +377,7 @@ def add_physics_checks(out: Path) -> dict[str, Any]:
     existed). ``ValueError`` if the replay differs; the summary is then left untouched."""
     out = Path(out)
     record = read_summary(out)
-    checks = _inspect_champion(out, record["trainer"], record["arch"], record["servo"],
+    checks = _inspect_champion(out, record["trainer"], record["arch"], recorded_servo(record),
                                record["metrics"])
     updated: dict[str, Any] = {}
     for key, value in record.items():
@@ -386,7 +396,8 @@ def reevaluate(out: Path) -> dict[str, float]:
     ``reevaluated``, with the commit and CPU of the re-evaluation; the curve stays as trained."""
     out = Path(out)
     record = read_summary(out)
-    episode, checks = _replay_champion(out, record["trainer"], record["arch"], record["servo"])
+    episode, checks = _replay_champion(out, record["trainer"], record["arch"],
+                                       recorded_servo(record))
     write_episode(episode, out / FINAL_EPISODE)
     metrics = episodic_all(episode)
     reevaluated = {"previous_metrics": record["metrics"], "git_commit": git_commit(),

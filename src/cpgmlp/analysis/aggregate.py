@@ -13,7 +13,7 @@ import pandas as pd
 from cpgmlp.analysis.labels import ALL_GROUPS, ALL_SUBGROUPS, arch_key
 from cpgmlp.conditions import parse_condition
 from cpgmlp.rewards import REWARDS
-from cpgmlp.runs import SUMMARY, read_summary
+from cpgmlp.runs import SUMMARY, read_summary, recorded_servo
 from cpgmlp.trainers import TRAINERS
 
 TEXT_COLUMNS = ("reward", "trainer", "arch", "condition", "group", "subgroup", "quirk_set",
@@ -77,7 +77,7 @@ def run_row(out: Path, expected: Mapping[str, Any] | None = None) -> dict[str, A
             "params": int(record["params"]), **{k: float(record["metrics"][k])
                                                  for k in ("speed", "gym", "kernels")},
             "wall_time_s": float(record["wall_time_s"]), "quirk_set": record["quirk_set"],
-            "servo": record["servo"], "flags": physics_flags(record), "run": str(out),
+            "servo": recorded_servo(record).name, "flags": physics_flags(record), "run": str(out),
         }
     except (KeyError, TypeError, ValueError) as error:
         raise ValueError(f"corrupt {str(Path(out) / SUMMARY)!r}: {error!r}") from None

@@ -3,16 +3,25 @@
 
 from cpgmlp.robot.build import build_model, build_spec, hinge_names, mjcf, write_xml
 from cpgmlp.robot.modules import LEGS, Brick, Core, Hinge, Module, hinge_distances, spider45
-from cpgmlp.robot.parts import DEFAULT_SERVO, SERVO_SETS, ServoSet, servo_set
+from cpgmlp.robot.parts import (
+    DEFAULT_SERVO,
+    SERVO_PATTERN,
+    SERVO_SETS,
+    ServoLike,
+    ServoSet,
+    servo_set,
+)
 
 __all__ = [
     "DEFAULT_SERVO",
     "LEGS",
+    "SERVO_PATTERN",
     "SERVO_SETS",
     "Brick",
     "Core",
     "Hinge",
     "Module",
+    "ServoLike",
     "ServoSet",
     "build_model",
     "build_spec",

@@ -100,7 +100,8 @@ class _Builder:
         self._children(hinge, rotor, origin=joint_at)
 
 
-def build_spec(root: Core | None = None, servo: str = parts.DEFAULT_SERVO) -> mujoco.MjSpec:
+def build_spec(root: Core | None = None,
+               servo: parts.ServoLike = parts.DEFAULT_SERVO) -> mujoco.MjSpec:
     """An MjSpec of the world with the robot ``root`` (spider45 by default) at spawn."""
     root = root if root is not None else spider45()
     spec = mujoco.MjSpec()
@@ -125,7 +126,7 @@ def build_spec(root: Core | None = None, servo: str = parts.DEFAULT_SERVO) -> mu
     return spec
 
 
-def mjcf(servo: str = parts.DEFAULT_SERVO, root: Core | None = None) -> str:
+def mjcf(servo: parts.ServoLike = parts.DEFAULT_SERVO, root: Core | None = None) -> str:
     """The MJCF text of the world with the spider45 (or ``root``), as MuJoCo's XML writer
     emits it (numbers rounded to six significant digits)."""
     spec = build_spec(root, servo)
@@ -133,7 +134,8 @@ def mjcf(servo: str = parts.DEFAULT_SERVO, root: Core | None = None) -> str:
     return spec.to_xml()
 
 
-def build_model(servo: str = parts.DEFAULT_SERVO, root: Core | None = None) -> mujoco.MjModel:
+def build_model(servo: parts.ServoLike = parts.DEFAULT_SERVO,
+                root: Core | None = None) -> mujoco.MjModel:
     """The simulated model: compiled from :func:`mjcf`'s text, as the authors' code compiles its
     robot (MjSpec, then XML, then MjModel), so that it simulates the rounded numbers (the core's
     quaternion (0.92388, 0, 0, 0.382683), joint ranges of 1.5708) and an exported MJCF file
@@ -141,7 +143,7 @@ def build_model(servo: str = parts.DEFAULT_SERVO, root: Core | None = None) -> m
     return mujoco.MjModel.from_xml_string(mjcf(servo, root))
 
 
-def write_xml(path: str | Path, servo: str = parts.DEFAULT_SERVO) -> Path:
+def write_xml(path: str | Path, servo: parts.ServoLike = parts.DEFAULT_SERVO) -> Path:
     """Write the spider45 world as MJCF to ``path``: the text :func:`build_model` compiles."""
     path = Path(path)
     path.write_text(mjcf(servo))

@@ -7,6 +7,7 @@ sizes are half-extents (along ``x``, tangential, vertical), as in MJCF.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 
 BLUE = (0.1, 0.1, 0.9, 1.0)
@@ -47,23 +48,50 @@ class ServoSet:
     kv: float
     armature: float
 
+    @property
+    def name(self) -> str:
+        """The documented set's name (``legacy``, ...) if these are its constants, else the
+        constants as a setting name, ``kp<kp>-kv<kv>-arm<armature>``."""
+        for name, constants in SERVO_SETS.items():
+            if constants == self:
+                return name
+        return f"kp{self.kp:g}-kv{self.kv:g}-arm{self.armature:g}"
+
+    def as_dict(self) -> dict[str, float]:
+        """The three constants, as a run's summary records them."""
+        return {"kp": self.kp, "kv": self.kv, "armature": self.armature}
+
 
 SERVO_SETS: dict[str, ServoSet] = {
     "legacy": ServoSet(kp=4.0, kv=0.5, armature=0.1),
     "optuna": ServoSet(kp=1.36051, kv=0.35555, armature=0.0811705),
     "early": ServoSet(kp=5.0, kv=0.05, armature=0.002),
 }
+"""The documented combinations of servo constants, by name (docs/methods.md §1.5)."""
 DEFAULT_SERVO = "legacy"
 
+ServoLike = str | ServoSet
+"""A servo setting as a name (:func:`servo_set`) or as its constants."""
 
-def servo_set(name: str) -> ServoSet:
-    """The named servo set, or a ``ValueError`` naming the bad name."""
-    try:
-        return SERVO_SETS[name]
-    except KeyError:
+_NUMBER = r"(\d+(?:\.\d+)?)"
+SERVO_PATTERN = rf"^kp{_NUMBER}-kv{_NUMBER}-arm{_NUMBER}$"
+"""A servo setting given by its constants, ``kp5-kv0.5-arm0.1`` (decimal numbers, kp > 0)."""
+
+
+def servo_set(setting: ServoLike) -> ServoSet:
+    """The constants of a servo setting: a documented set's name or ``kp<kp>-kv<kv>-arm<a>``
+    (:data:`SERVO_PATTERN`); a ``ValueError`` naming a bad setting."""
+    if isinstance(setting, ServoSet):
+        return setting
+    if setting in SERVO_SETS:
+        return SERVO_SETS[setting]
+    match = re.fullmatch(SERVO_PATTERN, str(setting))
+    if match is None or float(match[1]) <= 0:
         raise ValueError(
-            f"unknown servo set {name!r}; expected one of {', '.join(SERVO_SETS)}"
-        ) from None
+            f"unknown servo setting {setting!r}; expected one of {', '.join(SERVO_SETS)} or "
+            f"constants as kp<kp>-kv<kv>-arm<armature> (kp > 0), such as kp5-kv0.5-arm0.1"
+        )
+    return ServoSet(kp=float(match[1]), kv=float(match[2]), armature=float(match[3]))
 
 
 GRAVITY = (0.0, 0.0, -9.81)
