@@ -4,12 +4,9 @@ name: corrected
 description: "The paper's grid with the quirks of the released code switched off (docs/methods.md §8): 1,050 runs, full budgets."
 smoke: false
 quirk_set: corrected
-# The servo set of each group, as the servo calibration chose it (docs/methods.md §11.4): the
-# groups run on different physics, as the paper's own groups appear to have.
-servo:
-  CMA/CPG: legacy
-  CMA/MLP: early
-  PPO/MLP: legacy
+# The servo setting of every group: the study's one robot, the servo identification's outcome
+# (docs/methods.md §11.4; `cpgmlp calibration` prints it).
+servo: legacy
 rewards: [speed, gym, kernels]
 # docs/methods.md §6: 35 conditions per reward.
 conditions:

@@ -5,18 +5,9 @@ name: extended
 description: "The paper's grid (35 conditions) plus the conditions beyond it: sep-CMA-ES and VkD-CMA-ES on the 17 MLPs and c6, PPO on the 4 CPGs (40 conditions), x 3 rewards x 10 seeds, full budgets, every quirk of the released code on."
 smoke: false
 quirk_set: paper
-# The servo set of each group, as the servo calibration chose it (docs/methods.md §11.4): the
-# groups run on different physics, as the paper's own groups appear to have; a group beyond the
-# paper runs on the set of the paper's CMA-ES group with its controller.
-servo:
-  CMA/CPG: legacy
-  CMA/MLP: early
-  PPO/MLP: legacy
-  sepCMA/CPG: legacy
-  sepCMA/MLP: early
-  VkD/CPG: legacy
-  VkD/MLP: early
-  PPO/CPG: legacy
+# The servo setting of every group: the study's one robot, the servo identification's outcome
+# (docs/methods.md §11.4; `cpgmlp calibration` prints it).
+servo: legacy
 rewards: [speed, gym, kernels]
 # docs/methods.md §6: 35 conditions per reward.
 conditions:

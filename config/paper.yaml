@@ -4,12 +4,9 @@ name: paper
 description: "The paper's grid: 35 conditions x 3 rewards x 10 seeds = 1,050 runs, full budgets, every quirk of the released code on (docs/methods.md §8)."
 smoke: false
 quirk_set: paper
-# The servo set of each group, as the servo calibration chose it (docs/methods.md §11.4): the
-# groups run on different physics, as the paper's own groups appear to have.
-servo:
-  CMA/CPG: legacy
-  CMA/MLP: early
-  PPO/MLP: legacy
+# The servo setting of every group: the study's one robot, the servo identification's outcome
+# (docs/methods.md §11.4; `cpgmlp calibration` prints it).
+servo: legacy
 rewards: [speed, gym, kernels]
 # docs/methods.md §6: 35 conditions per reward.
 conditions:

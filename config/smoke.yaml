@@ -4,18 +4,9 @@ name: smoke
 description: "Every rule on tiny budgets: 8 conditions covering each group and sub-group (CC, CM0, CM1, CM2, PM0, PM1, PM2), 3 rewards, 2 seeds (48 runs), plus one condition of each group beyond the paper on R_s (10 runs), 2-3 CMA-ES generations, one PPO rollout."
 smoke: true
 quirk_set: paper
-# The servo set of each group, as the servo calibration chose it (docs/methods.md §11.4): the
-# groups run on different physics, as the paper's own groups appear to have; a group beyond the
-# paper runs on the set of the paper's CMA-ES group with its controller.
-servo:
-  CMA/CPG: legacy
-  CMA/MLP: early
-  PPO/MLP: legacy
-  sepCMA/CPG: legacy
-  sepCMA/MLP: early
-  VkD/CPG: legacy
-  VkD/MLP: early
-  PPO/CPG: legacy
+# The servo setting of every group: the study's one robot, the servo identification's outcome
+# (docs/methods.md §11.4; `cpgmlp calibration` prints it).
+servo: legacy
 rewards: [speed, gym, kernels]
 conditions:
   # The paper's groups on every reward: 8 conditions covering each group and sub-group.

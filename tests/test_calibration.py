@@ -1,94 +1,110 @@
-"""The servo calibration rule on hand-made run tables."""
+"""The servo identification rule (docs/methods.md §11) on hand-made run tables."""
 
 import math
 
+import numpy as np
 import pandas as pd
 import pytest
+from scipy import stats
 
 from cpgmlp.analysis.calibration import (
+    MEDIAN_VARIANCE,
     calibration_cells,
-    decide,
-    off_cells,
-    scores,
-    servo_per_group,
+    cell_tests,
+    identification,
+    paper_cells,
+    pooled_log_spread,
 )
 
 PAPER = {("speed", "cma-cpg-6"): 0.63, ("gym", "cma-cpg-4"): 117.34,
          ("kernels", "cma-cpg-6"): 11.22, ("speed", "cma-mlp-2-8"): 0.90,
          ("gym", "cma-mlp-0-0"): 80.78}
+SPREAD = {1: 0.9, 2: 1.0, 3: 1.1}
 
 
-def runs(servo: str, factors: dict[int, float]) -> list[dict]:
-    """Runs of the five champion cells whose trained-on metric is the paper's times the seed's
+def runs(servo: str, factors: dict[int, float], cells=PAPER, flags: str = "") -> list[dict]:
+    """Runs of the champion ``cells`` whose trained-on metric is the paper's times the seed's
     factor (other metrics 0)."""
     rows = []
     for (reward, condition), value in PAPER.items():
+        if (reward, condition) not in cells:
+            continue
         trainer, arch = condition.split("-", 1)
         group = "CMA/CPG" if arch.startswith("cpg") else "CMA/MLP"
         for seed, factor in factors.items():
             row = {"servo": servo, "reward": reward, "trainer": trainer, "arch": arch,
-                   "group": group, "seed": seed, "speed": 0.0, "gym": 0.0, "kernels": 0.0}
+                   "group": group, "seed": seed, "speed": 0.0, "gym": 0.0, "kernels": 0.0,
+                   "flags": flags}
             row[reward] = value * factor
             rows.append(row)
     return rows
 
 
-def test_cells_are_the_papers_champions_and_the_free_cross_cells():
+def only(group: str) -> dict:
+    return {key: value for key, value in PAPER.items()
+            if (key[1].split("-")[1] == "cpg") == (group == "CMA/CPG")}
+
+
+def test_only_the_five_trained_cells_are_evidence_not_the_cross_cells():
     cells = calibration_cells(pd.DataFrame(runs("legacy", {1: 1.0})))
-    named = set(zip(cells["group"], cells["column"], strict=True))
-    assert named == {("CMA/CPG", c) for c in ("R_s", "R_g", "R_k", "Rs/Rg", "Rs/Rk", "Rg/Rs",
-                                               "Rg/Rk")} | {("CMA/MLP", c) for c in
-                                                            ("R_s", "R_g", "Rs/Rg")}
-    own = cells[cells["table"] == "summary"]
-    assert (own["log_ratio"] == 0).all()
-    # The cross cells read the metric the runs did not train on: 0 here, infinitely far.
-    assert (cells[cells["table"] == "cross"]["log_ratio"] == math.inf).all()
+    assert set(zip(cells["group"], cells["column"], strict=True)) == set(paper_cells())
+    assert len(paper_cells()) == 5
+    assert (cells["values"].map(len) == 1).all()
 
 
-def test_the_lower_score_wins_unless_the_seed_spreads_overlap():
-    table = pd.DataFrame(runs("legacy", {1: 0.8, 2: 0.7}) + runs("early", {1: 0.95, 2: 1.05}))
-    cells = calibration_cells(table)
-    summary = scores(cells[cells["table"] == "summary"])
-    decision = decide(summary)
-    assert decision.chosen == "early" and "closer" in decision.reason
-    legacy = summary.set_index(["servo", "family"]).loc[("legacy", "all")]
-    assert legacy["score"] == pytest.approx(abs(math.log(0.75)))
-    assert legacy["within_factor"] == 0  # 0.75 of the paper is 1/1.33: farther than 1.3
-    assert summary.set_index(["servo", "family"]).loc[("early", "all"), "within_factor"] == 5
-    overlapping = pd.DataFrame(runs("legacy", {1: 0.9, 2: 1.3}) + runs("early", {1: 1.0, 2: 1.2}))
-    cells = calibration_cells(overlapping)
-    decision = decide(scores(cells[cells["table"] == "summary"]))
-    assert decision.chosen == "legacy" and "seed spread" in decision.reason
+def test_the_signed_log_ratio_keeps_its_sign_and_its_error_counts_the_papers_median():
+    table = pd.DataFrame(runs("legacy", {1: 0.5 * 0.9, 2: 0.5 * 1.1})
+                         + runs("early", {1: 2 * 0.9, 2: 2 * 1.1}))
+    tested = cell_tests(calibration_cells(table)).set_index(["servo", "column", "group"])
+    below = tested.loc[("legacy", "R_s", "CMA/CPG")]
+    above = tested.loc[("early", "R_s", "CMA/CPG")]
+    assert below["log_ratio"] < 0 < above["log_ratio"]
+    assert below["log_ratio"] == pytest.approx(math.log(0.5) + np.log([0.9, 1.1]).mean())
+    sigma, df = pooled_log_spread(calibration_cells(table))
+    assert df == 10  # 10 (setting, cell) pairs of 2 seeds
+    assert sigma == pytest.approx(np.std(np.log([0.9, 1.1]), ddof=1))
+    assert below["se"] == pytest.approx(sigma * math.sqrt(1 / 2 + MEDIAN_VARIANCE / 10))
+    assert below["p"] == pytest.approx(2 * stats.t.sf(abs(below["t"]), df))
+    assert below["level"] == pytest.approx(0.05 / 10)  # Bonferroni over settings x cells
 
 
-def test_off_cells_name_the_factor():
-    cells = calibration_cells(pd.DataFrame(runs("early", {1: 2.0})))
-    far = off_cells(cells[cells["table"] == "summary"], "early")
-    assert len(far) == 5 and far["factor"].tolist() == pytest.approx([2.0] * 5)
+def test_a_setting_within_the_noise_is_consistent_and_one_far_off_is_rejected():
+    table = pd.DataFrame(runs("legacy", SPREAD) + runs("early", {s: 3 * f for s, f in
+                                                                 SPREAD.items()}))
+    _, settings, outcome = identification(table)
+    verdicts = settings.set_index("servo")["verdict"]
+    assert verdicts["legacy"] == "consistent" and verdicts["early"] == "rejected"
+    assert outcome.status == "identified" and outcome.study_servo == "legacy"
 
 
-def test_candidates_are_compared_on_the_cells_both_have():
-    legacy = [row for row in runs("legacy", {1: 1.0}) if row["arch"] == "cpg-6"]
-    early = [row for row in runs("early", {1: 2.0})
-             if (row["reward"], row["arch"]) == ("speed", "cpg-6")]
-    cells = calibration_cells(pd.DataFrame(legacy + early))
-    table = scores(cells[cells["table"] == "summary"]).set_index(["servo", "family"])
-    assert table.loc[("legacy", "all"), "cells"] == 1 == table.loc[("early", "all"), "cells"]
-    assert table.loc[("early", "all"), "score"] == pytest.approx(math.log(2.0))
-    assert decide(scores(cells.iloc[:0])).chosen == "legacy"
+def test_a_flagged_champion_cannot_count_as_a_match():
+    table = pd.DataFrame(runs("early", SPREAD, cells=only("CMA/MLP"), flags="core-height")
+                         + runs("early", SPREAD, cells=only("CMA/CPG"))
+                         + runs("legacy", {s: 3 * f for s, f in SPREAD.items()}))
+    tested, settings, outcome = identification(table)
+    mlp = tested[(tested["servo"] == "early") & (tested["group"] == "CMA/MLP")]
+    assert set(mlp["verdict"]) == {"flagged"}
+    assert settings.set_index("servo").loc["early", "verdict"] == "rejected"
+    # Nothing fits both families: the study falls back to the most likely setting on the CPG
+    # cells among those with no flagged CPG champion: early, whose CPGs match the paper.
+    assert outcome.status == "no setting fits both families" and outcome.study_servo == "early"
 
 
-def test_each_group_gets_its_familys_set_and_beyond_groups_their_controllers():
-    # CPG cells: legacy exact, early off by 2; MLP cells: the reverse.
-    table = pd.DataFrame(
-        [row for row in runs("legacy", {1: 1.0, 2: 1.02}) if row["group"] == "CMA/CPG"]
-        + [row for row in runs("early", {1: 2.0, 2: 2.1}) if row["group"] == "CMA/CPG"]
-        + [row for row in runs("legacy", {1: 0.2, 2: 0.25}) if row["group"] == "CMA/MLP"]
-        + [row for row in runs("early", {1: 0.98, 2: 1.0}) if row["group"] == "CMA/MLP"])
-    cells = calibration_cells(table)
-    chosen = servo_per_group(scores(cells[cells["table"] == "summary"]))
-    assert chosen == {"CMA/CPG": "legacy", "CMA/MLP": "early", "PPO/MLP": "legacy",
-                      "sepCMA/CPG": "legacy", "sepCMA/MLP": "early", "VkD/CPG": "legacy",
-                      "VkD/MLP": "early", "PPO/CPG": "legacy"}
-    reason = decide(scores(cells), "PPO/MLP").reason
-    assert reason == "no PPO/MLP cell is run with both legacy and early: legacy stays"
+def test_a_value_that_is_not_positive_rejects_its_setting():
+    table = pd.DataFrame(runs("legacy", SPREAD) + runs("early", {1: -0.1, 2: 1.0, 3: 1.0}))
+    tested, settings, _ = identification(table)
+    assert "not positive" in set(tested[tested["servo"] == "early"]["verdict"])
+    assert settings.set_index("servo").loc["early", "verdict"] == "rejected"
+
+
+def test_several_consistent_settings_are_not_identified_and_unrun_cells_are_named():
+    both = pd.DataFrame(runs("legacy", SPREAD) + runs("early", {s: 1.05 * f for s, f in
+                                                                SPREAD.items()}))
+    _, _, outcome = identification(both)
+    assert outcome.status == "not identified" and "add seeds" in outcome.reason
+    partial = pd.DataFrame(runs("legacy", {s: 3 * f for s, f in SPREAD.items()})
+                           + runs("kp5-kv0.5-arm0.1", {1: 1.0}, cells=only("CMA/CPG")))
+    _, settings, outcome = identification(partial)
+    assert settings.set_index("servo").loc["kp5-kv0.5-arm0.1", "verdict"] == "incomplete"
+    assert outcome.status == "not identified" and "kp5-kv0.5-arm0.1" in outcome.reason
+    assert outcome.study_servo == "kp5-kv0.5-arm0.1"  # most likely on the CPG cells

@@ -18,7 +18,8 @@ def square_wave(frequency: float) -> np.ndarray:
 
 def checks_of(**changes):
     base = {"mujoco_warnings": {}, "max_penetration_m": 0.001, "max_self_contacts": 0,
-            "max_core_height_m": 0.08, "max_step_speed_m_s": 0.5, "mean_speed_m_s": 0.2,
+            "max_self_contact_pairs": 0, "max_core_height_m": 0.08, "max_step_speed_m_s": 0.5,
+            "mean_speed_m_s": 0.2, "timestep_retention": 0.9,
             "non_finite_terms": {"speed": 0, "gym": 0, "kernels": 0}}
     return {**base, **changes}
 
@@ -65,9 +66,37 @@ def test_mujoco_warnings_are_counted_and_flagged(tmp_path, monkeypatch):
     ({"max_step_speed_m_s": BOUNDS.step_speed_m_s * 1.01}, "step-speed"),
     ({"mean_speed_m_s": BOUNDS.mean_speed_m_s * 1.01}, "mean-speed"),
     ({"mean_speed_m_s": float("nan")}, "mean-speed"),
+    ({"max_self_contact_pairs": BOUNDS.self_contact_pairs + 1}, "self-contacts"),
+    ({"timestep_retention": BOUNDS.timestep_retention * 0.99}, "timestep"),
+    ({"timestep_retention": None}, None),  # too slow for a share to mean anything
     ({"non_finite_terms": {"speed": 0, "gym": 3, "kernels": 0}}, "non-finite"),
     ({"mujoco_warnings": {"badqacc": 2}}, "mujoco-badqacc"),
 ])
 def test_each_bound_raises_its_flag(change, flag):
     assert flags(checks_of()) == []
-    assert flags(checks_of(**change)) == [flag]
+    assert flags(checks_of(**change)) == ([flag] if flag else [])
+
+
+def test_the_finer_timestep_replays_keep_the_control_schedule_and_a_plain_gait_keeps_its_speed():
+    from cpgmlp.diagnostics import REFINEMENTS, refined_replays, timestep_retention
+    from cpgmlp.physics import control_substeps
+    from cpgmlp.rewards import episodic_all
+
+    model = build_model("legacy")
+    assert REFINEMENTS == (2, 4) and control_substeps(model) == 25
+    actions = np.sin(2 * np.pi * 1.0 * TIME[:, None] + np.linspace(0, np.pi, 8))
+    replays = refined_replays(actions, model)
+    assert model.opt.timestep == 0.002  # the model itself is not changed
+    assert set(replays) == {"dt/2", "dt/4"}
+    recorded = episodic_all(rollout(actions, SpiderSim(model)))
+    fine = model.__copy__()
+    fine.opt.timestep = 0.0005
+    assert control_substeps(fine) == 100
+    assert replays["dt/4"] == episodic_all(rollout(actions, SpiderSim(fine)))
+    assert replays["dt/4"] != recorded
+    retention = timestep_retention(recorded["speed"], replays)
+    if recorded["speed"] >= BOUNDS.retention_min_speed_m_s:
+        assert retention == min(r["speed"] for r in replays.values()) / recorded["speed"]
+    fine.opt.timestep = 0.003
+    with pytest.raises(ValueError, match="0.003"):
+        control_substeps(fine)

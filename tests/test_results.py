@@ -54,24 +54,19 @@ def test_a_champion_replayed_on_its_own_servo_set_scores_its_recorded_value():
     assert row["on early"] != row["on legacy"]
 
 
-def test_the_configs_run_each_group_on_the_set_the_calibration_chose():
+STUDIES = ("paper", "corrected", "results", "extended", "smoke")
+
+
+@pytest.mark.parametrize("name", STUDIES)
+def test_every_study_runs_all_its_groups_on_the_identifications_one_robot(name):
     import yaml
 
-    from cpgmlp import workflow as wf
-    from cpgmlp.analysis.calibration import (
-        calibration_cells,
-        load_calibration_runs,
-        scores,
-        servo_per_group,
-    )
+    from cpgmlp.analysis.calibration import identification, load_calibration_runs
 
-    cells = calibration_cells(load_calibration_runs(ROOT / "results" / "calibration"))
-    chosen = servo_per_group(scores(cells))
-    for name in ("paper", "corrected", "results", "extended", "smoke"):
-        config = yaml.safe_load((ROOT / "config" / f"{name}.yaml").read_text())
-        runs = wf.expand_runs(config["rewards"], config["conditions"], config["seeds"])
-        groups = {run.condition.group for run in runs}
-        assert config["servo"] == {group: chosen[group] for group in groups}, name
+    outcome = identification(load_calibration_runs(ROOT / "results" / "calibration"))[2]
+    config = yaml.safe_load((ROOT / "config" / f"{name}.yaml").read_text())
+    assert isinstance(config["servo"], str), f"{name}: a servo setting per group"
+    assert config["servo"] == outcome.study_servo, (name, outcome)
 
 
 def test_the_results_data_root_links_each_cma_condition_to_its_groups_calibration_runs():

@@ -176,7 +176,7 @@ def _check(args: argparse.Namespace) -> None:
             if args.reevaluate:
                 reevaluate(run)
                 checks = read_summary(run)["physics_checks"]
-            elif args.write and "physics_checks" not in record:
+            elif args.write:
                 checks = add_physics_checks(run)
             else:
                 policy = get(record["trainer"]).champion_policy(run, record["arch"])
@@ -195,20 +195,17 @@ def _calibration(args: argparse.Namespace) -> None:
 
     with _bad_input():
         runs = calibration.load_calibration_runs(args.root)
-    cells = calibration.calibration_cells(runs)
-    table = calibration.cell_table(cells, runs)
-    scored = calibration.scores(cells)
-    print(table.to_markdown(index=False, floatfmt=".3g"))
+    tested, settings, outcome = calibration.identification(runs)
+    print(calibration.cell_report(tested).to_markdown(index=False, floatfmt=".3g"))
     print()
-    print(scored.to_markdown(index=False, floatfmt=".3f"))
+    print(settings.to_markdown(index=False, floatfmt=".3g"))
     print()
-    for family in calibration.FAMILIES:
-        decision = calibration.decide(scored, family)
-        print(f"- {family}: {decision.chosen}. {decision.reason}.")
+    print(f"Outcome: {outcome.status}; the study's servo setting: {outcome.study_servo}. "
+          f"{outcome.reason[0].upper()}{outcome.reason[1:]}.")
     if args.transfer:
         print()
-        print("Each champion replayed on every servo set (median over seeds of the reward it was "
-              "trained on):")
+        print("Each champion replayed on every documented servo set (median over seeds of the "
+              "reward it was trained on):")
         print(calibration.transfer(runs).to_markdown(index=False, floatfmt=".3g"))
 
 
@@ -314,8 +311,9 @@ def _parser() -> argparse.ArgumentParser:
     check = commands.add_parser("check", help="physics checks of finished runs' champions")
     check.add_argument("run_dirs", nargs="+", type=Path, metavar="RUN_DIR")
     check.add_argument("--write", action="store_true",
-                       help="write the checks into summary.json where it has none (after "
-                            "checking that the champion replays to the recorded metrics)")
+                       help="write this version's checks into summary.json, replacing older "
+                            "ones (after checking that the champion replays to the recorded "
+                            "metrics)")
     check.add_argument("--reevaluate", action="store_true",
                        help="evaluate the champion again with this version and rewrite its final "
                             "episode, metrics and checks (the replaced metrics are kept)")
@@ -323,7 +321,8 @@ def _parser() -> argparse.ArgumentParser:
     check.set_defaults(run=_check)
 
     calibrate = commands.add_parser(
-        "calibration", help="the servo calibration: each set's runs beside the paper's cells")
+        "calibration", help="the servo identification: each setting's runs tested against the "
+                            "paper's cells, and its outcome")
     calibrate.add_argument("root", type=Path, nargs="?", default=Path("results/calibration"),
                            help="folder of <servo>/runs/... (default: results/calibration)")
     calibrate.add_argument("--transfer", action="store_true",

@@ -10,6 +10,7 @@ gait stays within (see ``docs/methods.md``, "Physics checks", for how they were 
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass
 from typing import Any
 
@@ -18,7 +19,7 @@ import numpy as np
 
 from cpgmlp.episode import CONTROL_PERIOD, EpisodeRecord
 from cpgmlp.physics import SpiderSim
-from cpgmlp.rewards import REWARDS, non_finite_terms
+from cpgmlp.rewards import REWARDS, episodic, episodic_all, non_finite_terms
 from cpgmlp.rollout import Controller, rollout
 
 WARNINGS = {int(getattr(mujoco.mjtWarning, name)): name.removeprefix("mjWARN_").lower()
@@ -38,9 +39,21 @@ class Bounds:
     """Fastest horizontal core speed over one control step (0.05 s)."""
     mean_speed_m_s: float
     """Net horizontal displacement over the episode's duration."""
+    self_contact_pairs: int
+    """Most pairs of robot geoms touching each other at one physics step."""
+    timestep_retention: float
+    """Smallest share of its R_s a champion keeps when replayed with a finer physics timestep
+    (:data:`REFINEMENTS`), for a champion that moves at least :attr:`retention_min_speed_m_s`."""
+    retention_min_speed_m_s: float
 
 
-BOUNDS = Bounds(penetration_m=0.04, core_height_m=0.3, step_speed_m_s=3.0, mean_speed_m_s=1.5)
+BOUNDS = Bounds(penetration_m=0.04, core_height_m=0.3, step_speed_m_s=3.0, mean_speed_m_s=1.5,
+                self_contact_pairs=52, timestep_retention=0.5, retention_min_speed_m_s=0.1)
+"""docs/methods.md §10 derives each bound from the robot's geometry and servos."""
+
+REFINEMENTS = (2, 4)
+"""The champion's episode is replayed with the physics timestep divided by each of these, on
+the same 20 Hz control schedule (50 and 100 physics steps per control step)."""
 
 
 class _Inspector:
@@ -52,6 +65,7 @@ class _Inspector:
         self.robot_geom = model.geom_bodyid != model.body("floor").id
         self.penetration = 0.0
         self.self_contacts = 0
+        self.self_contact_pairs = 0
         self.core_height = -np.inf
 
     def __call__(self, data: mujoco.MjData) -> None:
@@ -63,16 +77,21 @@ class _Inspector:
         self.penetration = max(self.penetration, float(-contacts.dist[:ncon].min()))
         geoms = contacts.geom[:ncon]
         mutual = self.robot_geom[geoms[:, 0]] & self.robot_geom[geoms[:, 1]]
-        self.self_contacts = max(self.self_contacts, int(mutual.sum()))
+        count = int(mutual.sum())
+        if count:
+            self.self_contacts = max(self.self_contacts, count)
+            pairs = len(np.unique(np.sort(geoms[mutual], axis=1), axis=0))
+            self.self_contact_pairs = max(self.self_contact_pairs, pairs)
 
 
 def inspect(policy: Controller | np.ndarray,
             sim: SpiderSim) -> tuple[EpisodeRecord, dict[str, Any]]:
     """Replay one episode of ``policy`` (as :func:`cpgmlp.rollout.rollout`, bit for bit) and
     return its record with its physics checks: MuJoCo's warnings by kind, the deepest
-    penetration, the most simultaneous contacts between robot geoms, the core's highest point,
-    its fastest and mean horizontal speed, the non-finite reward terms per reward, and the
-    :func:`flags` these raise."""
+    penetration, the most simultaneous contacts (points and geom pairs) between robot geoms,
+    the core's highest point, its fastest and mean horizontal speed, the non-finite reward
+    terms per reward, the episode's metrics replayed with finer timesteps
+    (:func:`refined_replays`) and the :func:`flags` these raise."""
     inspector = _Inspector(sim)
     record = rollout(policy, sim, each_substep=inspector)
     horizontal = np.asarray(record.core_pos, dtype=np.float64)[:, :2]
@@ -85,14 +104,40 @@ def inspect(policy: Controller | np.ndarray,
                             if sim.data.warning[index].number},
         "max_penetration_m": inspector.penetration,
         "max_self_contacts": inspector.self_contacts,
+        "max_self_contact_pairs": inspector.self_contact_pairs,
         "max_core_height_m": inspector.core_height,
         "max_step_speed_m_s": float(np.nanmax(step_speed)) if np.isfinite(step_speed).any()
         else float("nan"),
         "mean_speed_m_s": mean_speed,
         "non_finite_terms": {reward: non_finite_terms(reward, record) for reward in REWARDS},
+        "refined_timestep": refined_replays(policy, sim.model),
     }
+    checks["timestep_retention"] = timestep_retention(episodic("speed", record),
+                                                      checks["refined_timestep"])
     checks["flags"] = flags(checks)
     return record, checks
+
+
+def refined_replays(policy: Controller | np.ndarray,
+                    model: mujoco.MjModel) -> dict[str, dict[str, float]]:
+    """The metrics of ``policy``'s episode replayed with the physics timestep of ``model``
+    divided by each of :data:`REFINEMENTS`, on the same control schedule: ``{"dt/2": {speed,
+    gym, kernels}, "dt/4": ...}``. A gait keeps roughly its metrics; an exploit of the
+    integrator or of the contact model loses them."""
+    replays = {}
+    for factor in REFINEMENTS:
+        refined = copy.deepcopy(model)
+        refined.opt.timestep = model.opt.timestep / factor
+        replays[f"dt/{factor}"] = episodic_all(rollout(policy, SpiderSim(refined)))
+    return replays
+
+
+def timestep_retention(speed: float, replays: dict[str, dict[str, float]]) -> float | None:
+    """The smallest share of ``speed`` (R_s) kept by the finer-timestep ``replays``; None for
+    an episode slower than :attr:`Bounds.retention_min_speed_m_s`, whose share means nothing."""
+    if not speed >= BOUNDS.retention_min_speed_m_s:
+        return None
+    return min(replay["speed"] for replay in replays.values()) / speed
 
 
 def flags(checks: dict[str, Any], bounds: Bounds = BOUNDS) -> list[str]:
@@ -106,6 +151,11 @@ def flags(checks: dict[str, Any], bounds: Bounds = BOUNDS) -> list[str]:
         value = checks[key]
         if not np.isfinite(value) or value > limit:
             raised.append(name)
+    if checks["max_self_contact_pairs"] > bounds.self_contact_pairs:
+        raised.append("self-contacts")
+    retention = checks["timestep_retention"]
+    if retention is not None and not retention >= bounds.timestep_retention:
+        raised.append("timestep")
     if any(checks["non_finite_terms"].values()):
         raised.append("non-finite")
     return raised

@@ -16,7 +16,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from cpgmlp.episode import FEET, NUM_HINGES, SUBSTEPS
+from cpgmlp.episode import CONTROL_PERIOD, FEET, NUM_HINGES
 from cpgmlp.robot import DEFAULT_SERVO, ServoLike, build_model, hinge_names
 
 ACTION_SCALE = math.pi / 2
@@ -37,6 +37,17 @@ def observation(hinge_angles: np.ndarray) -> np.ndarray:
     """The observation of hinge angles (radians): divided by pi/2, clipped to [-1, 1], float32
     (docs/methods.md §2); also of a population's ``(P, 8)`` angles."""
     return np.clip(hinge_angles / ACTION_SCALE, -1.0, 1.0).astype(np.float32)
+
+
+def control_substeps(model: mujoco.MjModel) -> int:
+    """Physics steps per control step: the 0.05 s control period over the model's timestep (25
+    at the study's 2 ms); ``ValueError`` naming a timestep that does not divide the period."""
+    timestep = float(model.opt.timestep)
+    substeps = round(CONTROL_PERIOD / timestep)
+    if substeps < 1 or not math.isclose(substeps * timestep, CONTROL_PERIOD, rel_tol=1e-9):
+        raise ValueError(f"timestep {timestep!r} does not divide the control period "
+                         f"{CONTROL_PERIOD!r} s")
+    return substeps
 
 
 @dataclass(frozen=True)
@@ -67,6 +78,8 @@ class SpiderSim:
         self.actuators = np.array([self.model.actuator(n).id for n in names])
         self.feet = np.array([self.model.site(f"foot_{leg}").id for leg in FEET])
         self.core = self.model.body("core").id
+        self.substeps = control_substeps(self.model)
+        """Physics steps per control step (25 at the study's timestep)."""
         # Views into MjData, resolved once.
         self._ctrl = self.data.ctrl
         self._qpos = self.data.qpos
@@ -96,17 +109,18 @@ class SpiderSim:
 
     def step(self, action: np.ndarray,
              each_substep: Callable[[mujoco.MjData], None] | None = None) -> None:
-        """Hold ``clip(action) * pi/2`` for 25 physics steps, then ``mj_rnePostConstraint``.
+        """Hold ``clip(action) * pi/2`` for one control period (25 physics steps at the study's
+        timestep, :attr:`substeps`), then ``mj_rnePostConstraint``.
 
         ``each_substep``, if given, is called with the data after every physics step (for
-        inspection only: the 25 single steps give the same state as one ``nstep=25`` call).
+        inspection only: the single steps give the same state as one ``nstep`` call).
         """
         clip_action(action, out=self.action)
         self._ctrl[self.actuators] = servo_targets(self.action)
         if each_substep is None:
-            mujoco.mj_step(self.model, self.data, nstep=SUBSTEPS)
+            mujoco.mj_step(self.model, self.data, nstep=self.substeps)
         else:
-            for _ in range(SUBSTEPS):
+            for _ in range(self.substeps):
                 mujoco.mj_step(self.model, self.data)
                 each_substep(self.data)
         mujoco.mj_rnePostConstraint(self.model, self.data)

@@ -9,6 +9,7 @@ from __future__ import annotations
 import os
 import platform
 from collections.abc import Mapping, Sequence
+from html import escape
 from importlib import metadata
 from pathlib import Path
 from typing import Any
@@ -17,7 +18,7 @@ import pandas as pd
 
 from cpgmlp import report, workflow
 from cpgmlp.analysis import paper_numbers
-from cpgmlp.analysis.labels import GROUPS, display_label, present
+from cpgmlp.analysis.labels import display_label, present
 from cpgmlp.analysis.stats import TEST_METHOD
 from cpgmlp.quirks import DESCRIPTIONS, NOT_REPLICATED, QUIRKS
 from cpgmlp.quirks import quirk_set as named_quirk_set
@@ -84,10 +85,10 @@ def mixed_physics(servo: workflow.ServoSetting) -> str:
     if len(workflow.servo_sets(servo)) < 2:
         return ""
     return ('<p style="background:#ffd;padding:0.5em"><b>Mixed physics.</b> The groups of this '
-            f"report ran on different servo sets ({workflow.servo_text(servo)}), each group on "
-            "the servo calibration's choice for it (docs/methods.md §11.4). A comparison "
-            "between groups here compares controllers on different robots. Whether the paper's "
-            "groups did too is what the calibration section weighs.</p>")
+            f"report ran on different servo settings ({workflow.servo_text(servo)}): a "
+            "sensitivity config, not a study (docs/methods.md §11.4). A comparison between "
+            "groups here compares controllers on different robots, and no verdict of it "
+            "speaks for the paper's claims.</p>")
 
 
 def table1(table: pd.DataFrame) -> str:
@@ -231,35 +232,36 @@ def physics_checks(runs: pd.DataFrame) -> str:
 
 
 def calibration(root: str | Path) -> str:
-    """The servo calibration: each set's runs on the paper's cells, the scores, the decisions."""
+    """The servo identification: each setting's runs tested on the paper's cells, the table of
+    settings and the outcome (docs/methods.md §11)."""
     from cpgmlp.analysis import calibration as rule
 
     runs = rule.load_calibration_runs(root)
-    cells = rule.calibration_cells(runs)
-    scored = rule.scores(cells)
-    per_group = workflow.servo_text(rule.servo_per_group(scored, GROUPS))
-    verdicts = "".join(f"<li><b>{d.family}</b>: {d.chosen}. {d.reason}.</li>"
-                       for d in (rule.decide(scored, family) for family in rule.FAMILIES))
+    tested, settings, outcome = rule.identification(runs)
     html = report.table_html(
-        rule.cell_table(cells, runs), "calibration",
-        "Servo calibration: our runs on the paper's champion cells of Table 2",
-        "CMA-ES at the paper's budget with each servo set (docs/methods.md §11); the cross cells "
-        "come from the same runs' final episodes. × paper: our median over the paper's. "
-        "Flagged runs: champions whose physics checks fail (docs/methods.md §10).")
+        rule.cell_report(tested), "calibration",
+        "Servo identification: each setting's runs on the paper's trained champion cells",
+        "CMA-ES at the paper's budget with each servo setting (docs/methods.md §11). × paper: "
+        "the geometric mean of our seeds over the paper's median; interval: its range at the "
+        "Bonferroni-corrected level, with our seeds' spread and the noise of the paper's "
+        "median of 10 seeds; p: two-sided t test of a ratio of 1; verdict: rejected below the "
+        "corrected level, flagged where a champion fails the physics checks (docs/methods.md "
+        "§10), which cannot count as a match. These cells are fitted here: they are not fresh "
+        "evidence that the study matches the paper.")
+    table = report.table_html(
+        settings, "servo_settings", "Servo identification: the verdict per setting",
+        "Per servo setting: its constants, the cells run, the verdict of each family's cells, "
+        "the log-likelihood of our runs under the paper's medians (per family and in all), and "
+        "whether every champion passes the physics checks (plausible).")
     transfer = report.table_html(
         rule.transfer(runs), "servo_transfer",
-        "Servo calibration: each champion replayed on every servo set",
-        "The final episode of each calibration champion replayed on each servo set: the median "
-        "over seeds of the reward it was trained on. A gait that scores only on the set it was "
-        "trained with is fitted to that physics (docs/methods.md §11.4).")
-    return (html + scored.to_html(index=False, border=0, float_format="{:.3f}".format)
-            + "<p>Score: median over the cells of |log(ours / paper)|; seed_min, seed_max: the "
-            "same over each seed's values; within_factor: cells within a factor "
-            f"{rule.FACTOR} of the paper.</p><ul>{verdicts}</ul>"
-            f"<p>Each paper group's set by this rule: {per_group}. A set kept because the "
-            "candidates are within each other's seed spread fits that group's cells no worse "
-            "than the other set: the rule keeps it by convention, not on evidence.</p>"
-            + transfer)
+        "Servo identification: each champion replayed on every documented servo set",
+        "The final episode of each calibration champion replayed on each documented set: the "
+        "median over seeds of the reward it was trained on. A gait that scores only on the "
+        "setting it was trained with is fitted to that physics (docs/methods.md §11.4).")
+    return (html + table + f"<p><b>Outcome: {escape(outcome.status)}.</b> "
+            f"{escape(outcome.reason[0].upper() + outcome.reason[1:])}. The study's one robot: "
+            f"servo setting <b>{escape(outcome.study_servo)}</b>.</p>" + transfer)
 
 
 def figures(folder: str | Path) -> str:

@@ -373,8 +373,9 @@ def replay(out: Path, servo: ServoLike | None = None) -> EpisodeRecord:
 
 def add_physics_checks(out: Path) -> dict[str, Any]:
     """Replay a finished run's champion, check that it gives the recorded metrics bit for bit,
-    and write its physics checks into ``summary.json`` (for runs made before the checks
-    existed). ``ValueError`` if the replay differs; the summary is then left untouched."""
+    and write this version's physics checks into ``summary.json`` (for runs made before the
+    checks, or some of them, existed). ``ValueError`` if the replay differs; the summary is
+    then left untouched."""
     out = Path(out)
     record = read_summary(out)
     checks = _inspect_champion(out, record["trainer"], record["arch"], recorded_servo(record),

@@ -1,180 +1,259 @@
-"""Which servo set reproduces the paper: our medians on the paper's champion cells of Table 2.
+"""Which robot produced the paper's numbers: the servo identification (docs/methods.md §11).
 
-The servo constants that produced the paper's data are not recorded (``docs/methods.md``, "Servo
-sets"). The calibration runs CMA-ES at the paper's budget on the paper's CMA champions (Table 2,
-left: ``c6`` on R_s, ``c4`` on R_g, ``c6`` on R_k, ``m2_8`` on R_s, ``m0_0`` on R_g) with each
-set; every run's final episode also fills the cross-performance cells (Table 2, right) whose
-champion is the same architecture trained on the same reward.
+The servo constants behind the paper's data are not recorded. The identification trains CMA-ES
+at the paper's budget on the paper's CMA champion cells of Table 2 (``c6`` on R_s, ``c4`` on R_g,
+``c6`` on R_k, ``m2_8`` on R_s, ``m0_0`` on R_g) with each candidate servo setting, and tests,
+per setting and cell, whether our runs are consistent with the paper's median. Only these five
+*trained* cells are evidence: the cross-performance cells of Table 2 are the same runs' other
+metrics, not independent observations.
 
-The rule, computed by :func:`decide`: a set's score is the median over the cells of
-``|log(our median / the paper's median)|`` (cells whose paper value is positive and that both
-candidates have; a cell of ours that is not positive counts as infinitely far). The set with the
-lowest score becomes the default, unless the two candidates' per-seed scores overlap (they are
-within each other's seed spread): then ``legacy`` stays. A set is close on a cell when it is
-within a factor of :data:`FACTOR` of the paper's value.
+The rule (:func:`identify`), per setting and cell, on the log scale (every value of these cells
+is a positive speed or return):
+
+- ``d`` = mean over our seeds of ``log(value)`` minus ``log(paper median)``, the signed log ratio;
+- its standard error ``sigma * sqrt(1/n + (pi/2)/10)``: ``n`` of our seeds, plus the noise of the
+  paper's median of 10 seeds (the asymptotic variance of a median of 10 normal values); ``sigma``
+  is the seed-to-seed spread of ``log(value)``, pooled over every (setting, cell) with two or more
+  seeds (one spread for all, its degrees of freedom the pooled ones);
+- a two-sided t test of ``d = 0`` at the level 0.05 divided by the number of tests (settings x
+  cells, Bonferroni): a cell rejects the setting when ``p`` is below that level, when one of our
+  values is not positive, or when a champion of the cell fails the physics checks (an exploit of
+  the simulator cannot count as a match for the paper's value, docs/methods.md §10).
+
+A setting is *consistent* with the paper when it has run every cell and no cell rejects it,
+*rejected* when one does, *incomplete* otherwise; settings are compared by their log-likelihood
+``sum over cells of log t_df(d / se) - log(se)``. The outcome (:class:`Outcome`): one consistent
+setting is *identified*; several are *not identified* (more seeds are needed); none with cells
+still to run is *not identified* (those cells are needed); none at all means *no setting fits
+both families*. Until a setting is identified, the study runs on the fallback: among the
+settings with every CPG cell run and no flagged CPG champion, the most likely on the CPG cells.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from scipy import stats
 
-from cpgmlp.analysis.columns import CROSS_COLUMNS, SUMMARY_COLUMNS
-from cpgmlp.analysis.labels import ALL_GROUPS, GROUPS, paper_label
+from cpgmlp.analysis.columns import SUMMARY_COLUMNS
+from cpgmlp.analysis.labels import paper_label
 from cpgmlp.analysis.paper import paper_table2
-from cpgmlp.robot import SERVO_SETS
+from cpgmlp.robot import DEFAULT_SERVO, SERVO_SETS, servo_set
 
-FACTOR = 1.3
-"""A set is close to the paper on a cell within this factor of its value."""
-CANDIDATES = ("legacy", "early")
-"""The sets the rule chooses between (``optuna`` is run once, to confirm it is far off)."""
-KEEP = "legacy"
-"""The default kept when the candidates are within each other's seed spread."""
-FAMILIES = ("CMA/CPG", "CMA/MLP", "all")
-SCORE_COLUMNS = ("servo", "family", "score", "seed_min", "seed_max", "seeds", "cells",
-                 "within_factor")
+ALPHA = 0.05
+"""The family-wise level of the identification, Bonferroni-corrected over its tests."""
+PAPER_SEEDS = 10
+"""Seeds behind each of the paper's medians."""
+MEDIAN_VARIANCE = math.pi / 2
+"""Asymptotic variance of a sample median of normal values, in units of ``sigma^2 / n``."""
+FAMILIES = ("CMA/CPG", "CMA/MLP")
 
-_COLUMNS = {column.name: column for column in (*SUMMARY_COLUMNS, *CROSS_COLUMNS)
+_TRAINED = {column.name: column for column in SUMMARY_COLUMNS
             if not column.metric.startswith("impact_")}
 
 
 def calibration_cells(runs: pd.DataFrame) -> pd.DataFrame:
-    """One row per (servo set, Table 2 cell) that ``runs`` fill: the paper's champion cell of a
-    CMA group whose architecture was trained on the cell's reward.
+    """One row per (servo setting, trained Table 2 cell) that ``runs`` fill: a paper champion
+    cell of a CMA group (R_s, R_g or R_k of its champion architecture, trained on that reward).
 
-    Columns: ``servo, table, group, column, arch`` (paper label), ``trained_on, metric, paper``
-    (its value), ``n``, ``seeds`` and ``values`` (ours, per seed), ``median`` and ``log_ratio``
-    (``log(median / paper)``; infinite where either is not positive).
+    Columns: ``servo, group, column, arch`` (paper label), ``trained_on, paper`` (its median),
+    ``n``, ``seeds``, ``values`` (ours, per seed), ``median``, ``flagged`` (runs whose physics
+    checks fail) and ``logs`` (per-seed ``log(value)``, ``-inf`` where not positive).
     """
     paper = paper_table2()
     labels = runs["arch"].map(paper_label)
+    flagged = runs["flags"].fillna("").ne("") if "flags" in runs else pd.Series(False, runs.index)
     rows = []
-    for servo in sorted(runs["servo"].unique(), key=_servo_order):
+    for servo in sorted(runs["servo"].unique(), key=setting_order):
         for cell in paper.itertuples(index=False):
-            column = _COLUMNS.get(cell.column)
-            if column is None or not cell.group.startswith("CMA/"):
+            column = _TRAINED.get(cell.column)
+            if column is None or cell.table != "summary" or not cell.group.startswith("CMA/"):
                 continue
-            chosen = runs[(runs["servo"] == servo) & (runs["reward"] == column.trained_on)
-                          & (runs["group"] == cell.group) & (labels == cell.arch)]
-            if chosen.empty:
+            chosen = ((runs["servo"] == servo) & (runs["reward"] == column.trained_on)
+                      & (runs["group"] == cell.group) & (labels == cell.arch))
+            if not chosen.any():
                 continue
-            chosen = chosen.sort_values("seed")
-            values = chosen[column.metric].to_numpy(dtype=float)
-            median = float(np.median(values))
+            order = runs[chosen].sort_values("seed").index
+            values = runs.loc[order, column.metric].to_numpy(dtype=float)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                logs = np.where(values > 0, np.log(np.where(values > 0, values, 1.0)), -np.inf)
             rows.append({
-                "servo": servo, "table": cell.table, "group": cell.group, "column": cell.column,
-                "arch": cell.arch, "trained_on": column.trained_on, "metric": column.metric,
-                "paper": float(cell.value), "n": len(values),
-                "seeds": chosen["seed"].astype(int).tolist(), "values": values.tolist(),
-                "median": median, "log_ratio": _log_ratio(median, float(cell.value)),
+                "servo": servo, "group": cell.group, "column": cell.column, "arch": cell.arch,
+                "trained_on": column.trained_on, "paper": float(cell.value), "n": len(values),
+                "seeds": runs.loc[order, "seed"].astype(int).tolist(),
+                "values": values.tolist(), "median": float(np.median(values)),
+                "flagged": int(flagged[order].sum()), "logs": logs.tolist(),
             })
     return pd.DataFrame(rows)
 
 
-def _servo_order(servo: str) -> tuple[int, str]:
-    order = (*CANDIDATES, "optuna")
-    return (order.index(servo) if servo in order else len(order), servo)
+def setting_order(setting: str) -> tuple[int, float, float, float, str]:
+    """Documented sets first (``legacy``, ``early``, ``optuna``), then the others by constants."""
+    named = ("legacy", "early", "optuna")
+    if setting in named:
+        return (named.index(setting), 0.0, 0.0, 0.0, setting)
+    constants = servo_set(setting)
+    return (len(named), constants.kp, constants.kv, constants.armature, setting)
 
 
-def _log_ratio(ours: float, paper: float) -> float:
-    if paper <= 0:
-        return math.nan
-    return math.log(ours / paper) if ours > 0 else math.inf
+def pooled_log_spread(cells: pd.DataFrame) -> tuple[float, int]:
+    """The seed-to-seed standard deviation of ``log(value)`` pooled over every (setting, cell)
+    with two or more seeds, all positive, and its degrees of freedom (``nan, 0`` if none)."""
+    squares, df = 0.0, 0
+    for logs in cells["logs"] if len(cells) else []:
+        logs = np.asarray(logs)
+        if len(logs) >= 2 and np.isfinite(logs).all():
+            squares += float(((logs - logs.mean()) ** 2).sum())
+            df += len(logs) - 1
+    return (math.sqrt(squares / df), df) if df else (math.nan, 0)
 
 
-def _score(log_ratios: Sequence[float]) -> float:
-    distances = [abs(value) for value in log_ratios if not math.isnan(value)]
-    return float(np.median(distances)) if distances else math.nan
-
-
-def scores(cells: pd.DataFrame) -> pd.DataFrame:
-    """Per servo set and family (CMA/CPG cells, CMA/MLP cells, all): the score, its range over
-    seeds (each seed's score over the cells it has), the cells scored and how many of them are
-    within :data:`FACTOR` of the paper. The candidates are scored on the cells they all have,
-    so that they are compared on the same cells."""
-    keys = ["group", "column"]
-    candidates = cells[cells["servo"].isin(CANDIDATES)]
-    present = candidates["servo"].nunique()
-    shared = candidates.groupby(keys)["servo"].nunique()
-    shared = set(shared[shared == present].index)
-    in_shared = [tuple(key) in shared for key in cells[keys].itertuples(index=False)]
-    cells = cells[~cells["servo"].isin(CANDIDATES) | pd.Series(in_shared, index=cells.index)]
+def cell_tests(cells: pd.DataFrame, alpha: float = ALPHA) -> pd.DataFrame:
+    """``cells`` (:func:`calibration_cells`) with each cell's test: ``log_ratio`` (``d``),
+    ``se``, ``low``/``high`` (the ratio's interval ``exp(d -/+ t se)`` at the corrected level),
+    ``t``, ``p``, ``level`` (the corrected level), ``loglik`` and ``verdict``
+    (``consistent``, ``rejected``, ``not positive`` or ``flagged``)."""
+    sigma, df = pooled_log_spread(cells)
+    level = alpha / max(len(cells), 1)
+    quantile = stats.t.ppf(1 - level / 2, df) if df else math.nan
     rows = []
-    for servo, by_servo in cells.groupby("servo", sort=False):
-        for family in FAMILIES:
-            chosen = by_servo if family == "all" else by_servo[by_servo["group"] == family]
-            scored = chosen[chosen["paper"] > 0]
-            if scored.empty:
-                continue
-            per_seed = _per_seed_scores(scored)
-            close = int((scored["log_ratio"].abs() <= math.log(FACTOR)).sum())
-            rows.append({
-                "servo": servo, "family": family, "score": _score(scored["log_ratio"]),
-                "seed_min": min(per_seed.values()), "seed_max": max(per_seed.values()),
-                "seeds": len(per_seed), "cells": len(scored), "within_factor": close,
-            })
-    return pd.DataFrame(rows, columns=SCORE_COLUMNS)
-
-
-def _per_seed_scores(cells: pd.DataFrame) -> dict[int, float]:
-    by_seed: dict[int, list[float]] = {}
     for cell in cells.itertuples(index=False):
-        for seed, value in zip(cell.seeds, cell.values, strict=True):
-            by_seed.setdefault(seed, []).append(_log_ratio(value, cell.paper))
-    return {seed: _score(ratios) for seed, ratios in sorted(by_seed.items())}
+        logs = np.asarray(cell.logs)
+        se = sigma * math.sqrt(1 / cell.n + MEDIAN_VARIANCE / PAPER_SEEDS)
+        d = float(logs.mean()) - math.log(cell.paper)
+        if not np.isfinite(logs).all():
+            t, p, loglik, verdict = -math.inf, 0.0, -math.inf, "not positive"
+        else:
+            t = d / se
+            p = float(2 * stats.t.sf(abs(t), df)) if df else math.nan
+            loglik = float(stats.t.logpdf(t, df) - math.log(se)) if df else math.nan
+            verdict = "rejected" if p < level else "consistent"
+        if cell.flagged and verdict == "consistent":
+            verdict = "flagged"
+        rows.append({**cell._asdict(), "log_ratio": d, "se": se, "t": t, "p": p,
+                     "low": math.exp(d - quantile * se), "high": math.exp(d + quantile * se),
+                     "level": level, "loglik": loglik, "verdict": verdict})
+    return pd.DataFrame(rows)
+
+
+def paper_cells() -> list[tuple[str, str]]:
+    """The (group, column) cells the identification runs: the paper's CMA champions on R_s,
+    R_g and R_k, except CMA/MLP's R_k champion (m1_16), which the calibration configs do not
+    train."""
+    paper = paper_table2()
+    return [(row.group, row.column) for row in paper.itertuples(index=False)
+            if row.table == "summary" and row.group.startswith("CMA/") and row.column in _TRAINED
+            and (row.group, row.column) != ("CMA/MLP", "R_k")]
+
+
+def setting_table(tested: pd.DataFrame) -> pd.DataFrame:
+    """Per setting: its constants, cells run of :func:`paper_cells`, each family's verdict,
+    log-likelihoods (CPG cells, MLP cells, all) and the setting's verdict (``consistent``,
+    ``rejected`` or ``incomplete``)."""
+    wanted = paper_cells()
+    rows = []
+    for servo, chosen in tested.groupby("servo", sort=False):
+        constants = servo_set(servo)
+        row = {"servo": servo, "kp": constants.kp, "kv": constants.kv,
+               "armature": constants.armature, "cells": f"{len(chosen)} of {len(wanted)}"}
+        for family in FAMILIES:
+            own = chosen[chosen["group"] == family]
+            expected = sum(group == family for group, _ in wanted)
+            bad = own[own["verdict"] != "consistent"]
+            row[family] = ("rejected: " + ", ".join(f"{c} {v}" for c, v in
+                                                    zip(bad["column"], bad["verdict"],
+                                                        strict=True))
+                           if len(bad) else "consistent" if len(own) == expected
+                           else "not run" if own.empty
+                           else f"incomplete ({len(own)} of {expected} cells)")
+            row[f"loglik {family}"] = float(own["loglik"].sum()) if len(own) else math.nan
+        row["CMA/CPG cells run"] = int((chosen["group"] == "CMA/CPG").sum())
+        row["loglik"] = float(chosen["loglik"].sum())
+        rejected = (chosen["verdict"] != "consistent").any()
+        row["verdict"] = ("rejected" if rejected else
+                          "consistent" if len(chosen) == len(wanted) else "incomplete")
+        row["plausible"] = bool(chosen["flagged"].sum() == 0)
+        row["CMA/CPG plausible"] = bool(chosen[chosen["group"] == "CMA/CPG"]["flagged"].sum() == 0)
+        rows.append(row)
+    return pd.DataFrame(rows)
 
 
 @dataclass(frozen=True)
-class Decision:
-    """The outcome of the rule for one family of cells."""
+class Outcome:
+    """The identification's outcome and the one servo setting the study then runs on."""
 
-    family: str
-    chosen: str
+    status: str
+    """``identified``, ``not identified`` or ``no setting fits both families``."""
+    study_servo: str
     reason: str
 
 
-def decide(table: pd.DataFrame, family: str = "all") -> Decision:
-    """Apply the rule (see the module docstring) to the candidates' scores of ``family``."""
-    rows = table[(table["family"] == family) & table["servo"].isin(CANDIDATES)].set_index("servo")
-    missing = [servo for servo in CANDIDATES if servo not in rows.index]
-    if missing:
-        return Decision(family, KEEP, f"no {family} cell is run with both "
-                                      f"{' and '.join(CANDIDATES)}: {KEEP} stays")
-    best, other = sorted(CANDIDATES, key=lambda servo: rows.loc[servo, "score"])
-    a, b = rows.loc[best], rows.loc[other]
-    text = (f"{best} scores {a['score']:.3f} (seeds {a['seed_min']:.3f}–{a['seed_max']:.3f}, "
-            f"{a['seeds']} seed(s)), {other} {b['score']:.3f} ({b['seed_min']:.3f}–"
-            f"{b['seed_max']:.3f})")
-    if a["seed_min"] <= b["seed_max"] and b["seed_min"] <= a["seed_max"]:
-        return Decision(family, KEEP, f"{text}: within each other's seed spread, so {KEEP} stays")
-    return Decision(family, best, f"{text}: {best} is closer to the paper")
+def identify(settings: pd.DataFrame) -> Outcome:
+    """The outcome of the rule (see the module docstring) from :func:`setting_table`."""
+    consistent = settings[settings["verdict"] == "consistent"]
+    incomplete = settings[settings["verdict"] == "incomplete"]
+    if len(consistent) == 1:
+        name = consistent["servo"].iloc[0]
+        return Outcome("identified", name, f"{name} is the one setting consistent with the "
+                                           "paper on every cell")
+    if len(consistent) > 1:
+        best = consistent.sort_values("loglik", ascending=False)["servo"].iloc[0]
+        return Outcome("not identified", best,
+                       f"{len(consistent)} settings are consistent with the paper "
+                       f"({', '.join(consistent['servo'])}): add seeds to them; the study "
+                       f"runs on the most likely, {best}")
+    fallback = _fallback(settings)
+    if len(incomplete):
+        return Outcome("not identified", fallback,
+                       f"no setting that has run every cell is consistent with the paper; "
+                       f"{', '.join(incomplete['servo'])} are not rejected yet and need their "
+                       f"missing cells; until then the study runs on {fallback}, the most "
+                       "likely on the CPG cells among the settings with no flagged CPG champion")
+    return Outcome("no setting fits both families", fallback,
+                   f"every setting is rejected by a cell; the study runs on {fallback}, the "
+                   "most likely on the CPG cells among the settings with no flagged CPG champion")
 
 
-def servo_per_group(table: pd.DataFrame,
-                    groups: Sequence[str] = ALL_GROUPS) -> dict[str, str]:
-    """The rule's servo set for each of ``groups`` from the scores ``table``: a paper group's
-    from its own cells (:func:`decide`; PPO/MLP has none, so ``legacy`` stays), a group beyond
-    the paper the set of the paper's CMA-ES group with its controller (CPG or MLP)."""
-    own = {group: decide(table, group).chosen for group in GROUPS}
-    return {group: own.get(group) or own[f"CMA/{group.split('/')[1]}"] for group in groups}
+def _fallback(settings: pd.DataFrame) -> str:
+    """Among the settings with every CPG cell run and no flagged CPG champion, the most likely
+    on the CPG cells; the package's default setting if there is none."""
+    expected = sum(group == "CMA/CPG" for group, _ in paper_cells())
+    candidates = settings[(settings["CMA/CPG cells run"] == expected)
+                          & settings["CMA/CPG plausible"]]
+    if candidates.empty:
+        return DEFAULT_SERVO
+    return str(candidates.sort_values("loglik CMA/CPG", ascending=False)["servo"].iloc[0])
 
 
-def off_cells(cells: pd.DataFrame, servo: str) -> pd.DataFrame:
-    """The cells of ``servo`` farther than :data:`FACTOR` from the paper, with the factor."""
-    chosen = cells[(cells["servo"] == servo) & (cells["paper"] > 0)]
-    far = chosen[chosen["log_ratio"].abs() > math.log(FACTOR)]
-    return far.assign(factor=np.exp(far["log_ratio"]))[
-        ["group", "column", "arch", "paper", "median", "factor"]]
+def identification(runs: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame, Outcome]:
+    """The per-cell tests, the per-setting table and the outcome of the calibration ``runs``."""
+    tested = cell_tests(calibration_cells(runs))
+    settings = setting_table(tested)
+    return tested, settings, identify(settings)
+
+
+def cell_report(tested: pd.DataFrame) -> pd.DataFrame:
+    """The per-cell tests as the report and ``cpgmlp calibration`` print them."""
+    return pd.DataFrame({
+        "servo": tested["servo"], "group": tested["group"], "column": tested["column"],
+        "arch": tested["arch"], "paper": tested["paper"], "n": tested["n"],
+        "ours (per seed)": [", ".join(f"{v:.3g}" for v in values) for values in tested["values"]],
+        "median": tested["median"], "× paper": np.exp(tested["log_ratio"]),
+        "interval": [f"{low:.2f}–{high:.2f}" for low, high in
+                     zip(tested["low"], tested["high"], strict=True)],
+        "p": tested["p"], "flagged runs": [f"{f} of {n}" for f, n in
+                                           zip(tested["flagged"], tested["n"], strict=True)],
+        "verdict": tested["verdict"],
+    })
 
 
 def load_calibration_runs(root: str | Path) -> pd.DataFrame:
-    """The run table of every servo set's calibration runs under ``root``
-    (``<root>/<servo>/runs/...``), one row per finished run."""
+    """The run table of every servo setting's calibration runs under ``root``
+    (``<root>/<setting>/runs/...``), one row per finished run."""
     from cpgmlp.analysis.aggregate import collect_runs
     from cpgmlp.runs import SUMMARY
 
@@ -184,36 +263,16 @@ def load_calibration_runs(root: str | Path) -> pd.DataFrame:
     return collect_runs(folders)
 
 
-def cell_table(cells: pd.DataFrame, runs: pd.DataFrame | None = None) -> pd.DataFrame:
-    """Per cell, each set's per-seed values, median and ratio to the paper, for the report;
-    with ``runs``, also how many of the cell's runs raise a physics flag."""
-    rows = []
-    for cell in cells.itertuples(index=False):
-        row = {"group": cell.group, "column": cell.column, "arch": cell.arch,
-               "servo": cell.servo, "paper": cell.paper,
-               "ours (per seed)": ", ".join(f"{value:.3g}" for value in cell.values),
-               "median": cell.median,
-               "× paper": cell.median / cell.paper if cell.paper > 0 else math.nan}
-        if runs is not None:
-            chosen = runs[(runs["servo"] == cell.servo) & (runs["reward"] == cell.trained_on)
-                          & (runs["group"] == cell.group)
-                          & (runs["arch"].map(paper_label) == cell.arch)]
-            flagged = chosen["flags"].fillna("").ne("") & chosen["flags"].ne("unchecked")
-            row["flagged runs"] = f"{int(flagged.sum())} of {len(chosen)}"
-        rows.append(row)
-    return pd.DataFrame(rows)
+TRANSFER_SETS = tuple(sorted(SERVO_SETS, key=setting_order))
+"""Every documented servo set (:data:`cpgmlp.robot.SERVO_SETS`), in the identification's order:
+the sets each calibration champion is replayed on by :func:`transfer`."""
 
 
-TRANSFER_SETS = tuple(sorted(SERVO_SETS, key=_servo_order))
-"""Every servo set (:data:`cpgmlp.robot.SERVO_SETS`), in the calibration's order: the sets each
-calibration champion is replayed on by :func:`transfer`."""
-
-
-def transfer(runs: pd.DataFrame, servos: Sequence[str] = TRANSFER_SETS) -> pd.DataFrame:
-    """Each calibration champion's final episode replayed on every set of ``servos``: per
-    (servo set trained on, group, architecture, reward trained on), the median over seeds of
-    the trained reward's value on each set (column ``on <set>``). A gait that holds only on the
-    physics it was trained on points to that physics, not to the controller."""
+def transfer(runs: pd.DataFrame, servos: tuple[str, ...] = TRANSFER_SETS) -> pd.DataFrame:
+    """Each calibration champion's final episode replayed on every setting of ``servos``: per
+    (setting trained on, group, architecture, reward trained on), the median over seeds of
+    the trained reward's value on each setting (column ``on <setting>``). A gait that holds only
+    on the physics it was trained on points to that physics, not to the controller."""
     from cpgmlp.rewards import episodic
     from cpgmlp.runs import replay
 
@@ -227,7 +286,6 @@ def transfer(runs: pd.DataFrame, servos: Sequence[str] = TRANSFER_SETS) -> pd.Da
             row[f"on {other}"] = float(np.median(values))
         rows.append(row)
     table = pd.DataFrame(rows)
-    order = table["trained with"].map(_servo_order)
+    order = table["trained with"].map(setting_order)
     return table.assign(_order=order).sort_values(["_order", "group", "trained on"]).drop(
         columns="_order").reset_index(drop=True)
-
