@@ -263,7 +263,8 @@ def test_table2_has_both_halves_in_table2_csv_order() -> None:
         runs_of("CMA/MLP", "mlp-0-0", [70, 80], reward="gym", params=72),
     ))
     cells = table2(runs)
-    assert list(cells.columns) == ["table", "group", "column", "value", "arch", "n", "bold", "star"]
+    assert list(cells.columns) == ["table", "group", "column", "value", "arch", "n", "flagged",
+                                   "bold", "star"]
     # No run was trained on kernels: no R_k, I_k, Rs/Rk, Rg/Rk; its metric is read on the others.
     assert cells["column"].unique().tolist() == [
         "R_s", "R_g", "I_s", "I_g", "Rs/Rg", "Rg/Rs", "Rk/Rs", "Rk/Rg"]
@@ -276,6 +277,24 @@ def test_table2_has_both_halves_in_table2_csv_order() -> None:
     # Cross Rs/Rg: speed of the gym runs (all 0 here): a tie, both bold, never a star.
     assert cell.loc[("Rs/Rg", "CMA/CPG"), "bold"] and cell.loc[("Rs/Rg", "CMA/MLP"), "bold"]
     assert not cells.loc[cells["table"] == "cross", "star"].any()
+
+
+def test_table2_counts_flagged_runs_and_without_them_chooses_again() -> None:
+    from cpgmlp.analysis.aggregate import flagged
+    from cpgmlp.report import FLAG_MARK, side_by_side
+
+    exploit = runs_of("CMA/MLP", "mlp-1-1", [2.0, 2.2, 0.1])
+    for row in exploit[:2]:
+        row["flags"] = "timestep"
+    runs = add_impact(table(runs_of("CMA/CPG", "cpg-4", [0.5, 0.6, 0.7], params=30),
+                            runs_of("CMA/MLP", "mlp-0-0", [0.6, 0.8, 0.9], params=72), exploit))
+    cell = table2(runs).set_index(["column", "group"]).loc[("R_s", "CMA/MLP")]
+    assert (cell["arch"], cell["value"], cell["flagged"]) == ("mlp-1-1", 2.0, 2)
+    clean = table2(runs[~flagged(runs)]).set_index(["column", "group"]).loc[("R_s", "CMA/MLP")]
+    assert (clean["arch"], clean["value"], clean["flagged"]) == ("mlp-0-0", 0.8, 0)
+    frame = side_by_side(compare_with_paper(table2(runs)), "summary")
+    assert frame.loc[("CMA/MLP", "median"), ("R_s", "ours")].endswith(FLAG_MARK + "</b>")
+    assert frame.loc[("CMA/MLP", "n"), ("R_s", "ours")] == "3 (2 flagged)"
 
 
 def test_a_missing_impact_column_is_named() -> None:

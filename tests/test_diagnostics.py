@@ -98,5 +98,5 @@ def test_the_finer_timestep_replays_keep_the_control_schedule_and_a_plain_gait_k
     if recorded["speed"] >= BOUNDS.retention_min_speed_m_s:
         assert retention == min(r["speed"] for r in replays.values()) / recorded["speed"]
     fine.opt.timestep = 0.003
-    with pytest.raises(ValueError, match="0.003"):
+    with pytest.raises(ValueError, match=r"0\.003"):
         control_substeps(fine)

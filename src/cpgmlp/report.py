@@ -19,13 +19,14 @@ from typing import Any
 import pandas as pd
 
 from cpgmlp.analysis.aggregate import UNCHECKED
+from cpgmlp.analysis.aggregate import flagged as is_flagged
 from cpgmlp.analysis.labels import present
 from cpgmlp.gait_media import GAIT_MEDIA
 from cpgmlp.runs import default_budget
 from cpgmlp.workflow import PAPER_SEEDS, REPORT_FIGURES, REPORT_TABLES
 
 REPORT_SECTIONS = ("config", "claims", "table-1", "table-2-left", "table-2-right",
-                   "uncertainty", "beyond-paper", "baselines",
+                   "table-2-unflagged", "uncertainty", "beyond-paper", "baselines",
                    "table-tests",
                    "physics-checks",
                    "fig-robot", "fig-performance", "fig-impact", "fig-violins",
@@ -38,7 +39,7 @@ REPORT_SECTIONS = ("config", "claims", "table-1", "table-2-left", "table-2-right
 def physics_check_summary(runs: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Per group, how many runs' champions raise a physics flag (or were never checked), and
     the flagged runs themselves."""
-    flagged = runs["flags"].fillna("").ne("") & runs["flags"].ne(UNCHECKED)
+    flagged = is_flagged(runs)
     counts = runs.assign(flagged=flagged, unchecked=runs["flags"].eq(UNCHECKED)).groupby(
         "group", sort=False).agg(runs=("run", "size"), flagged=("flagged", "sum"),
                                  unchecked=("unchecked", "sum")).reset_index()
@@ -120,13 +121,18 @@ def report_title(config: Mapping[str, Any]) -> str:
 
 
 
+FLAG_MARK = "†"
+"""Marks a number whose runs include a champion flagged by the physics checks."""
+
+
 def side_by_side(comparison: pd.DataFrame, table: str, digits: int = 2) -> pd.DataFrame:
     """One half of Table 2 with each cell ours beside the paper's, for the report (HTML).
 
     ``comparison`` is :func:`cpgmlp.analysis.compare_with_paper`. Rows: per group ``median``,
     ``arch`` and ``n`` (our runs; the paper's 10 seeds); columns: per Table 2 column ``ours`` and
     ``paper``. A bold cell is ``<b>…</b>``, a starred median ends in ``*``, a cell we have no
-    run of says ``not run``.
+    run of says ``not run``, a median whose runs include physics-flagged ones ends in
+    :data:`FLAG_MARK` and its ``n`` says how many.
     """
     part = comparison[comparison["table"] == table]
     columns = list(dict.fromkeys(part["column"]))
@@ -136,7 +142,9 @@ def side_by_side(comparison: pd.DataFrame, table: str, digits: int = 2) -> pd.Da
     frame = pd.DataFrame("–", index=index, columns=header)
     for cell in part.itertuples():
         frame.loc[(cell.group, "n"), (cell.column, "paper")] = str(len(PAPER_SEEDS))
-        frame.loc[(cell.group, "n"), (cell.column, "ours")] = str(cell.n_ours)
+        frame.loc[(cell.group, "n"), (cell.column, "ours")] = (
+            f"{cell.n_ours} ({cell.flagged_ours} flagged)" if cell.flagged_ours
+            else str(cell.n_ours))
         if not cell.n_ours:
             frame.loc[(cell.group, "median"), (cell.column, "ours")] = "not run"
         for side in ("ours", "paper"):
@@ -145,8 +153,9 @@ def side_by_side(comparison: pd.DataFrame, table: str, digits: int = 2) -> pd.Da
                 continue
             bold = bool(getattr(cell, f"bold_{side}"))
             star = "*" if bool(getattr(cell, f"star_{side}")) else ""
+            mark = FLAG_MARK if side == "ours" and cell.flagged_ours else ""
             frame.loc[(cell.group, "median"), (cell.column, side)] = \
-                _bold(f"{value:.{digits}f}{star}", bold)
+                _bold(f"{value:.{digits}f}{star}{mark}", bold)
             frame.loc[(cell.group, "arch"), (cell.column, side)] = \
                 _bold(str(getattr(cell, f"arch_{side}")), bold)
     return frame

@@ -98,12 +98,15 @@ def table1(table: pd.DataFrame) -> str:
         "the PPO count includes the critic and the log-std. –: not trained with that trainer.")
 
 
-def table2(comparison: pd.DataFrame) -> str:
-    """Both halves of Table 2, ours beside the paper's."""
+def table2(comparison: pd.DataFrame, unflagged: pd.DataFrame) -> str:
+    """Both halves of Table 2, ours beside the paper's, and again without the runs whose
+    champions fail a physics check when there are any."""
     same = comparison.groupby("table")["same_arch"].agg(["sum", "size"])
     legend = ("Each cell: ours beside the paper's (median over seeds of the group's best "
               "architecture, and that architecture; n: its runs). Bold: the best group of the "
-              f"column; *: better than both other groups, {TEST_METHOD}, corrected p ≤ 0.05.")
+              f"column; *: better than both other groups, {TEST_METHOD}, corrected p ≤ 0.05; "
+              f"{report.FLAG_MARK}: the cell's runs include champions flagged by the physics "
+              "checks (docs/methods.md §10), counted beside n.")
     left = report.table_html(
         report.side_by_side(comparison, "summary"), "table-2-left",
         "Table 2, left: performance R and Parameter Impact I of the runs trained on each reward",
@@ -115,7 +118,17 @@ def table2(comparison: pd.DataFrame) -> str:
         "The paper's caption says the reverse; its numbers are this way. Bold: the highest "
         f'median of the column. Same architecture as the paper in {same.loc["cross", "sum"]} of '
         f'{same.loc["cross", "size"]} cells.', index=True, escape=False)
-    return left + right
+    flagged = int(comparison["flagged_ours"].sum())
+    if flagged:
+        caption = (f"Table 2 computed again without the {flagged} flagged run(s) of its cells "
+                   "(docs/methods.md §10): champions, medians, bold and stars re-chosen from "
+                   "the remaining runs.")
+        halves = "".join(present(report.side_by_side(unflagged, table)).to_html(
+            escape=False, border=0, na_rep="–") for table in ("summary", "cross"))
+    else:
+        caption, halves = "No run of Table 2's cells is flagged: the table is the same.", ""
+    return (left + right + '<section id="table-2-unflagged"><h2>Table 2 without the '
+            f"physics-flagged runs</h2>{halves}<p>{caption}</p></section>")
 
 
 def claims(table: pd.DataFrame, seeds: int) -> str:
@@ -376,7 +389,7 @@ def page(config: Mapping[str, Any], config_files: Sequence[str], runs: pd.DataFr
     expected = workflow.expand_runs(config["rewards"], config["conditions"], config["seeds"])
     sections = [settings(config, config_files, runs, expected, root),
                 claims(table["claims"], len(config["seeds"])), table1(table["table1"]),
-                table2(table["paper_comparison"]),
+                table2(table["paper_comparison"], table["paper_comparison_unflagged"]),
                 uncertainty(table["uncertainty"], table["improvement"], table["held_out"]),
                 beyond_paper(table["beyond_paper"], expected),
                 baselines(table["baselines"]),

@@ -106,3 +106,10 @@ def physics_flags(record: dict[str, Any]) -> str:
     """The physics flags of a run's summary, joined by ``;`` ("" if none)."""
     checks = record.get("physics_checks")
     return UNCHECKED if checks is None else ";".join(checks["flags"])
+
+
+def flagged(runs: pd.DataFrame) -> pd.Series:
+    """Which runs of a run table have a champion that fails a physics check
+    (docs/methods.md §10); a run never checked is not counted as flagged."""
+    flags = runs["flags"].fillna("") if "flags" in runs else pd.Series("", index=runs.index)
+    return flags.ne("") & flags.ne(UNCHECKED)

@@ -39,6 +39,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
+from cpgmlp.analysis.aggregate import flagged as is_flagged
 from cpgmlp.analysis.columns import SUMMARY_COLUMNS
 from cpgmlp.analysis.labels import paper_label
 from cpgmlp.analysis.paper import paper_table2
@@ -66,7 +67,7 @@ def calibration_cells(runs: pd.DataFrame) -> pd.DataFrame:
     """
     paper = paper_table2()
     labels = runs["arch"].map(paper_label)
-    flagged = runs["flags"].fillna("").ne("") if "flags" in runs else pd.Series(False, runs.index)
+    flagged = is_flagged(runs)
     rows = []
     for servo in sorted(runs["servo"].unique(), key=setting_order):
         for cell in paper.itertuples(index=False):

@@ -30,16 +30,19 @@ def compare_with_paper(ours: pd.DataFrame, paper: pd.DataFrame | None = None) ->
 
     Columns: ``table, group, column``, then ``value, arch, bold, star`` suffixed ``_ours`` and
     ``_paper`` (our architecture as a paper label), ``n_ours`` (our runs of the cell's
-    architecture; 0 for a cell we lack, whose other values are NaN) and ``same_arch``.
+    architecture; 0 for a cell we lack, whose other values are NaN), ``flagged_ours`` (how many
+    of them fail a physics check) and ``same_arch``.
     """
     paper = paper_table2() if paper is None else paper
     ours = ours.assign(arch=ours["arch"].map(paper_label))
-    if "n" not in ours:
-        ours = ours.assign(n=pd.NA)
-    joined = paper.merge(ours.rename(columns={"n": "n_ours"}), on=KEYS, how="left",
-                         suffixes=("_paper", "_ours"))
+    for name in ("n", "flagged"):
+        if name not in ours:
+            ours = ours.assign(**{name: pd.NA})
+    joined = paper.merge(ours.rename(columns={"n": "n_ours", "flagged": "flagged_ours"}),
+                         on=KEYS, how="left", suffixes=("_paper", "_ours"))
     joined["n_ours"] = joined["n_ours"].fillna(0).astype(int)
+    joined["flagged_ours"] = joined["flagged_ours"].fillna(0).astype(int)
     joined["same_arch"] = joined["arch_ours"] == joined["arch_paper"]
     fields = [f"{name}_{side}" for side in ("ours", "paper")
               for name in ("value", "arch", "bold", "star")]
-    return joined[[*KEYS, *fields, "n_ours", "same_arch"]]
+    return joined[[*KEYS, *fields, "n_ours", "flagged_ours", "same_arch"]]

@@ -2,7 +2,8 @@
 
 One row per (table, group, column), as the paper's table2.csv: the champion architecture's median
 ``value``, its ``arch`` (project name), its number of runs ``n``, ``bold`` for the highest median of
-the column (every group tied at the top is bold) and ``star`` for a bold summary cell whose group is
+the column (every group tied at the top is bold), ``flagged`` (how many of its runs fail a physics
+check, docs/methods.md §10) and ``star`` for a bold summary cell whose group is
 significantly better than every other group present: corrected p ≤ 0.05 in each of its tests
 (docs/methods.md §7). The cross table has no stars, as in the paper.
 """
@@ -15,7 +16,7 @@ from cpgmlp.analysis.champions import champions
 from cpgmlp.analysis.columns import CROSS_COLUMNS, SUMMARY, SUMMARY_COLUMNS, Column
 from cpgmlp.analysis.significance import column_tests
 
-TABLE2_COLUMNS = ("table", "group", "column", "value", "arch", "n", "bold", "star")
+TABLE2_COLUMNS = ("table", "group", "column", "value", "arch", "n", "flagged", "bold", "star")
 ALPHA = 0.05
 """Corrected p at or below which a difference is significant."""
 
@@ -36,7 +37,9 @@ def column_cells(runs: pd.DataFrame, column: Column, method: str = "asymptotic")
 
 
 def table2(runs: pd.DataFrame, method: str = "asymptotic") -> pd.DataFrame:
-    """Both halves of Table 2 (``runs`` needs the columns of :func:`add_impact`)."""
+    """Both halves of Table 2 (``runs`` needs the columns of :func:`add_impact`). For Table 2
+    without the flagged runs, pass ``runs[~flagged(runs)]`` (:func:`cpgmlp.analysis.aggregate.
+    flagged`)."""
     columns = (*SUMMARY_COLUMNS, *CROSS_COLUMNS)
     return pd.concat([column_cells(runs, column, method) for column in columns],
                      ignore_index=True)
