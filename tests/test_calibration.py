@@ -71,7 +71,7 @@ def test_the_signed_log_ratio_keeps_its_sign_and_its_error_counts_the_papers_med
 def test_a_setting_within_the_noise_is_consistent_and_one_far_off_is_rejected():
     table = pd.DataFrame(runs("legacy", SPREAD) + runs("early", {s: 3 * f for s, f in
                                                                  SPREAD.items()}))
-    _, settings, outcome = identification(table)
+    _, settings, outcome = identification(table, screen=())
     verdicts = settings.set_index("servo")["verdict"]
     assert verdicts["legacy"] == "consistent" and verdicts["early"] == "rejected"
     assert outcome.status == "identified" and outcome.study_servo == "legacy"
@@ -81,7 +81,7 @@ def test_a_flagged_champion_cannot_count_as_a_match():
     table = pd.DataFrame(runs("early", SPREAD, cells=only("CMA/MLP"), flags="core-height")
                          + runs("early", SPREAD, cells=only("CMA/CPG"))
                          + runs("legacy", {s: 3 * f for s, f in SPREAD.items()}))
-    tested, settings, outcome = identification(table)
+    tested, settings, outcome = identification(table, screen=())
     mlp = tested[(tested["servo"] == "early") & (tested["group"] == "CMA/MLP")]
     assert set(mlp["verdict"]) == {"flagged"}
     assert settings.set_index("servo").loc["early", "verdict"] == "rejected"
@@ -92,7 +92,7 @@ def test_a_flagged_champion_cannot_count_as_a_match():
 
 def test_a_value_that_is_not_positive_rejects_its_setting():
     table = pd.DataFrame(runs("legacy", SPREAD) + runs("early", {1: -0.1, 2: 1.0, 3: 1.0}))
-    tested, settings, _ = identification(table)
+    tested, settings, _ = identification(table, screen=())
     assert "not positive" in set(tested[tested["servo"] == "early"]["verdict"])
     assert settings.set_index("servo").loc["early", "verdict"] == "rejected"
 
@@ -100,11 +100,25 @@ def test_a_value_that_is_not_positive_rejects_its_setting():
 def test_several_consistent_settings_are_not_identified_and_unrun_cells_are_named():
     both = pd.DataFrame(runs("legacy", SPREAD) + runs("early", {s: 1.05 * f for s, f in
                                                                 SPREAD.items()}))
-    _, _, outcome = identification(both)
+    _, _, outcome = identification(both, screen=())
     assert outcome.status == "not identified" and "add seeds" in outcome.reason
     partial = pd.DataFrame(runs("legacy", {s: 3 * f for s, f in SPREAD.items()})
                            + runs("kp5-kv0.5-arm0.1", {1: 1.0}, cells=only("CMA/CPG")))
-    _, settings, outcome = identification(partial)
+    _, settings, outcome = identification(partial, screen=())
     assert settings.set_index("servo").loc["kp5-kv0.5-arm0.1", "verdict"] == "incomplete"
     assert outcome.status == "not identified" and "kp5-kv0.5-arm0.1" in outcome.reason
     assert outcome.study_servo == "kp5-kv0.5-arm0.1"  # most likely on the CPG cells
+
+
+def test_every_corner_of_the_screen_is_listed_and_an_unrun_one_keeps_the_outcome_open():
+    from cpgmlp.analysis.calibration import SCREEN
+
+    assert len(SCREEN) == 8 and {"legacy", "early", "kp5-kv0.5-arm0.1"} <= set(SCREEN)
+    table = pd.DataFrame(runs("legacy", SPREAD) + runs("early", {s: 3 * f for s, f in
+                                                                 SPREAD.items()}))
+    _, settings, outcome = identification(table)
+    assert set(settings["servo"]) == set(SCREEN)
+    unrun = settings.set_index("servo").loc["kp5-kv0.5-arm0.1"]
+    assert (unrun["cells"], unrun["verdict"]) == ("0 of 5", "incomplete")
+    assert outcome.status == "not identified" and outcome.study_servo == "legacy"
+    assert "legacy is consistent" in outcome.reason and "kp5-kv0.5-arm0.1" in outcome.reason

@@ -43,7 +43,7 @@ from cpgmlp.analysis.aggregate import flagged as is_flagged
 from cpgmlp.analysis.columns import SUMMARY_COLUMNS
 from cpgmlp.analysis.labels import paper_label
 from cpgmlp.analysis.paper import paper_table2
-from cpgmlp.robot import DEFAULT_SERVO, SERVO_SETS, servo_set
+from cpgmlp.robot import DEFAULT_SERVO, SERVO_SETS, ServoSet, servo_set
 
 ALPHA = 0.05
 """The family-wise level of the identification, Bonferroni-corrected over its tests."""
@@ -52,6 +52,10 @@ PAPER_SEEDS = 10
 MEDIAN_VARIANCE = math.pi / 2
 """Asymptotic variance of a sample median of normal values, in units of ``sigma^2 / n``."""
 FAMILIES = ("CMA/CPG", "CMA/MLP")
+SCREEN = tuple(ServoSet(kp, kv, armature).name for kp in (4.0, 5.0) for kv in (0.05, 0.5)
+               for armature in (0.002, 0.1))
+"""The factorial screen of the documented constants: kp in {4, 5} x kv in {0.05, 0.5} x
+armature in {0.002, 0.1}, 8 corners of which ``legacy`` and ``early`` are two."""
 
 _TRAINED = {column.name: column for column in SUMMARY_COLUMNS
             if not column.metric.startswith("impact_")}
@@ -151,13 +155,16 @@ def paper_cells() -> list[tuple[str, str]]:
             and (row.group, row.column) != ("CMA/MLP", "R_k")]
 
 
-def setting_table(tested: pd.DataFrame) -> pd.DataFrame:
-    """Per setting: its constants, cells run of :func:`paper_cells`, each family's verdict,
-    log-likelihoods (CPG cells, MLP cells, all) and the setting's verdict (``consistent``,
-    ``rejected`` or ``incomplete``)."""
+def setting_table(tested: pd.DataFrame, screen: tuple[str, ...] = SCREEN) -> pd.DataFrame:
+    """Per setting (each one run, and every corner of ``screen``): its constants, cells run of
+    :func:`paper_cells`, each family's verdict, log-likelihoods (CPG cells, MLP cells, all) and
+    the setting's verdict (``consistent``, ``rejected`` or ``incomplete``)."""
     wanted = paper_cells()
     rows = []
-    for servo, chosen in tested.groupby("servo", sort=False):
+    run = list(dict.fromkeys(tested["servo"])) if len(tested) else []
+    settings = sorted({*run, *screen}, key=setting_order)
+    for servo in settings:
+        chosen = tested[tested["servo"] == servo] if len(tested) else tested
         constants = servo_set(servo)
         row = {"servo": servo, "kp": constants.kp, "kv": constants.kv,
                "armature": constants.armature, "cells": f"{len(chosen)} of {len(wanted)}"}
@@ -173,7 +180,7 @@ def setting_table(tested: pd.DataFrame) -> pd.DataFrame:
                            else f"incomplete ({len(own)} of {expected} cells)")
             row[f"loglik {family}"] = float(own["loglik"].sum()) if len(own) else math.nan
         row["CMA/CPG cells run"] = int((chosen["group"] == "CMA/CPG").sum())
-        row["loglik"] = float(chosen["loglik"].sum())
+        row["loglik"] = float(chosen["loglik"].sum()) if len(chosen) else math.nan
         rejected = (chosen["verdict"] != "consistent").any()
         row["verdict"] = ("rejected" if rejected else
                           "consistent" if len(chosen) == len(wanted) else "incomplete")
@@ -197,23 +204,26 @@ def identify(settings: pd.DataFrame) -> Outcome:
     """The outcome of the rule (see the module docstring) from :func:`setting_table`."""
     consistent = settings[settings["verdict"] == "consistent"]
     incomplete = settings[settings["verdict"] == "incomplete"]
-    if len(consistent) == 1:
+    missing = (f"{', '.join(incomplete['servo'])} are not rejected yet and need their missing "
+               "cells" if len(incomplete) else "")
+    if len(consistent) == 1 and not len(incomplete):
         name = consistent["servo"].iloc[0]
         return Outcome("identified", name, f"{name} is the one setting consistent with the "
                                            "paper on every cell")
-    if len(consistent) > 1:
+    if len(consistent):
         best = consistent.sort_values("loglik", ascending=False)["servo"].iloc[0]
+        found = (f"{len(consistent)} settings are consistent with the paper "
+                 f"({', '.join(consistent['servo'])}): add seeds to them"
+                 if len(consistent) > 1 else f"{best} is consistent with the paper")
         return Outcome("not identified", best,
-                       f"{len(consistent)} settings are consistent with the paper "
-                       f"({', '.join(consistent['servo'])}): add seeds to them; the study "
-                       f"runs on the most likely, {best}")
+                       "; ".join(filter(None, [found, missing]))
+                       + f"; the study runs on the most likely, {best}")
     fallback = _fallback(settings)
     if len(incomplete):
         return Outcome("not identified", fallback,
                        f"no setting that has run every cell is consistent with the paper; "
-                       f"{', '.join(incomplete['servo'])} are not rejected yet and need their "
-                       f"missing cells; until then the study runs on {fallback}, the most "
-                       "likely on the CPG cells among the settings with no flagged CPG champion")
+                       f"{missing}; until then the study runs on {fallback}, the most likely "
+                       "on the CPG cells among the settings with no flagged CPG champion")
     return Outcome("no setting fits both families", fallback,
                    f"every setting is rejected by a cell; the study runs on {fallback}, the "
                    "most likely on the CPG cells among the settings with no flagged CPG champion")
@@ -230,10 +240,12 @@ def _fallback(settings: pd.DataFrame) -> str:
     return str(candidates.sort_values("loglik CMA/CPG", ascending=False)["servo"].iloc[0])
 
 
-def identification(runs: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame, Outcome]:
-    """The per-cell tests, the per-setting table and the outcome of the calibration ``runs``."""
+def identification(runs: pd.DataFrame, screen: tuple[str, ...] = SCREEN,
+                   ) -> tuple[pd.DataFrame, pd.DataFrame, Outcome]:
+    """The per-cell tests, the per-setting table (the settings run and every corner of
+    ``screen``) and the outcome of the calibration ``runs``."""
     tested = cell_tests(calibration_cells(runs))
-    settings = setting_table(tested)
+    settings = setting_table(tested, screen)
     return tested, settings, identify(settings)
 
 
