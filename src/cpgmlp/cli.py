@@ -195,13 +195,7 @@ def _calibration(args: argparse.Namespace) -> None:
 
     with _bad_input():
         runs = calibration.load_calibration_runs(args.root)
-    tested, settings, outcome = calibration.identification(runs)
-    print(calibration.cell_report(tested).to_markdown(index=False, floatfmt=".3g"))
-    print()
-    print(settings.to_markdown(index=False, floatfmt=".3g"))
-    print()
-    print(f"Outcome: {outcome.status}; the study's servo setting: {outcome.study_servo}. "
-          f"{outcome.reason[0].upper()}{outcome.reason[1:]}.")
+    print(calibration.markdown(runs))
     if args.transfer:
         print()
         print("Each champion replayed on every documented servo set (median over seeds of the "

@@ -249,6 +249,17 @@ def identification(runs: pd.DataFrame, screen: tuple[str, ...] = SCREEN,
     return tested, settings, identify(settings)
 
 
+def markdown(runs: pd.DataFrame) -> str:
+    """The identification as ``cpgmlp calibration`` prints it and the README shows it: the
+    per-cell tests, the per-setting table and the outcome, in Markdown."""
+    tested, settings, outcome = identification(runs)
+    shown = settings.drop(columns=["CMA/CPG cells run", "CMA/CPG plausible"])
+    return (f"{cell_report(tested).to_markdown(index=False, floatfmt='.3g')}\n\n"
+            f"{shown.to_markdown(index=False, floatfmt='.3g')}\n\n"
+            f"Outcome: **{outcome.status}**; the study's servo setting: "
+            f"**{outcome.study_servo}**. {outcome.reason[0].upper()}{outcome.reason[1:]}.")
+
+
 def cell_report(tested: pd.DataFrame) -> pd.DataFrame:
     """The per-cell tests as the report and ``cpgmlp calibration`` print them."""
     return pd.DataFrame({
