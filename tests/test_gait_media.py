@@ -151,7 +151,7 @@ def test_the_best_run_of_each_group_and_reward_is_filmed(run, tmp_path):
     assert list(gaits.columns) == list(gait_media.GAIT_COLUMNS)
     assert gaits[["reward", "group", "video"]].values.tolist() == [
         ["speed", "CMA/CPG", "speed-cma-cpg.mp4"]]
-    assert pd.read_csv(tmp_path / "gaits" / "gaits.csv").equals(gaits)
+    assert pd.read_csv(tmp_path / "gaits" / "gaits.csv", keep_default_na=False).equals(gaits)
     for column in ("video", "filmstrip", "feet"):
         assert (tmp_path / "gaits" / gaits.loc[0, column]).stat().st_size > 0
     video = iio.imread(tmp_path / "gaits" / gaits.loc[0, "video"], plugin="FFMPEG")

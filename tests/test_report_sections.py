@@ -18,3 +18,18 @@ def test_beyond_paper_names_the_planned_conditions_that_have_no_finished_run():
 def test_beyond_paper_says_when_a_config_has_no_condition_beyond_the_paper():
     expected = wf.expand_runs(["speed"], {"speed": ["cma-cpg-6"]}, [1])
     assert "trains no condition beyond the paper" in beyond_paper(NO_CHAMPIONS, expected)
+
+
+def test_a_flagged_gait_says_so_in_its_heading(tmp_path):
+    from cpgmlp.report_sections import gaits
+
+    png = tmp_path / "a.png"
+    png.write_bytes(b"\x89PNG\r\n")
+    rows = [{"reward": "speed", "group": "CMA/MLP", "arch": "mlp-2-8", "seed": seed,
+             "value": 0.7, "flags": flags, "run": f"r{seed}", "video": "a.mp4",
+             "filmstrip": "a.png", "feet": "a.png"} for seed, flags in ((1, "timestep;penetration"),
+                                                                       (2, ""))]
+    pd.DataFrame(rows).to_csv(tmp_path / "gaits.csv", index=False)
+    headings = [entry.split("</h3>")[0] for entry in gaits(tmp_path).split("<h3>")[1:]]
+    assert "flagged by the physics checks: timestep, penetration" in headings[0]
+    assert "flagged" not in headings[1]

@@ -196,8 +196,14 @@ REPORT_VIDEO_EVERY = 2
 """The report's videos keep every second row: 10 frames per second, still in real time."""
 GAIT_MEDIA = ("video", "filmstrip", "feet")
 """The gait files of a run: its video, its filmstrip and its feet figure."""
-GAIT_COLUMNS = ("reward", "group", "arch", "seed", "value", "run", *GAIT_MEDIA)
-"""``gaits.csv``: per (reward, group) the best run and its gait files (names in the folder)."""
+GAIT_COLUMNS = ("reward", "group", "arch", "seed", "value", "flags", "run", *GAIT_MEDIA)
+"""``gaits.csv``: per (reward, group) the best run, its physics flags (``;``-joined, empty if
+none) and its gait files (names in the folder)."""
+
+
+def _flags(flags: Any) -> str:
+    """A run table's ``flags`` cell as text ("" for none, also when read back as NaN)."""
+    return flags if isinstance(flags, str) else ""
 
 
 def best_run_gaits(runs: pd.DataFrame, folder: Path, root: str | Path = ".",
@@ -218,8 +224,9 @@ def best_run_gaits(runs: pd.DataFrame, folder: Path, root: str | Path = ".",
         save_filmstrip(replay, folder / files["filmstrip"], width=width // 2, height=height // 2)
         save_feet_figure(run, folder / files["feet"])
         rows.append({"reward": best.reward, "group": best.group, "arch": best.arch,
-                     "seed": best.seed, "value": getattr(best, best.reward), "run": best.run,
-                     **files})
+                     "seed": best.seed, "value": getattr(best, best.reward),
+                     "flags": _flags(getattr(best, "flags", "")),
+                     "run": best.run, **files})
     table = pd.DataFrame(rows, columns=list(GAIT_COLUMNS))
     table.to_csv(folder / "gaits.csv", index=False)
     return table

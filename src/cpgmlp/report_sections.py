@@ -36,12 +36,15 @@ FIGURES = {
                               "colour = sub-group; median over seeds with its 95 % bootstrap "
                               "interval (seaborn, 1000 resamples); one log axis for all; dotted "
                               "lines: the group's best-median architecture; grey lines: the "
-                              "untrained baselines (dashed: still, dash-dotted: random)."),
+                              "untrained baselines (dashed: still, dash-dotted: random); red "
+                              "crosses: runs flagged by the physics checks (docs/methods.md "
+                              "§10)."),
     "impact_vs_params": ("fig-impact", "Parameter Impact against the number of parameters",
                          "I_r = normalised R_r / log10(params), as the performance figure."),
     "violins": ("fig-violins", "Each group's best architecture, with the tests' stars",
                 "Violins of the runs of each group's best architecture per column; brackets: "
-                "Bonferroni-corrected Mann–Whitney U (asymptotic)."),
+                "Bonferroni-corrected Mann–Whitney U (asymptotic); red crosses: runs flagged by "
+                "the physics checks (docs/methods.md §10)."),
     "learning_curves": ("fig-learning-curves", "Learning curves",
                         "Per condition, the trained reward against the budget spent: CMA-ES's "
                         "best so far, PPO's deterministic policy at each tenth of its budget; "
@@ -287,11 +290,14 @@ def gaits(folder: str | Path) -> str:
     from cpgmlp.analysis.labels import REWARD_SUFFIX, display_label
 
     folder = Path(folder)
-    table = pd.read_csv(folder / "gaits.csv")
+    table = pd.read_csv(folder / "gaits.csv", keep_default_na=False)
     entries = []
     for best in table.itertuples():
         title = (f"{best.group} {display_label(best.arch)} on R_{REWARD_SUFFIX[best.reward]}: "
                  f"seed {best.seed}, {best.value:.4g}")
+        if best.flags:
+            title += (f" {report.FLAG_MARK} flagged by the physics checks: "
+                      f"{best.flags.replace(';', ', ')} (docs/methods.md §10)")
         entries.append(
             f"<h3>{title}</h3>{report.image_html(folder / best.filmstrip, title)}"
             f'<video controls preload="metadata" width="320" src="{folder.name}/{best.video}">'

@@ -111,5 +111,6 @@ def physics_flags(record: dict[str, Any]) -> str:
 def flagged(runs: pd.DataFrame) -> pd.Series:
     """Which runs of a run table have a champion that fails a physics check
     (docs/methods.md §10); a run never checked is not counted as flagged."""
-    flags = runs["flags"].fillna("") if "flags" in runs else pd.Series("", index=runs.index)
+    flags = (runs["flags"].astype(object).fillna("") if "flags" in runs
+             else pd.Series("", index=runs.index))
     return flags.ne("") & flags.ne(UNCHECKED)

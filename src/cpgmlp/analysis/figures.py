@@ -18,6 +18,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
+from cpgmlp.analysis.aggregate import flagged
 from cpgmlp.analysis.baselines import RANDOM, STILL
 from cpgmlp.analysis.champions import champion_runs, champions
 from cpgmlp.analysis.columns import SUMMARY_COLUMNS, Column, column_values
@@ -103,6 +104,7 @@ def _versus_params(runs: pd.DataFrame, columns: Sequence[Column], path: str | Pa
                          marker="o", ax=ax, legend=row == 0)
             if group in best.index:
                 _mark_champion(ax, data, best.loc[group])
+            _mark_flagged(ax, data, data["params"])
             for baseline in _baselines_of(baselines, data):
                 ax.axhline(getattr(baseline, column.metric), color="0.6",
                            linestyle=BASELINE_STYLES[baseline.baseline], linewidth=1)
@@ -128,6 +130,17 @@ def _mark_champion(ax: Axes, data: pd.DataFrame, champion: pd.Series) -> None:
     ax.axhline(champion["median"], linestyle=":", color="0.3", linewidth=1)
     ax.annotate(paper_label(champion["arch"]), (params, champion["median"]),
                 textcoords="offset points", xytext=(3, 3), fontsize=8)
+
+
+FLAGGED_STYLE = {"marker": "x", "color": "crimson", "s": 36, "zorder": 5, "linewidths": 1.5}
+"""How a run whose champion fails a physics check (docs/methods.md §10) is drawn."""
+
+
+def _mark_flagged(ax: Axes, data: pd.DataFrame, x: pd.Series) -> None:
+    """Each run of ``data`` flagged by the physics checks as a cross at ``(x, value)``."""
+    marked = flagged(data)
+    if marked.any():
+        ax.scatter(x[marked], data.loc[marked, "value"], **FLAGGED_STYLE)
 
 
 def performance_figure(runs: pd.DataFrame, path: str | Path,
@@ -164,6 +177,7 @@ def violin_figure(runs: pd.DataFrame, tests: pd.DataFrame, path: str | Path,
         ax.set_xticks(range(len(groups)),
                       [f"{group}\n{paper_label(archs[group])}" for group in groups])
         ax.set(xlabel="", ylabel=_math(column.name))
+        _mark_flagged(ax, data, data["group"].map(groups.index))
         _draw_stars(ax, tests[tests["column"] == column.name], groups, data["value"])
     for ax in axes[len(columns):]:
         ax.set_visible(False)
