@@ -23,11 +23,15 @@ from cpgmlp.analysis.claims import (
     CLAIMS,
     FAILS,
     HOLDS,
+    NOT_COMPARABLE,
+    NOT_SHOWN,
     UNDECIDABLE,
+    VERDICTS,
     claims,
     min_p,
     smallest_p,
 )
+from cpgmlp.conditions import GRID
 
 TRAINER = {"CMA/CPG": "cma", "CMA/MLP": "cma", "PPO/MLP": "ppo"}
 GROUPS = tuple(TRAINER)
@@ -75,7 +79,7 @@ def test_every_claim_is_one_row_with_a_known_verdict() -> None:
     table = verdicts(separated("gym", n=2))
     assert list(table.reset_index().columns) == list(CLAIM_COLUMNS)
     assert list(table.index) == [claim.id for claim in CLAIMS]
-    assert set(table["verdict"]) <= {HOLDS, FAILS, UNDECIDABLE}
+    assert set(table["verdict"]) <= set(VERDICTS)
     assert (table.loc[table["verdict"] != HOLDS, "reason"] != "").all()
 
 
@@ -85,10 +89,12 @@ def test_rg_ppo_below_holds_on_separated_groups() -> None:
     assert table.loc["rg-ppo-below", "reason"] == ""
 
 
-def test_rg_ppo_below_does_not_hold_on_identical_groups() -> None:
+def test_rg_ppo_below_is_not_shown_on_identical_groups_and_fails_when_reversed() -> None:
     same = [row for group, arch in zip(GROUPS, ("cpg-4", "mlp-0-0", "mlp-0-0"), strict=True)
             for row in runs_of(group, arch, np.arange(SEEDS), "gym")]
-    assert verdicts(same).loc["rg-ppo-below", "verdict"] == FAILS
+    assert verdicts(same).loc["rg-ppo-below", "verdict"] == NOT_SHOWN
+    reversed_ = verdicts(separated("gym", order=("CMA/MLP", "CMA/CPG", "PPO/MLP")))
+    assert reversed_.loc["rg-ppo-below", "verdict"] == FAILS
 
 
 def test_rg_ppo_below_with_two_seeds_is_not_decidable_and_says_the_smallest_p() -> None:
@@ -98,11 +104,16 @@ def test_rg_ppo_below_with_two_seeds_is_not_decidable_and_says_the_smallest_p() 
     assert f"{min_p(2, 2, 'asymptotic', 3):.3g}" in row["reason"]
 
 
-def test_no_difference_holds_on_identical_and_fails_on_separated_groups() -> None:
-    same = [row for group in GROUPS
-            for row in runs_of(group, "cpg-4" if group == "CMA/CPG" else "mlp-0-0",
-                               np.arange(SEEDS), "speed")]
-    assert verdicts(same).loc["rs-no-difference", "verdict"] == HOLDS
+def test_no_difference_holds_only_inside_the_equivalence_margin() -> None:
+    def same(n: int) -> list[dict]:
+        return [row for group in GROUPS
+                for row in runs_of(group, "cpg-4" if group == "CMA/CPG" else "mlp-0-0",
+                                   np.arange(n), "speed")]
+    # Identical groups of 10 seeds: no difference is significant, but Â12's interval is too
+    # wide to exclude a large effect; with 60 seeds it is not.
+    ten = verdicts(same(SEEDS)).loc["rs-no-difference"]
+    assert ten["verdict"] == NOT_SHOWN and "equivalence margin" in ten["reason"]
+    assert verdicts(same(60)).loc["rs-no-difference", "verdict"] == HOLDS
     assert verdicts(separated("speed")).loc["rs-no-difference", "verdict"] == FAILS
     assert verdicts(separated("speed", n=2)).loc["rs-no-difference", "verdict"] == UNDECIDABLE
 
@@ -122,6 +133,10 @@ def cpgs(slope: float) -> list[dict]:
 def test_cpg_trend_holds_when_bigger_cpgs_do_better() -> None:
     assert verdicts(cpgs(1.0)).loc["cpg-bigger-better-speed", "verdict"] == HOLDS
     assert verdicts(cpgs(-1.0)).loc["cpg-bigger-better-speed", "verdict"] == FAILS
+    flat = [row for k in (0, 2, 4, 6)
+            for row in runs_of("CMA/CPG", f"cpg-{k}", np.random.default_rng(k).permutation(SEEDS),
+                               "speed", params=8 + 5 * k)]
+    assert verdicts(flat).loc["cpg-bigger-better-speed", "verdict"] == NOT_SHOWN
     assert verdicts(cpgs(1.0)).loc["cpg-bigger-better-gym", "verdict"] == UNDECIDABLE
 
 
@@ -140,10 +155,21 @@ def pca(ratios: Sequence[float], spread: dict[str, float], runs: pd.DataFrame) -
         explained_variance_ratio=pd.Series(ratios, index=names))
 
 
-def test_pca_claims() -> None:
-    rows = [row for group in GROUPS
-            for row in runs_of(group, "cpg-4" if group == "CMA/CPG" else "mlp-0-0",
-                               np.arange(50), "speed")]
+def whole_grid(values: dict[str, float] | None = None) -> list[dict]:
+    """The paper's whole grid, 105 conditions x 10 seeds; a group's runs get its ``values``."""
+    group_of = {"cma": {True: "CMA/CPG", False: "CMA/MLP"}, "ppo": {False: "PPO/MLP"}}
+    rows = []
+    for reward in ("speed", "gym", "kernels"):
+        for condition in GRID:
+            group = group_of[condition.trainer][condition.arch.startswith("cpg")]
+            base = (values or {}).get(group, 1.0)
+            rows += runs_of(group, condition.arch, base + np.arange(SEEDS) / 100, reward,
+                            params=condition.num_params)
+    return rows
+
+
+def test_pca_claims_are_comparable_only_on_the_whole_grid() -> None:
+    rows = whole_grid()
     runs = pd.DataFrame(rows)
     paper = paper_numbers()["gait_pca_explained_variance_ratio"]
     wide = pca(paper, {"CMA/CPG": 0.1, "CMA/MLP": 1.0, "PPO/MLP": 1.0}, runs)
@@ -155,6 +181,28 @@ def test_pca_claims() -> None:
     assert table.loc["pca-variance", "verdict"] == FAILS
     assert table.loc["pca-mlp-area", "verdict"] == FAILS
     assert verdicts(rows).loc["pca-variance", "verdict"] == UNDECIDABLE
+    partial = [row for row in rows if row["seed"] <= 5]
+    part = pd.DataFrame(partial)
+    row = verdicts(partial, pca=pca(paper, {"CMA/CPG": 0.1, "CMA/MLP": 1, "PPO/MLP": 1}, part)
+                   ).loc["pca-variance"]
+    assert row["verdict"] == NOT_COMPARABLE and "whole grid" in row["reason"]
+
+
+def test_parameter_impact_claims_are_not_comparable_off_the_whole_grid() -> None:
+    table = verdicts(separated("speed"), separated("gym"), separated("kernels"))
+    for claim in ("is-no-difference", "ig-order", "ik-order", "is-half"):
+        assert table.loc[claim, "verdict"] == NOT_COMPARABLE, claim
+
+
+def test_the_gain_claims_count_each_trainers_own_parameters() -> None:
+    rows = (runs_of("CMA/CPG", "cpg-6", 0.60 + np.arange(SEEDS) / 1000, "speed", params=36)
+            + runs_of("CMA/MLP", "mlp-2-8", 0.90 + np.arange(SEEDS) / 1000, "speed", params=216)
+            + runs_of("PPO/MLP", "mlp-2-8", 0.10 + np.arange(SEEDS) / 1000, "speed", params=377)
+            + runs_of("PPO/MLP", "mlp-2-64", 0.927 + np.arange(SEEDS) / 1000, "speed",
+                      params=10065))
+    row = verdicts(rows).loc["rs-gain-3pct"]
+    assert "46.6× the parameters" in row["evidence"]
+    assert row["verdict"] == HOLDS  # +3 % with a tight interval
 
 
 def test_smallest_p_per_column() -> None:

@@ -66,7 +66,18 @@ def test_cells_give_median_interval_and_interquartile_mean() -> None:
     assert cpg["median"] == pytest.approx(np.median(SPREAD))
     assert cpg["ci_low"] <= cpg["median"] <= cpg["ci_high"]
     assert cpg["iqm"] == pytest.approx(trim_mean(SPREAD, 0.25))
+    # 10 runs: the 2nd smallest and 2nd largest hold the median with probability 1 - 22/1024.
+    assert (cpg["ci_low"], cpg["ci_high"]) == (0.2, 0.9)
+    assert cpg["coverage"] == pytest.approx(1 - 2 * 11 / 1024)
     assert np.isnan(cells.loc["PPO/MLP", "ci_low"])
+
+
+def test_three_runs_give_their_range_named_by_its_coverage_and_no_interquartile_mean() -> None:
+    from cpgmlp.analysis.uncertainty import median_interval
+
+    assert median_interval(np.array([0.5, 0.1, 0.3])) == (0.1, 0.5, 0.75)
+    cells = cell_uncertainty(table(runs_of("CMA/CPG", "cpg-4", [0.5, 0.1, 0.3])), [R_S])
+    assert cells.loc[0, "coverage"] == 0.75 and np.isnan(cells.loc[0, "iqm"])
 
 
 @pytest.mark.parametrize(("a", "b"), [([1, 2, 3], [2, 2, 5, 0]), (SPREAD, SPREAD[::-1]),
@@ -83,10 +94,14 @@ def test_improvement_rows_per_pair_with_interval() -> None:
     assert len(pairs) == 3
     separated = pairs.loc[("CMA/CPG", "CMA/MLP")]
     assert separated["p_improvement"] == 1.0
-    assert separated["ci_low"] == separated["ci_high"] == 1.0
+    # Every resample of separated groups gives 1: a degenerate interval is not shown.
+    assert np.isnan(separated["ci_low"]) and np.isnan(separated["ci_high"])
     same = pairs.loc[("CMA/MLP", "PPO/MLP")]
     assert same["p_improvement"] == 0.5
     assert same["ci_low"] < 0.5 < same["ci_high"]
+    few = improvement(table(runs_of("CMA/MLP", "mlp-1-2", SPREAD[:4]),
+                            runs_of("PPO/MLP", "mlp-1-2", SPREAD[4:8])), [R_S]).iloc[0]
+    assert np.isnan(few["ci_low"])  # fewer than 5 runs a group: no bootstrap
 
 
 def test_held_out_split_uses_disjoint_seeds() -> None:
@@ -102,7 +117,8 @@ def test_held_out_chooses_on_odd_seeds_and_reports_on_even() -> None:
     lucky = [0.9 if seed % 2 else 0.1 for seed in seeds]
     steady = [0.5 if seed % 2 else 0.95 for seed in seeds]
     runs = table(runs_of("CMA/CPG", "cpg-4", lucky), runs_of("CMA/CPG", "cpg-6", steady),
-                 runs_of("PPO/MLP", "mlp-1-2", [0.3] * 10))
+                 runs_of("PPO/MLP", "mlp-1-2", [0.3] * 10),
+                 runs_of("PPO/MLP", "mlp-1-4", [0.2] * 10))
     chosen = held_out_runs(runs, R_S)
     assert set(chosen["seed"]) <= {2, 4, 6, 8, 10}
     assert set(chosen.loc[chosen["group"] == "CMA/CPG", "arch"]) == {"cpg-4"}
@@ -112,3 +128,9 @@ def test_held_out_chooses_on_odd_seeds_and_reports_on_even() -> None:
     assert rows.loc[HELD_OUT, "arch_a"] == "cpg-4"
     assert rows.loc[HELD_OUT, "median_a"] == pytest.approx(0.1)
     assert rows.loc[HELD_OUT, "n_a"] == 5
+
+
+def test_held_out_is_shown_only_where_both_groups_have_a_choice() -> None:
+    runs = table(runs_of("CMA/CPG", "cpg-4", SPREAD), runs_of("CMA/CPG", "cpg-6", SPREAD),
+                 runs_of("PPO/MLP", "mlp-1-2", SPREAD))
+    assert held_out(runs, [R_S]).empty

@@ -18,6 +18,7 @@ import pandas as pd
 
 from cpgmlp import report, workflow
 from cpgmlp.analysis import paper_numbers
+from cpgmlp.analysis.impact import is_whole_grid
 from cpgmlp.analysis.labels import display_label, present
 from cpgmlp.analysis.stats import TEST_METHOD
 from cpgmlp.quirks import DESCRIPTIONS, NOT_REPLICATED, QUIRKS
@@ -101,10 +102,21 @@ def table1(table: pd.DataFrame) -> str:
         "the PPO count includes the critic and the log-std. –: not trained with that trainer.")
 
 
-def table2(comparison: pd.DataFrame, unflagged: pd.DataFrame) -> str:
+def table2(comparison: pd.DataFrame, unflagged: pd.DataFrame, whole_grid: bool) -> str:
     """Both halves of Table 2, ours beside the paper's, and again without the runs whose
-    champions fail a physics check when there are any."""
+    champions fail a physics check when there are any; which cells were fitted by the servo
+    identification, and whether Parameter Impact is on the paper's scale (``whole_grid``)."""
+    from cpgmlp.analysis.calibration import paper_cells
+
     same = comparison.groupby("table")["same_arch"].agg(["sum", "size"])
+    fitted = ", ".join(f"{group} {column}" for group, column in paper_cells())
+    provenance = (f" Fitted, not fresh: {fitted} (and the cross cells of the same runs) were "
+                  "used to choose the servo setting (docs/methods.md §11), so their agreement "
+                  "with the paper is by construction; every other cell is fresh evidence.")
+    if not whole_grid:
+        provenance += (" Parameter Impact (I) is min–max normalised over the runs present, a "
+                       "subset of the paper's grid: its values are not on the paper's scale "
+                       "(docs/methods.md §7.2).")
     legend = ("Each cell: ours beside the paper's (median over seeds of the group's best "
               "architecture, and that architecture; n: its runs). Bold: the best group of the "
               f"column; *: better than both other groups, {TEST_METHOD}, corrected p ≤ 0.05; "
@@ -114,7 +126,7 @@ def table2(comparison: pd.DataFrame, unflagged: pd.DataFrame) -> str:
         report.side_by_side(comparison, "summary"), "table-2-left",
         "Table 2, left: performance R and Parameter Impact I of the runs trained on each reward",
         f'{legend} Same architecture as the paper in {same.loc["summary", "sum"]} of '
-        f'{same.loc["summary", "size"]} cells.', index=True, escape=False)
+        f'{same.loc["summary", "size"]} cells.{provenance}', index=True, escape=False)
     right = report.table_html(
         report.side_by_side(comparison, "cross"), "table-2-right",
         "Table 2, right: cross-performance, column A/B = metric A of the runs trained on B",
@@ -136,7 +148,7 @@ def table2(comparison: pd.DataFrame, unflagged: pd.DataFrame) -> str:
 
 def claims(table: pd.DataFrame, seeds: int) -> str:
     """The paper's claims against our evidence, with the smallest p this config's seeds allow."""
-    from cpgmlp.analysis.claims import ALPHA, min_p
+    from cpgmlp.analysis.claims import ALPHA, EQUIVALENCE, min_p
 
     smallest = {m: min_p(seeds, seeds, m, pairs=3) for m in ("asymptotic", "exact")}
     reach = "can" if smallest["asymptotic"] < ALPHA else "cannot"
@@ -148,8 +160,15 @@ def claims(table: pd.DataFrame, seeds: int) -> str:
         f"{counts}. With {seeds} seeds per condition the smallest two-sided Mann–Whitney p "
         f"possible, Bonferroni-corrected over 3 pairs, is {smallest['asymptotic']:.3g} "
         "(asymptotic with continuity correction, the paper's method, used for the verdicts) and "
-        f"{smallest['exact']:.3g} (exact): a difference {reach} reach p < {ALPHA:g}; a claim is "
-        "not decidable where no arrangement of its seeds could reach its level.")
+        f"{smallest['exact']:.3g} (exact): a difference {reach} reach p < {ALPHA:g}. Holds: "
+        "the test shows the claim (a claim of no difference only inside the equivalence "
+        f"margin of Â12, {EQUIVALENCE[0]}–{EQUIVALENCE[1]}); does not hold: the test shows the "
+        "contrary; not shown: neither (p > 0.05 is absence of evidence, not evidence of "
+        "absence); not decidable: a group or architecture is missing, or no arrangement of the "
+        "seeds could reach the claim's level; not comparable: the claim is on the scale of the "
+        "paper's whole grid (Parameter Impact, the gait PCA) and these runs are not it. The "
+        "last column decides each claim again without the runs flagged by the physics checks "
+        "(docs/methods.md §10).")
 
 
 def uncertainty(cells: pd.DataFrame, pairs: pd.DataFrame, held_out: pd.DataFrame) -> str:
@@ -158,14 +177,19 @@ def uncertainty(cells: pd.DataFrame, pairs: pd.DataFrame, held_out: pd.DataFrame
     from cpgmlp.analysis import uncertainty as rule
 
     bootstrap = (f"{rule.CONFIDENCE:.0%} {rule.CI_METHOD} bootstrap intervals from "
-                 f"{rule.N_RESAMPLES} resamples (seed {rule.SEED}; none for fewer than 2 runs "
-                 "or equal values)")
+                 f"{rule.N_RESAMPLES} resamples (seed {rule.SEED}; none for fewer than "
+                 f"{rule.MIN_BOOTSTRAP} runs per group, or where every resample gives the same "
+                 "value)")
     held = held_out[["selection", "column", "group_a", "arch_a", "median_a", "n_a", "group_b",
                      "arch_b", "median_b", "n_b", "p_corrected", "stars"]]
     section = report.table_html(
         cells, "uncertainty", "Uncertainty: every Table 2 median with its interval",
-        f"Per cell, the champion's median with {bootstrap}, and the interquartile mean (iqm: "
-        "the mean of the middle half of its runs).")
+        "Per cell, the champion's median with its distribution-free interval: the k-th "
+        "smallest and k-th largest run, k the largest whose coverage (the probability that the "
+        f"interval holds the true median) is at least {rule.CONFIDENCE:.0%}; with few runs no "
+        "k reaches it, the interval is the runs' range and coverage says what it reaches (75 % "
+        "for 3 runs). iqm: the interquartile mean (the mean of the middle half of the runs), "
+        f"from {rule.MIN_IQM} runs on (below, it is their mean).")
     return section.replace("</section>", (
         "<h3>Probability of improvement between the groups' champions</h3>"
         f"{_plain(pairs)}<p>p_improvement: the probability that a run of group A beats one of "
@@ -175,7 +199,9 @@ def uncertainty(cells: pd.DataFrame, pairs: pd.DataFrame, held_out: pd.DataFrame
         "reports that median and its tests on the same seeds, which favours architectures "
         "that were lucky on them. Held out: the champion is chosen on the odd seeds, its "
         "median and tests are computed on the even seeds only (half the runs, so larger p); "
-        f"{TEST_METHOD}.</p></section>"))
+        f"{TEST_METHOD}. Shown only for pairs whose groups both have at least two "
+        "architectures in the column (with one, there is no choice to hold out).</p>"
+        "</section>"))
 
 
 def _plain(frame: pd.DataFrame) -> str:
@@ -395,7 +421,8 @@ def page(config: Mapping[str, Any], config_files: Sequence[str], runs: pd.DataFr
     expected = workflow.expand_runs(config["rewards"], config["conditions"], config["seeds"])
     sections = [settings(config, config_files, runs, expected, root),
                 claims(table["claims"], len(config["seeds"])), table1(table["table1"]),
-                table2(table["paper_comparison"], table["paper_comparison_unflagged"]),
+                table2(table["paper_comparison"], table["paper_comparison_unflagged"],
+                       is_whole_grid(runs)),
                 uncertainty(table["uncertainty"], table["improvement"], table["held_out"]),
                 beyond_paper(table["beyond_paper"], expected),
                 baselines(table["baselines"]),

@@ -1,13 +1,21 @@
 """The paper's quantitative claims (§4 Results, §5 Discussion and their footnotes) against our
 evidence, each with a verdict computed from the analysis tables (docs/methods.md §7.8).
 
-A verdict is "holds", "does not hold" or "not decidable" (with the reason: a group, column or
-architecture missing, or too few seeds). Seeds are too few when no arrangement of them could
-give the claim's comparison a two-sided Mann–Whitney p below its level: :func:`min_p` is that
-smallest p, Bonferroni-corrected over the column's pairs for a claim of significance, and
-uncorrected for a claim on medians (no test is made, but two samples a test cannot tell apart at
-0.05 decide no ordering either). A claim of no significant difference is decidable only where a
-difference could have been significant.
+A verdict says no more than its test allows:
+
+- "holds": the test shows what the claim says (a difference significant in the claimed
+  direction; for a claim of *no* difference, every pair's interval of Â12 inside the
+  equivalence margin :data:`EQUIVALENCE`; for a stated gain, its bootstrap interval inside the
+  paper's value ± :data:`GAIN_TOLERANCE`);
+- "does not hold": the test shows the contrary (a significant difference against the claim, or
+  a gain whose interval excludes the paper's band);
+- "not shown": neither (p > 0.05 is absence of evidence, not evidence of absence);
+- "not decidable": a group, column or architecture is missing, or the seeds are too few for any
+  arrangement of them to reach the claim's level (:func:`min_p`: the smallest two-sided
+  Mann–Whitney p, Bonferroni-corrected over the column's pairs for a claim of significance,
+  uncorrected for a claim on medians);
+- "not comparable": the claim is on a scale set by the whole grid (Parameter Impact's min–max
+  normalisation, the gait PCA) and the runs are not the paper's whole grid.
 """
 
 from __future__ import annotations
@@ -20,16 +28,25 @@ import numpy as np
 import pandas as pd
 from scipy.stats import norm, rankdata, spearmanr
 
-from cpgmlp.analysis.champions import champions
+from cpgmlp.analysis.aggregate import flagged
+from cpgmlp.analysis.champions import champion_runs, champions
 from cpgmlp.analysis.columns import CROSS_COLUMNS, SUMMARY_COLUMNS, column_values
 from cpgmlp.analysis.diversity import GaitPCA
+from cpgmlp.analysis.impact import is_whole_grid
 from cpgmlp.analysis.labels import GROUPS, arch_key, paper_label
 from cpgmlp.analysis.paper import paper_numbers
+from cpgmlp.analysis.significance import group_tests
 from cpgmlp.analysis.stats import METHODS
+from cpgmlp.analysis.uncertainty import interval, probability_of_improvement
 
 ALPHA = 0.05
 """Level of every claim that states none."""
-HOLDS, FAILS, UNDECIDABLE = "holds", "does not hold", "not decidable"
+HOLDS, FAILS, NOT_SHOWN, UNDECIDABLE, NOT_COMPARABLE = (
+    "holds", "does not hold", "not shown", "not decidable", "not comparable")
+VERDICTS = (HOLDS, FAILS, NOT_SHOWN, UNDECIDABLE, NOT_COMPARABLE)
+EQUIVALENCE = (0.29, 0.71)
+"""Equivalence margin of Vargha–Delaney Â12 for a claim of no difference: no large effect
+(Vargha and Delaney's threshold 0.71, and its mirror)."""
 CLAIM_COLUMNS = ("id", "section", "statement", "evidence", "verdict", "reason")
 """One row per claim: the paper's ``statement`` and its ``section``, our ``evidence`` (what we
 compute, with the numbers), the ``verdict`` and, unless it holds, the ``reason``."""
@@ -109,6 +126,11 @@ def _undecidable(reason: str, evidence: str = "") -> Finding:
     return Finding(evidence, UNDECIDABLE, reason)
 
 
+def _not_comparable(what: str) -> Finding:
+    return Finding("", NOT_COMPARABLE, f"{what} is on the scale of the paper's whole grid "
+                                       "(105 conditions x 10 seeds), which these runs are not")
+
+
 def _verdict(evidence: str, holds: bool, reason: str) -> Finding:
     return Finding(evidence, HOLDS, "") if holds else Finding(evidence, FAILS, reason)
 
@@ -133,6 +155,12 @@ def _sizes(tests: pd.DataFrame) -> list[tuple[int, int]]:
     return [(int(a), int(b)) for a, b in zip(tests["n_a"], tests["n_b"], strict=True)]
 
 
+def champion_values(runs: pd.DataFrame, column) -> dict[str, np.ndarray]:
+    """Each group's champion runs' values of ``column``."""
+    values = champion_runs(runs, column)
+    return {group: frame["value"].to_numpy() for group, frame in values.groupby("group")}
+
+
 def _cell_text(cells: pd.DataFrame, group: str) -> str:
     cell = cells.loc[group]
     return f"{group} {paper_label(cell['arch'])} {cell['median']:.3g} (n={cell['n']})"
@@ -142,27 +170,47 @@ def _cell_text(cells: pd.DataFrame, group: str) -> str:
 
 
 def no_difference(name: str) -> Callable[[Evidence], Finding]:
-    """No pair of groups differs significantly in column ``name``."""
+    """No pair of groups differs in column ``name``: every pair's Â12 interval at confidence
+    1 − 2·0.05 (two one-sided tests; all pairs at once by the intersection–union principle,
+    which needs no correction) inside :data:`EQUIVALENCE`."""
     def decide(ev: Evidence) -> Finding:
+        if name.startswith("I_") and not is_whole_grid(ev.runs):
+            return _not_comparable(f"Parameter Impact {name}")
         tests = ev.tests[ev.tests["column"] == name]
         missing = _missing(ev.cells(name), GROUPS, name)
         if missing:
             return _undecidable(missing)
+        too_few = _too_few(_sizes(tests), ev.method, len(tests), ALPHA)
         text = "; ".join(f"{t.group_a} vs {t.group_b}: p_corr = {t.p_corrected:.3g}"
                          for t in tests.itertuples())
-        too_few = _too_few(_sizes(tests), ev.method, len(tests), ALPHA)
         if too_few:
             return _undecidable(too_few, text)
-        return _verdict(text, bool((tests["p_corrected"] > ALPHA).all()),
-                        f"a pair differs at corrected p ≤ {ALPHA:g}")
+        if (tests["p_corrected"] <= ALPHA).any():
+            return Finding(text, FAILS, f"a pair differs at corrected p ≤ {ALPHA:g}")
+        samples = champion_values(ev.runs, BY_NAME[name])
+        confidence = 1 - 2 * ALPHA
+        bounds = {(t.group_a, t.group_b): interval(
+            [samples[t.group_a], samples[t.group_b]], probability_of_improvement, confidence)
+            for t in tests.itertuples()}
+        text += "; Â12 intervals ({:.1%}): {}".format(confidence, ", ".join(
+            f"{a} vs {b} [{low:.2f}, {high:.2f}]" for (a, b), (low, high) in bounds.items()))
+        inside = all(EQUIVALENCE[0] <= low and high <= EQUIVALENCE[1]
+                     for low, high in bounds.values())
+        if inside:
+            return Finding(text, HOLDS)
+        return Finding(text, NOT_SHOWN, "no pair differs significantly, but an interval of Â12 "
+                                        f"reaches beyond the equivalence margin {EQUIVALENCE}")
     return decide
 
 
 def ordered(name: str, relations: Sequence[tuple[str, str, float]]
             ) -> Callable[[Evidence], Finding]:
     """Each (lower, higher, level): the median of ``higher`` is above that of ``lower`` with
-    corrected p below ``level`` in column ``name``."""
+    corrected p below ``level`` in column ``name``; a relation significant the other way does
+    not hold, one not significant is not shown."""
     def decide(ev: Evidence) -> Finding:
+        if name.startswith("I_") and not is_whole_grid(ev.runs):
+            return _not_comparable(f"Parameter Impact {name}")
         cells = ev.cells(name)
         missing = _missing(cells, sorted({g for r in relations for g in r[:2]}, key=GROUPS.index),
                            name)
@@ -171,23 +219,31 @@ def ordered(name: str, relations: Sequence[tuple[str, str, float]]
         tests = [ev.test(name, low, high) for low, high, _ in relations]
         if any(test is None for test in tests):
             return _undecidable(f"the tests table lacks a pair of {name}")
-        texts, reasons = [], []
+        texts, against, unshown = [], [], []
         for (low, high, level), test in zip(relations, tests, strict=True):
             texts.append(f"{_cell_text(cells, low)} < {_cell_text(cells, high)}: "
                          f"p_corr = {test['p_corrected']:.3g}")
             too_few = _too_few([(test["n_a"], test["n_b"])], ev.method, ev.pairs(name), level)
             if too_few:
                 return _undecidable(too_few, "; ".join(texts))
-            if not (cells.loc[low, "median"] < cells.loc[high, "median"]
-                    and test["p_corrected"] < level):
-                reasons.append(f"not {low} < {high} at p < {level:g}")
-        return _verdict("; ".join(texts), not reasons, "; ".join(reasons))
+            above = cells.loc[low, "median"] < cells.loc[high, "median"]
+            if test["p_corrected"] >= level:
+                unshown.append(f"{low} < {high} not significant at p < {level:g}")
+            elif not above:
+                against.append(f"{high} < {low} at p < {level:g}")
+        if against:
+            return Finding("; ".join(texts), FAILS, "; ".join(against))
+        if unshown:
+            return Finding("; ".join(texts), NOT_SHOWN, "; ".join(unshown))
+        return Finding("; ".join(texts), HOLDS)
     return decide
 
 
 def cpg_often_better(ev: Evidence) -> Finding:
-    """CMA/CPG significantly above an MLP group in at least :data:`OFTEN` of the comparisons."""
-    names = [name for name in BY_NAME if ev.pairs(name)]
+    """CMA/CPG significantly above an MLP group in at least :data:`OFTEN` of the comparisons
+    (Parameter Impact columns only on the paper's whole grid); fewer is not shown."""
+    names = [name for name in BY_NAME if ev.pairs(name)
+             and (not name.startswith("I_") or is_whole_grid(ev.runs))]
     tests = ev.tests[ev.tests["column"].isin(names) & (ev.tests["group_a"] == CPG)]
     if tests.empty:
         return _undecidable("no tests of CMA/CPG against an MLP group")
@@ -200,15 +256,20 @@ def cpg_often_better(ev: Evidence) -> Finding:
     too_few = _too_few(_sizes(tests), ev.method, pairs, ALPHA)
     if too_few:
         return _undecidable(too_few, text)
-    return _verdict(text, len(better) >= OFTEN * len(tests),
-                    f"fewer than {OFTEN:.0%} of the comparisons")
+    if len(better) >= OFTEN * len(tests):
+        return Finding(text, HOLDS)
+    return Finding(text, NOT_SHOWN, f"significant in fewer than {OFTEN:.0%} of the comparisons")
 
 
 # ----------------------------------------------------------------------- medians of groups
 
 
-Judge = Callable[[Evidence], tuple[str, bool, str]]
-"""From the evidence: (what we find, whether the claim holds, why not)."""
+Judge = Callable[[Evidence], tuple[str, str, str]]
+"""From the evidence: (what we find, the verdict, why it is not "holds")."""
+
+
+def _holds_if(holds: bool, reason: str) -> tuple[str, str]:
+    return (HOLDS, "") if holds else (FAILS, reason)
 
 
 def _separable(ev: Evidence, name: str, groups: Sequence[str]) -> str:
@@ -216,76 +277,140 @@ def _separable(ev: Evidence, name: str, groups: Sequence[str]) -> str:
     cells = ev.cells(name)
     n = [(int(cells.loc[a, "n"]), int(cells.loc[b, "n"]))
          for i, a in enumerate(groups) for b in groups[i + 1:]]
-    return _too_few(n, ev.method, 1, ALPHA)
+    return _too_few(n, ev.method, ev.pairs(name) or 1, ALPHA)
 
 
 def on_medians(columns: Sequence[tuple[str, Sequence[str]]], judge: Judge
                ) -> Callable[[Evidence], Finding]:
-    """A claim on the champion medians of the groups of each (column, groups): not decidable if
-    a group is missing or its seeds cannot separate the groups, else ``judge``'s verdict."""
+    """A claim on the champions of the groups of each (column, groups): not decidable if a
+    group is missing or its seeds cannot reach a significant test, not comparable for a
+    Parameter Impact column off the whole grid, else ``judge``'s verdict."""
     def decide(ev: Evidence) -> Finding:
+        impact = [name for name, _ in columns if name.startswith("I_")]
+        if impact and not is_whole_grid(ev.runs):
+            return _not_comparable(f"Parameter Impact {', '.join(impact)}")
         for name, groups in columns:
             missing = _missing(ev.cells(name), groups, name)
             if missing:
                 return _undecidable(missing)
-        text, holds, reason = judge(ev)
         why = next(filter(None, (_separable(ev, name, groups) for name, groups in columns)), "")
-        return _undecidable(why, text) if why else _verdict(text, holds, reason)
+        text, verdict, reason = judge(ev)
+        return _undecidable(why, text) if why else Finding(text, verdict, reason)
     return decide
 
 
+def _beats(ev: Evidence, name: str, winner: str, loser: str) -> bool:
+    """Whether ``winner``'s champion median is above ``loser``'s in column ``name`` with a
+    corrected p ≤ :data:`ALPHA`."""
+    test = ev.test(name, winner, loser)
+    cells = ev.cells(name)
+    return (test is not None and test["p_corrected"] <= ALPHA
+            and cells.loc[winner, "median"] > cells.loc[loser, "median"])
+
+
+def _tally(wins: int, losses: int, total: int, least: int, what: str) -> tuple[str, str]:
+    """The verdict of "at least ``least`` of ``total`` columns": ``wins`` significant for the
+    claim, ``losses`` significant against it."""
+    if wins >= least:
+        return HOLDS, ""
+    if losses > total - least:
+        return FAILS, f"significantly against {what} in {losses} of {total} columns"
+    return NOT_SHOWN, f"significant for {what} in {wins} of {total} columns, {least} needed"
+
+
 def best_group(names: Sequence[str], group: str, least: int) -> Callable[[Evidence], Finding]:
-    """``group`` has the highest median in at least ``least`` of the columns ``names``."""
-    def judge(ev: Evidence) -> tuple[str, bool, str]:
-        best = {name: ev.cells(name)["median"].idxmax() for name in names}
-        wins = sum(g == group for g in best.values())
-        return ("best median: " + ", ".join(f"{name} {g}" for name, g in best.items()),
-                wins >= least, f"{group} best in {wins} of {len(names)}")
+    """``group`` significantly above both other groups in at least ``least`` of ``names``."""
+    def judge(ev: Evidence) -> tuple[str, str, str]:
+        wins = losses = 0
+        texts = []
+        for name in names:
+            others = [g for g in GROUPS if g != group]
+            best = ev.cells(name)["median"].idxmax()
+            wins += all(_beats(ev, name, group, other) for other in others)
+            losses += any(_beats(ev, name, other, group) for other in others)
+            texts.append(f"{name} best median {best}")
+        return ("; ".join(texts),
+                *_tally(wins, losses, len(names), least, f"{group} best"))
     return on_medians([(name, GROUPS) for name in names], judge)
 
 
 def cma_above_ppo(names: Sequence[str], least: int) -> Callable[[Evidence], Finding]:
-    """The better CMA-ES group's median is above PPO/MLP's in at least ``least`` columns."""
-    def judge(ev: Evidence) -> tuple[str, bool, str]:
-        texts, wins = [], 0
+    """The better CMA-ES group significantly above PPO/MLP in at least ``least`` columns."""
+    def judge(ev: Evidence) -> tuple[str, str, str]:
+        texts, wins, losses = [], 0, 0
         for name in names:
             cells = ev.cells(name)
-            cma = cells.loc[[CPG, CMA_MLP], "median"].max()
-            wins += cma > cells.loc[PPO_MLP, "median"]
-            texts.append(f"{name}: CMA-ES {cma:.3g} vs {_cell_text(cells, PPO_MLP)}")
-        return "; ".join(texts), wins >= least, f"CMA-ES above PPO in {wins} of {len(names)}"
+            cma = cells.loc[[CPG, CMA_MLP], "median"].idxmax()
+            wins += _beats(ev, name, cma, PPO_MLP)
+            losses += _beats(ev, name, PPO_MLP, cma)
+            test = ev.test(name, cma, PPO_MLP)
+            texts.append(f"{name}: {_cell_text(cells, cma)} vs {_cell_text(cells, PPO_MLP)}, "
+                         f"p_corr = {test['p_corrected']:.3g}" if test is not None else name)
+        return ("; ".join(texts),
+                *_tally(wins, losses, len(names), least, "CMA-ES above PPO"))
     return on_medians([(name, GROUPS) for name in names], judge)
 
 
+def _ratio_of_medians(a: np.ndarray, b: np.ndarray, axis: int = -1) -> np.ndarray:
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.median(a, axis=axis) / np.median(b, axis=axis)
+
+
 def gain(name: str, low: str, high: str, paper: float) -> Callable[[Evidence], Finding]:
-    """The median of ``high`` exceeds that of ``low`` by ``paper`` (relative, ±
-    :data:`GAIN_TOLERANCE`)."""
-    def judge(ev: Evidence) -> tuple[str, bool, str]:
+    """The median of ``high`` exceeds that of ``low`` by ``paper`` (relative): holds when the
+    bootstrap interval of our gain lies inside ``paper`` ± :data:`GAIN_TOLERANCE`, does not
+    hold when it lies outside that band."""
+    def judge(ev: Evidence) -> tuple[str, str, str]:
         cells = ev.cells(name)
+        if not cells.loc[low, "median"] > 0:
+            return (_cell_text(cells, low), NOT_SHOWN,
+                    f"{low}'s median is not positive: no relative gain")
+        samples = champion_values(ev.runs, BY_NAME[name])
         ours = cells.loc[high, "median"] / cells.loc[low, "median"] - 1
-        factor = _params(ev.runs, cells.loc[high, "arch"]) \
-            / _params(ev.runs, cells.loc[low, "arch"])
-        return (f"{_cell_text(cells, high)} over {_cell_text(cells, low)}: {ours:+.1%} "
-                f"(paper {paper:+.0%}) with {factor:.3g}× the parameters",
-                abs(ours - paper) <= GAIN_TOLERANCE,
-                f"more than {GAIN_TOLERANCE:.0%} points from the paper's")
+        lo, hi = (bound - 1 for bound in interval([samples[high], samples[low]],
+                                                  _ratio_of_medians))
+        factor = (_params(ev.runs, high, cells.loc[high, "arch"])
+                  / _params(ev.runs, low, cells.loc[low, "arch"]))
+        text = (f"{_cell_text(cells, high)} over {_cell_text(cells, low)}: {ours:+.1%} "
+                f"(95 % interval {lo:+.1%} to {hi:+.1%}; paper {paper:+.0%}) with "
+                f"{factor:.3g}× the parameters")
+        band = (paper - GAIN_TOLERANCE, paper + GAIN_TOLERANCE)
+        if not np.isfinite([lo, hi]).all():
+            return text, NOT_SHOWN, "no interval: too few distinct values"
+        if band[0] <= lo and hi <= band[1]:
+            return text, HOLDS, ""
+        if hi < band[0] or lo > band[1]:
+            return text, FAILS, f"the interval lies outside the paper's ± {GAIN_TOLERANCE:.0%}"
+        return text, NOT_SHOWN, (f"the interval overlaps but exceeds the paper's ± "
+                                 f"{GAIN_TOLERANCE:.0%}")
     return on_medians([(name, [low, high])], judge)
 
 
-def _impact_below_half(ev: Evidence) -> tuple[str, bool, str]:
-    """I_s of PPO/MLP's R_s champion is less than half that of CMA/CPG's R_s champion."""
+def _impact_below_half(ev: Evidence) -> tuple[str, str, str]:
+    """I_s of PPO/MLP's R_s champion is less than half that of CMA/CPG's R_s champion (the
+    bootstrap interval of the ratio of their medians below 0.5)."""
     cells = ev.cells("R_s")
     values = column_values(ev.runs, BY_NAME["I_s"])
-    impact = {g: values.loc[values["arch"] == cells.loc[g, "arch"], "value"].median()
-              for g in (CPG, PPO_MLP)}
+    impact = {g: values.loc[(values["group"] == g) & (values["arch"] == cells.loc[g, "arch"]),
+                            "value"].to_numpy() for g in (CPG, PPO_MLP)}
     label = {g: paper_label(cells.loc[g, "arch"]) for g in (CPG, PPO_MLP)}
-    return (f"I_s medians: {PPO_MLP} {label[PPO_MLP]} {impact[PPO_MLP]:.3g}, "
-            f"{CPG} {label[CPG]} {impact[CPG]:.3g}",
-            impact[PPO_MLP] < impact[CPG] / 2, "not below half")
+    if not np.median(impact[CPG]) > 0:
+        return f"I_s median of {CPG} {np.median(impact[CPG]):.3g}", NOT_SHOWN, "not positive"
+    low, high = interval([impact[PPO_MLP], impact[CPG]], _ratio_of_medians)
+    text = (f"I_s medians: {PPO_MLP} {label[PPO_MLP]} {np.median(impact[PPO_MLP]):.3g}, "
+            f"{CPG} {label[CPG]} {np.median(impact[CPG]):.3g}; ratio's 95 % interval "
+            f"[{low:.2f}, {high:.2f}]")
+    if high < 0.5:
+        return text, HOLDS, ""
+    if low > 0.5:
+        return text, FAILS, "the ratio's interval is above one half"
+    return text, NOT_SHOWN, "the ratio's interval reaches one half"
 
 
-def _params(runs: pd.DataFrame, arch: str) -> int:
-    return int(runs.loc[runs["arch"] == arch, "params"].max())
+def _params(runs: pd.DataFrame, group: str, arch: str) -> int:
+    """The parameter count of ``arch`` as ``group`` trains it (PPO's counts the critic)."""
+    chosen = runs.loc[(runs["group"] == group) & (runs["arch"] == arch), "params"]
+    return int(chosen.iloc[0])
 
 
 # ------------------------------------------------------------------ champions within a group
@@ -331,9 +456,9 @@ def on_champions(names: Sequence[str], groups: Sequence[str], needed: Sequence[s
                                      for key in keys)), "")
         if missing:
             return _undecidable(missing)
-        text, holds, reason = judge(ev)
+        text, verdict, reason = judge(ev)
         why = next(filter(None, (_champion_seeds(ev, *key) for key in keys)), "")
-        return _undecidable(why, text) if why else _verdict(text, holds, reason)
+        return _undecidable(why, text) if why else Finding(text, verdict, reason)
     return decide
 
 
@@ -353,7 +478,7 @@ def champion_in(names: Sequence[str], groups: Sequence[str], allowed: Callable[[
         wrong = [key for key, arch in chosen.items() if not allowed(arch)]
         return ("champions: " + ", ".join(f"{key} {paper_label(arch)}"
                                           for key, arch in chosen.items()),
-                not wrong, f"not {what}: {', '.join(wrong)}")
+                *_holds_if(not wrong, f"not {what}: {', '.join(wrong)}"))
     return on_champions(names, groups, needed, judge)
 
 
@@ -372,7 +497,7 @@ def small_champion(names: Sequence[str], group: str, interior: bool
                          f"median {middle:g})")
             ok = low < params < high if interior else params <= middle
             wrong += [] if ok else [name]
-        return "; ".join(texts), not wrong, f"not so in {', '.join(wrong)}"
+        return "; ".join(texts), *_holds_if(not wrong, f"not so in {', '.join(wrong)}")
     return on_champions(names, [group], [], judge, least=3 if interior else 2)
 
 
@@ -392,8 +517,12 @@ def trend(group: str, reward: str, variable: str, sign: int) -> Callable[[Eviden
                 f"p = {p:.3g}")
         if not best <= ALPHA:
             return _undecidable(f"too few runs: the smallest p possible is {best:.3g}", text)
-        return _verdict(text, bool(sign * rho > 0 and p <= ALPHA),
-                        f"no {'positive' if sign > 0 else 'negative'} trend at p ≤ {ALPHA:g}")
+        direction = "positive" if sign > 0 else "negative"
+        if p > ALPHA:
+            return Finding(text, NOT_SHOWN, f"no significant trend at p ≤ {ALPHA:g}")
+        if sign * rho > 0:
+            return Finding(text, HOLDS)
+        return Finding(text, FAILS, f"a significant trend against the {direction} one")
     return decide
 
 
@@ -401,7 +530,10 @@ def trend(group: str, reward: str, variable: str, sign: int) -> Callable[[Eviden
 
 
 def pca_variance(ev: Evidence) -> Finding:
-    """Both explained variance ratios within :data:`PCA_TOLERANCE` of the paper's."""
+    """Both explained variance ratios within :data:`PCA_TOLERANCE` of the paper's; only a PCA
+    of the paper's whole grid is comparable."""
+    if not is_whole_grid(ev.runs):
+        return _not_comparable("the gait PCA")
     if ev.pca is None:
         return _undecidable("no gait PCA given")
     ours = ev.pca.explained_variance_ratio.to_numpy()[:2]
@@ -413,7 +545,10 @@ def pca_variance(ev: Evidence) -> Finding:
 
 def pca_area(ev: Evidence) -> Finding:
     """Both MLP groups' runs cover a larger area of the PCA plane than CMA/CPG's: the area
-    π·√det(covariance) of each group's 1-σ ellipse (independent of its number of runs)."""
+    π·√det(covariance) of each group's 1-σ ellipse (independent of its number of runs); only a
+    PCA of the paper's whole grid is comparable."""
+    if not is_whole_grid(ev.runs):
+        return _not_comparable("the gait PCA")
     if ev.pca is None:
         return _undecidable("no gait PCA given")
     groups = ev.runs.loc[ev.pca.coordinates.index, "group"]
@@ -476,7 +611,8 @@ CLAIMS: tuple[Claim, ...] = (
     Claim("rs-gain-47pct", "§4.2", "The 47 % increase in R_s between CPGs and PPO-trained MLPs "
           "is made with a parameter increase of 27958 %", gain("R_s", CPG, PPO_MLP, 0.47)),
     Claim("is-half", "§4.2", "Scaled with I_s, the PPO/MLP R_s champion has less than half the "
-          "efficiency of the CPG's", on_medians([("R_s", [CPG, PPO_MLP])], _impact_below_half)),
+          "efficiency of the CPG's", on_medians([("R_s", [CPG, PPO_MLP]), ("I_s", [CPG, PPO_MLP])],
+                                       _impact_below_half)),
     Claim("cross-cpg-best", "§4.3", "Overall, CPGs seem to perform better across the board "
           "(best median in at least half of the cross-performance columns)",
           best_group([c.name for c in CROSS_COLUMNS], CPG, 3)),
@@ -513,6 +649,23 @@ def claims(runs: pd.DataFrame, tests: pd.DataFrame, pca: GaitPCA | None = None
                      "evidence": finding.evidence, "verdict": finding.verdict,
                      "reason": finding.reason})
     return pd.DataFrame(rows, columns=list(CLAIM_COLUMNS))
+
+
+WITHOUT_FLAGGED = "verdict without flagged runs"
+
+
+def claim_table(runs: pd.DataFrame, pca: GaitPCA | None = None,
+                method: str = "asymptotic") -> pd.DataFrame:
+    """:func:`claims` on the paper's groups of ``runs`` (tests of every Table 2 column made
+    here), with the verdict again without the runs whose champions fail a physics check
+    (docs/methods.md §10) in :data:`WITHOUT_FLAGGED`."""
+    paper = runs[runs["group"].isin(GROUPS)]
+    columns = (*SUMMARY_COLUMNS, *CROSS_COLUMNS)
+    table = claims(paper, group_tests(paper, columns, method), pca)
+    clean = paper[~flagged(paper)]
+    again = (claims(clean, group_tests(clean, columns, method), pca)["verdict"]
+             if len(clean) < len(paper) else table["verdict"])
+    return table.assign(**{WITHOUT_FLAGGED: again.to_numpy()})
 
 
 def smallest_p(tests: pd.DataFrame) -> pd.DataFrame:

@@ -1,11 +1,15 @@
 """Uncertainty beside every median of Table 2 (docs/methods.md §7.7).
 
 Per Table 2 cell (the group's champion architecture of a column, as :mod:`champions` chooses
-it): the median with a bootstrap confidence interval and the interquartile mean. Per column and
-pair of groups: the probability of improvement P(A > B) (ties half, i.e. Vargha–Delaney Â12)
-with a bootstrap confidence interval. And the paper's champion selection beside a held-out one:
-choosing the best of 4, 14 or 17 architectures by median and reporting that median on the same
-seeds is biased upwards; the held-out variant chooses on the odd seeds and reports on the even.
+it): the median with its distribution-free interval (two order statistics, with the coverage
+they have: a small sample cannot reach 95 %, and the table says what it reaches) and, from 4
+runs on, the interquartile mean (below 4 it is the plain mean). Per column and pair of groups:
+the probability of improvement P(A > B) (ties half, i.e. Vargha–Delaney Â12) with a bootstrap
+interval, from :data:`MIN_BOOTSTRAP` runs per group on (below, a resample takes a handful of
+values and the interval is degenerate). And the paper's champion selection beside a held-out
+one, where both groups have several architectures to choose from: choosing the best of 4, 14
+or 17 architectures by median and reporting that median on the same seeds is biased upwards;
+the held-out variant chooses on the odd seeds and reports on the even.
 """
 
 from __future__ import annotations
@@ -14,10 +18,10 @@ from collections.abc import Callable, Iterable, Sequence
 
 import numpy as np
 import pandas as pd
-from scipy.stats import bootstrap, mannwhitneyu, trim_mean
+from scipy.stats import binom, bootstrap, mannwhitneyu, trim_mean
 
 from cpgmlp.analysis.champions import champion_runs, champions
-from cpgmlp.analysis.columns import CROSS_COLUMNS, SUMMARY_COLUMNS, Column
+from cpgmlp.analysis.columns import CROSS_COLUMNS, SUMMARY_COLUMNS, Column, column_values
 from cpgmlp.analysis.labels import GROUPS
 from cpgmlp.analysis.significance import TEST_COLUMNS, column_tests
 from cpgmlp.analysis.stats import vargha_delaney
@@ -29,11 +33,17 @@ SEED = 0
 """The bootstrap: 95 % percentile intervals from 9,999 resamples, numpy generator seeded 0."""
 TRIM = 0.25
 """Proportion cut from each end for the interquartile mean."""
+MIN_IQM = 4
+"""Fewest runs whose interquartile mean differs from their mean (0.25 x 4 cuts one each end)."""
+MIN_BOOTSTRAP = 5
+"""Fewest runs per group for a bootstrap interval of P(A > B)."""
 TABLE2_COLUMNS = (*SUMMARY_COLUMNS, *CROSS_COLUMNS)
 
-CELL_COLUMNS = ("table", "column", "group", "arch", "n", "median", "ci_low", "ci_high", "iqm")
-"""One row per Table 2 cell: its champion's ``n`` runs, their median with the bootstrap interval
-[``ci_low``, ``ci_high``] and their interquartile mean ``iqm``."""
+CELL_COLUMNS = ("table", "column", "group", "arch", "n", "median", "ci_low", "ci_high",
+                "coverage", "iqm")
+"""One row per Table 2 cell: its champion's ``n`` runs, their median with its order-statistic
+interval [``ci_low``, ``ci_high``] and the interval's ``coverage``, and their interquartile mean
+``iqm`` (NaN below :data:`MIN_IQM` runs)."""
 PAIR_COLUMNS = ("column", "group_a", "group_b", "arch_a", "arch_b", "n_a", "n_b",
                 "p_improvement", "ci_low", "ci_high")
 """One row per column and pair of groups: P(a run of A beats one of B), ties half, with its
@@ -45,17 +55,33 @@ SAME_SEEDS = "same seeds (paper)"
 HELD_OUT = "chosen on odd seeds, reported on even seeds"
 
 
-def interval(samples: Sequence[np.ndarray], statistic: Callable[..., np.ndarray]
-             ) -> tuple[float, float]:
-    """The bootstrap interval of a vectorised ``statistic(*samples, axis)``; NaN bounds if a
-    sample has fewer than 2 values or every value is the same (no spread to resample)."""
+def interval(samples: Sequence[np.ndarray], statistic: Callable[..., np.ndarray],
+             confidence: float = CONFIDENCE) -> tuple[float, float]:
+    """The bootstrap interval of a vectorised ``statistic(*samples, axis)`` at ``confidence``;
+    NaN bounds if a sample has fewer than 2 values or every value is the same (no spread to
+    resample)."""
     pooled = np.concatenate(samples)
     if min(len(s) for s in samples) < 2 or np.ptp(pooled) == 0:
         return float("nan"), float("nan")
-    result = bootstrap(tuple(samples), statistic, confidence_level=CONFIDENCE,
-                       n_resamples=N_RESAMPLES, method=CI_METHOD,
-                       rng=np.random.default_rng(SEED))
+    with np.errstate(all="ignore"):  # a ratio's resample may divide by zero: a NaN bound
+        result = bootstrap(tuple(samples), statistic, confidence_level=confidence,
+                           n_resamples=N_RESAMPLES, method=CI_METHOD,
+                           rng=np.random.default_rng(SEED))
     return float(result.confidence_interval.low), float(result.confidence_interval.high)
+
+
+def median_interval(values: np.ndarray, confidence: float = CONFIDENCE
+                    ) -> tuple[float, float, float]:
+    """The distribution-free interval of the median: the k-th smallest and k-th largest value,
+    k the largest whose coverage ``1 - 2 P(Binomial(n, 1/2) < k)`` is at least ``confidence``
+    (k = 1, the sample's range, if none is); returns (low, high, coverage)."""
+    ordered = np.sort(np.asarray(values, dtype=float))
+    n = len(ordered)
+    if n < 2:
+        return float("nan"), float("nan"), float("nan")
+    coverage = [1 - 2 * binom.cdf(k - 1, n, 0.5) for k in range(1, n // 2 + 1)]
+    k = max([k for k, c in enumerate(coverage, start=1) if c >= confidence], default=1)
+    return float(ordered[k - 1]), float(ordered[n - k]), float(coverage[k - 1])
 
 
 def probability_of_improvement(a: np.ndarray, b: np.ndarray, axis: int = -1) -> np.ndarray:
@@ -79,11 +105,13 @@ def cell_uncertainty(runs: pd.DataFrame, columns: Iterable[Column] = TABLE2_COLU
     for column in columns:
         for group, frame in champion_samples(runs, column).items():
             values = frame["value"].to_numpy()
-            low, high = interval([values], np.median)
+            low, high, coverage = median_interval(values)
             rows.append({"table": column.table, "column": column.name, "group": group,
                          "arch": frame["arch"].iloc[0], "n": len(values),
                          "median": float(np.median(values)), "ci_low": low, "ci_high": high,
-                         "iqm": float(trim_mean(values, TRIM))})
+                         "coverage": coverage,
+                         "iqm": float(trim_mean(values, TRIM)) if len(values) >= MIN_IQM
+                         else float("nan")})
     return pd.DataFrame(rows, columns=list(CELL_COLUMNS))
 
 
@@ -97,7 +125,10 @@ def improvement(runs: pd.DataFrame, columns: Iterable[Column] = TABLE2_COLUMNS) 
             for group_b in present[i + 1:]:
                 a = samples[group_a]["value"].to_numpy()
                 b = samples[group_b]["value"].to_numpy()
-                low, high = interval([a, b], probability_of_improvement)
+                low, high = (interval([a, b], probability_of_improvement)
+                             if min(len(a), len(b)) >= MIN_BOOTSTRAP else (np.nan, np.nan))
+                if low == high:  # every resample the same: no interval to speak of
+                    low = high = np.nan
                 rows.append({"column": column.name, "group_a": group_a, "group_b": group_b,
                              "arch_a": samples[group_a]["arch"].iloc[0],
                              "arch_b": samples[group_b]["arch"].iloc[0], "n_a": len(a),
@@ -123,11 +154,16 @@ def held_out_runs(runs: pd.DataFrame, column: Column) -> pd.DataFrame:
 def held_out(runs: pd.DataFrame, columns: Iterable[Column] = SUMMARY_COLUMNS,
              method: str = "asymptotic") -> pd.DataFrame:
     """Per column and pair of groups, the tests and champion medians of the paper's selection
-    (champions chosen and reported on all seeds) beside the held-out one."""
+    (champions chosen and reported on all seeds) beside the held-out one; only the pairs whose
+    two groups have at least two architectures in the column (else there is no choice to hold
+    out)."""
     parts = []
     for column in columns:
+        choices = column_values(runs, column).groupby("group")["arch"].nunique()
+        several = set(choices[choices >= 2].index)
         for selection, sample in ((SAME_SEEDS, runs), (HELD_OUT, held_out_runs(runs, column))):
             tests = column_tests(sample, column, method)
+            tests = tests[tests["group_a"].isin(several) & tests["group_b"].isin(several)]
             medians = champions(sample, column).set_index("group")["median"]
             parts.append(tests.assign(selection=selection,
                                       median_a=tests["group_a"].map(medians),
