@@ -51,10 +51,27 @@ def assert_written(figure: Figure, path: Path) -> None:
 
 
 def test_performance_and_impact_figures(runs: pd.DataFrame, tmp_path: Path) -> None:
+    from cpgmlp.analysis.figures import GROUP_MARKERS, series_label
+
     figure = performance_figure(runs, tmp_path / "performance.png")
     assert_written(figure, tmp_path / "performance")
-    assert len(figure.axes) == 9  # 3 rewards × 3 groups
+    assert len(figure.axes) == 3 == figure.panels  # one panel per reward, each with data
     assert figure.axes[0].get_xscale() == "log"
+    for ax in figure.axes:
+        # every seed as a point, a median line and a band per series, the champions circled
+        series = {series_label(g, a) for g, (_, archs) in ARCHS.items() for a, _, _ in archs}
+        assert len(ax.lines) >= len(series)
+        points = sum(len(c.get_offsets()) for c in ax.collections if c.get_offsets().size)
+        assert points >= len(runs) // 3
+        bands = [c for c in ax.collections if type(c).__name__ in ("PolyCollection",
+                                                                   "FillBetweenPolyCollection")]
+        assert len(bands) == len(series)
+        assert {line.get_marker() for line in ax.lines} <= set(GROUP_MARKERS.values())
+    labels = [text.get_text() for text in figure.legends[0].get_texts()]
+    assert "CMA/MLP m1_w" in labels and "CMA/CPG" in labels and "PPO/MLP m0" in labels
+    assert min(text.get_fontsize() for text in figure.legends[0].get_texts()) >= 9
+    partial = runs[runs["reward"] != "gym"]
+    assert performance_figure(partial, tmp_path / "partial").panels == 2  # no empty panel
     assert_written(impact_figure(runs, tmp_path / "sub" / "impact"), tmp_path / "sub" / "impact")
 
 
@@ -63,6 +80,10 @@ def test_violin_figure(runs: pd.DataFrame, tmp_path: Path) -> None:
     assert_written(figure, tmp_path / "violins")
     labels = {text.get_text() for ax in figure.axes for text in ax.texts}
     assert labels <= {"ns", "*", "**", "***", "****"} and labels
+    # 3 runs a group: boxes with the points, no density
+    assert not any(type(c).__name__ == "PolyCollection" and len(c.get_paths()[0].vertices) > 50
+                   for ax in figure.axes for c in ax.collections)
+    assert any(len(c.get_offsets()) == 3 for c in figure.axes[0].collections)
 
 
 def test_diversity_figure(runs: pd.DataFrame, tmp_path: Path) -> None:

@@ -33,29 +33,40 @@ FIGURES = {
     "robot": ("fig-robot", "The robot: spider45",
               "The paper's Figure 1, rendered offscreen by MuJoCo (cpgmlp render)."),
     "performance_vs_params": ("fig-performance", "Performance against the number of parameters",
-                              "One row per reward (runs trained on it), one panel per group, "
-                              "colour = sub-group; median over seeds with its 95 % bootstrap "
-                              "interval (seaborn, 1000 resamples); one log axis for all; dotted "
-                              "lines: the group's best-median architecture; grey lines: the "
-                              "untrained baselines (dashed: still, dash-dotted: random); red "
-                              "crosses: runs flagged by the physics checks (docs/methods.md "
-                              "§10)."),
+                              "One panel per reward (runs trained on it), one log axis of "
+                              "parameters (PPO counts its critic). Per group and MLP family "
+                              "(colour per group, shape per group, m0 darker, m2 lighter and "
+                              "dashed): every seed as a small point, the median over seeds per "
+                              "architecture as a line and the seeds' range (min to max) as a "
+                              "band. Circled: each group's champion (best median, as in Table "
+                              "2), named; grey lines: the untrained baselines (dashed: still, "
+                              "dash-dotted: random); red crosses: runs flagged by the physics "
+                              "checks (docs/methods.md §10)."),
     "impact_vs_params": ("fig-impact", "Parameter Impact against the number of parameters",
-                         "I_r = normalised R_r / log10(params), as the performance figure."),
+                         "I_r = normalised R_r / log10(params), drawn as the performance figure; "
+                         "normalised over the runs present, so on the paper's scale only over "
+                         "its whole grid (docs/methods.md §7.2)."),
     "violins": ("fig-violins", "Each group's best architecture, with the tests' stars",
-                "Violins of the runs of each group's best architecture per column; brackets: "
-                "Bonferroni-corrected Mann–Whitney U (asymptotic); red crosses: runs flagged by "
-                "the physics checks (docs/methods.md §10)."),
+                "The runs of each group's best architecture per column: violins from 10 runs a "
+                "group on, below that a box with every run as a point (a density of a few "
+                "values would invent a shape); brackets: Bonferroni-corrected Mann–Whitney U "
+                "(asymptotic); red crosses: runs flagged by the physics checks "
+                "(docs/methods.md §10)."),
     "learning_curves": ("fig-learning-curves", "Learning curves",
                         "Per condition, the trained reward against the budget spent: CMA-ES's "
                         "best so far, PPO's deterministic policy at each tenth of its budget; "
-                        "median over seeds with the interquartile band, coloured by group."),
+                        "median over seeds with the interquartile band, colour and marker by "
+                        "group. PPO's points are its policy as trained, evaluated in float32 "
+                        "torch; Table 2 holds the float64 re-evaluation of the final policy "
+                        "(docs/methods.md §4.3), so a curve's last point and the table may "
+                        "differ."),
     "diversity_pca": ("fig-diversity", "Gait diversity: PCA of the 16 gait values",
                       "Per group one KDE contour covering 95 % of the density (seaborn's "
                       "iso-proportion level 0.05 of all groups' joint density, as the paper's); "
-                      "points: every run; large markers: the best run per (group, reward); "
-                      "grey cross: the runs whose every foot fit was rejected (one shared "
-                      "point, counted in the PCA and the contours)."),
+                      "points: every run, colour and shape by group; large markers with a black "
+                      "edge: the best run per (group, reward), its reward beside it; black "
+                      "plus: the runs whose every foot fit was rejected (one shared point, "
+                      "counted in the PCA and the contours)."),
 }
 """Each figure's section id, heading and caption, in the report's order."""
 

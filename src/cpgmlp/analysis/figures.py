@@ -15,6 +15,7 @@ import pandas as pd
 import seaborn as sns
 from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.colors import to_rgb
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
@@ -26,25 +27,25 @@ from cpgmlp.analysis.diversity import GaitPCA, best_runs
 from cpgmlp.analysis.labels import (
     ALL_GROUPS,
     BEYOND_GROUPS,
-    BEYOND_SUBGROUPS,
     GROUPS,
     REWARD_SUFFIX,
-    SUBGROUPS,
+    arch_key,
     paper_label,
 )
-from cpgmlp.analysis.uncertainty import CONFIDENCE, SEED
 from cpgmlp.rewards import REWARDS
 from cpgmlp.trainers import get as get_trainer
 
-GROUP_COLOURS = dict(zip(ALL_GROUPS, sns.color_palette("tab10", len(ALL_GROUPS)), strict=True))
-"""CPGs blue, CMA-ES MLPs orange, PPO MLPs green, as in the paper; then the groups beyond it."""
-SUBGROUP_COLOURS = {
-    "CC": GROUP_COLOURS["CMA/CPG"],
-    **dict(zip(SUBGROUPS[1:4], sns.color_palette("Oranges_r", 4)[:3], strict=True)),
-    **dict(zip(SUBGROUPS[4:7], sns.color_palette("Greens_r", 4)[:3], strict=True)),
-    **dict(zip(BEYOND_SUBGROUPS, sns.color_palette("Greys_r", len(BEYOND_SUBGROUPS) + 1),
-               strict=False)),
-}
+_TAB10 = sns.color_palette("tab10", 10)
+GROUP_COLOURS = dict(zip(ALL_GROUPS, [colour for i, colour in enumerate(_TAB10) if i != 7],
+                         strict=False))
+"""CPGs blue, CMA-ES MLPs orange, PPO MLPs green, as in the paper; then the groups beyond it
+(tab10 without its grey, which marks what belongs to no group)."""
+GROUP_MARKERS = dict(zip(ALL_GROUPS, ("o", "s", "^", "D", "v", "P", "X", "*"), strict=True))
+"""One marker shape per group, so that groups stay apart in print."""
+DEPTH_STYLES = {None: "-", 0: "-", 1: "-", 2: "--"}
+"""Line style of a series: CPGs and one-layer MLPs solid, two-layer MLPs dashed."""
+LABEL_SIZE = 9
+"""Font size (points) of the figures' labels: at least 10 px where the report shows them."""
 PERFORMANCE_COLUMNS = SUMMARY_COLUMNS[:3]
 IMPACT_COLUMNS = SUMMARY_COLUMNS[3:]
 N_BOOT = 1000
@@ -82,35 +83,91 @@ def _title(group: str) -> str:
     return f"{group}\n(beyond the paper)" if group in BEYOND_GROUPS else group
 
 
+def _depth(arch: str) -> int | None:
+    """An MLP's number of hidden layers, None for a CPG."""
+    return None if arch.startswith("cpg") else arch_key(arch)[1]
+
+
+def series_label(group: str, arch: str) -> str:
+    """The legend name of an architecture's series, as the tables name groups: the group for a
+    CPG, else the group and the MLP family (``CMA/MLP m0``, ``PPO/MLP m1_w``)."""
+    depth = _depth(arch)
+    name = group if depth is None else f"{group} m0" if depth == 0 else f"{group} m{depth}_w"
+    return f"{name} (beyond the paper)" if group in BEYOND_GROUPS else name
+
+
+def _series_colour(group: str, arch: str) -> tuple[float, float, float]:
+    """The group's colour, darker for perceptrons and lighter for two hidden layers."""
+    base = to_rgb(GROUP_COLOURS[group])
+    if arch.startswith("cpg"):
+        return base
+    shade = {0: -0.35, 1: 0.0, 2: 0.35}[_depth(arch)]
+    target = (0.0, 0.0, 0.0) if shade < 0 else (1.0, 1.0, 1.0)
+    return tuple(c + abs(shade) * (t - c) for c, t in zip(base, target, strict=True))
+
+
+def _series(values: pd.DataFrame) -> list[tuple[str, str, pd.DataFrame]]:
+    """The series of a panel: (group, a representative architecture, its runs) per group and
+    MLP family, in the groups' order."""
+    keys = values.apply(lambda row: series_label(row["group"], row["arch"]), axis=1)
+    order = sorted(set(keys), key=lambda key: (
+        ALL_GROUPS.index(values.loc[keys == key, "group"].iloc[0]),
+        arch_key(values.loc[keys == key, "arch"].iloc[0])))
+    return [(values.loc[keys == key, "group"].iloc[0], values.loc[keys == key, "arch"].iloc[0],
+             values[keys == key]) for key in order]
+
+
 def _versus_params(runs: pd.DataFrame, columns: Sequence[Column], path: str | Path,
                    baselines: pd.DataFrame | None = None) -> Figure:
-    """One row per column, one panel per group: median over seeds per architecture against the
-    parameter count (one log x axis for all) per sub-group, its bootstrap confidence band, the
-    champion marked by dotted lines;
-    the ``baselines`` (:func:`cpgmlp.analysis.baselines`) of the column's metric on the servo
-    set of the panel's runs as grey lines."""
-    groups = _groups(runs)
-    figure = _figure(3.2 * len(groups), 2.4 * len(columns))
-    axes = figure.subplots(len(columns), len(groups), squeeze=False, sharex=True, sharey="row")
-    for row, column in enumerate(columns):
+    """One panel per column with runs: per group and MLP family, every seed as a point, the
+    median over seeds per architecture as a line and the seeds' range as a band, against the
+    parameter count (log x); each paper group's champion circled and named; runs flagged by the
+    physics checks as red crosses; the untrained ``baselines`` of the runs' servo setting as
+    grey lines. The figure's ``panels`` attribute counts the panels drawn (all with data)."""
+    shown = [column for column in columns if not column_values(runs, column).empty]
+    figure = _figure(7.5, 2.9 * max(1, len(shown)) + 0.9)
+    axes = figure.subplots(max(1, len(shown)), 1, squeeze=False, sharex=True)[:, 0]
+    handles: dict[str, Any] = {}
+    for ax, column in zip(axes, shown, strict=False):
         values = column_values(runs, column)
-        best = champions(runs, column, groups).set_index("group")
-        for col, group in enumerate(groups):
-            ax, data = axes[row, col], values[values["group"] == group]
-            subgroups = [s for s in (*SUBGROUPS, *BEYOND_SUBGROUPS) if s in set(data["subgroup"])]
-            sns.lineplot(data=data, x="params", y="value", hue="subgroup", hue_order=subgroups,
-                         palette=SUBGROUP_COLOURS, estimator="median",
-                         errorbar=("ci", 100 * CONFIDENCE), n_boot=N_BOOT, seed=SEED,
-                         marker="o", ax=ax, legend=row == 0)
-            if group in best.index:
-                _mark_champion(ax, data, best.loc[group])
-            _mark_flagged(ax, data, data["params"])
-            for baseline in _baselines_of(baselines, data):
-                ax.axhline(getattr(baseline, column.metric), color="0.6",
-                           linestyle=BASELINE_STYLES[baseline.baseline], linewidth=1)
-            ax.set(xscale="log", xlabel="parameters", ylabel=_math(column.name))
-            if row == 0:
-                ax.set_title(_title(group))
+        for group, arch, data in _series(values):
+            colour, marker = _series_colour(group, arch), GROUP_MARKERS[group]
+            per_arch = data.groupby("params")["value"].agg(["median", "min", "max"])
+            label = series_label(group, arch)
+            ax.scatter(data["params"], data["value"], color=colour, marker=marker, s=14,
+                       alpha=0.55, linewidths=0)
+            line = ax.plot(per_arch.index, per_arch["median"], color=colour, marker=marker,
+                           markersize=5, linestyle=DEPTH_STYLES[_depth(arch)], lw=1.4)[0]
+            ax.fill_between(per_arch.index, per_arch["min"], per_arch["max"], color=colour,
+                            alpha=0.15, lw=0)
+            handles.setdefault(label, line)
+        for champion in champions(runs, column, groups=GROUPS).itertuples():
+            params = values.loc[(values["group"] == champion.group)
+                                & (values["arch"] == champion.arch), "params"].iloc[0]
+            ax.scatter([params], [champion.median], s=140, facecolors="none",
+                       edgecolors="black", linewidths=1.1, zorder=4)
+            ax.annotate(paper_label(champion.arch), (params, champion.median),
+                        textcoords="offset points", xytext=(6, 5), fontsize=LABEL_SIZE - 1)
+        _mark_flagged(ax, values, values["params"])
+        for baseline in _baselines_of(baselines, values):
+            handles.setdefault(f"untrained: {baseline.baseline}", ax.axhline(
+                getattr(baseline, column.metric), color="0.55", lw=1,
+                linestyle=BASELINE_STYLES[baseline.baseline]))
+        ax.set_xscale("log")
+        ax.xaxis.set_tick_params(labelbottom=True)
+        ax.set_xlabel("parameters", fontsize=LABEL_SIZE)
+        ax.set_ylabel(_math(column.name), fontsize=LABEL_SIZE)
+        ax.tick_params(labelsize=LABEL_SIZE)
+        ax.grid(alpha=0.3, lw=0.5)
+    if flagged(runs).any():
+        handles["flagged by the physics checks"] = Line2D([], [], linestyle="none", **{
+            "marker": "x", "color": FLAGGED_STYLE["color"]})
+    handles["champion (best median)"] = Line2D([], [], linestyle="none", marker="o",
+                                               markerfacecolor="none", markeredgecolor="black",
+                                               markersize=9)
+    figure.legend(handles=list(handles.values()), labels=list(handles), loc="outside lower center",
+                  ncols=2, fontsize=LABEL_SIZE, frameon=False)
+    figure.panels = len(shown)
     return _save(figure, path)
 
 
@@ -122,14 +179,6 @@ def _baselines_of(baselines: pd.DataFrame | None, data: pd.DataFrame) -> list[An
     if baselines is None:
         return []
     return list(baselines[baselines["servo"].isin(set(data["servo"]))].itertuples())
-
-
-def _mark_champion(ax: Axes, data: pd.DataFrame, champion: pd.Series) -> None:
-    params = data.loc[data["arch"] == champion["arch"], "params"].iloc[0]
-    ax.axvline(params, linestyle=":", color="0.3", linewidth=1)
-    ax.axhline(champion["median"], linestyle=":", color="0.3", linewidth=1)
-    ax.annotate(paper_label(champion["arch"]), (params, champion["median"]),
-                textcoords="offset points", xytext=(3, 3), fontsize=8)
 
 
 FLAGGED_STYLE = {"marker": "x", "color": "crimson", "s": 36, "zorder": 5, "linewidths": 1.5}
@@ -146,7 +195,7 @@ def _mark_flagged(ax: Axes, data: pd.DataFrame, x: pd.Series) -> None:
 def performance_figure(runs: pd.DataFrame, path: str | Path,
                        baselines: pd.DataFrame | None = None) -> Figure:
     """Performance R_s, R_g, R_k (runs trained on each) against the parameter count, with the
-    untrained ``baselines`` as grey lines."""
+    untrained ``baselines`` as grey lines (:func:`_versus_params`)."""
     return _versus_params(runs, PERFORMANCE_COLUMNS, path, baselines)
 
 
@@ -155,9 +204,14 @@ def impact_figure(runs: pd.DataFrame, path: str | Path) -> Figure:
     return _versus_params(runs, IMPACT_COLUMNS, path)
 
 
+MIN_VIOLIN = 10
+"""Fewest runs per group for a violin; below, a box with every run as a point."""
+
+
 def violin_figure(runs: pd.DataFrame, tests: pd.DataFrame, path: str | Path,
                   columns: Sequence[Column] = SUMMARY_COLUMNS) -> Figure:
-    """Violins of each group's champion architecture per column, the tests' stars between groups.
+    """Violins (boxes with every point below :data:`MIN_VIOLIN` runs a group) of each group's
+    champion architecture per column, the tests' stars between groups.
 
     ``tests`` is :func:`~cpgmlp.analysis.significance.group_tests` of the same runs.
     """
@@ -171,8 +225,17 @@ def violin_figure(runs: pd.DataFrame, tests: pd.DataFrame, path: str | Path,
             _not_run(ax, column)
             continue
         groups = _groups(data)
-        sns.violinplot(data=data, x="group", y="value", order=groups, hue="group",
-                       hue_order=groups, palette=GROUP_COLOURS, cut=0, inner="point", ax=ax)
+        if data.groupby("group").size().min() >= MIN_VIOLIN:
+            sns.violinplot(data=data, x="group", y="value", order=groups, hue="group",
+                           hue_order=groups, palette=GROUP_COLOURS, cut=0, inner="point",
+                           ax=ax)
+        else:  # a density of a few values would invent a shape: show them
+            sns.boxplot(data=data, x="group", y="value", order=groups, hue="group",
+                        hue_order=groups, palette=GROUP_COLOURS, width=0.5, fliersize=0,
+                        boxprops={"alpha": 0.35}, ax=ax)
+            sns.stripplot(data=data, x="group", y="value", order=groups, hue="group",
+                          hue_order=groups, palette=GROUP_COLOURS, size=6, jitter=0.12,
+                          edgecolor="black", linewidth=0.6, legend=False, ax=ax)
         archs = data.groupby("group")["arch"].first()
         ax.set_xticks(range(len(groups)),
                       [f"{group}\n{paper_label(archs[group])}" for group in groups])
@@ -204,11 +267,12 @@ def _draw_stars(ax: Axes, tests: pd.DataFrame, groups: list[str], values: pd.Ser
 
 def diversity_figure(runs: pd.DataFrame, pca: GaitPCA, path: str | Path,
                      rejected: pd.Series | None = None) -> Figure:
-    """The gait PCA: per-group KDE contour covering 95 % of the density, every run as a point,
-    the best run per (group, reward) highlighted (marker per reward); explained variance ratios
-    on the axes. The runs ``rejected`` marks (every foot's fit rejected, indexed as ``runs``:
-    :func:`~cpgmlp.analysis.diversity.all_rejected`) share one point; they count in the PCA and
-    the contours, as in the paper, but are drawn apart: one grey cross with their number."""
+    """The gait PCA: per-group KDE contour covering 95 % of the density, every run as a point
+    (colour and shape per group), the best run per (group, reward) large with a black edge and
+    its reward named; explained variance ratios on the axes. The runs ``rejected`` marks (every
+    foot's fit rejected, indexed as ``runs``: :func:`~cpgmlp.analysis.diversity.all_rejected`)
+    share one point; they count in the PCA and the contours, as in the paper, but are drawn
+    apart: one black plus with their number."""
     points = pca.coordinates.join(runs[["group", "reward"]])
     groups = _groups(points)
     failed = (pd.Series(False, index=points.index) if rejected is None
@@ -224,19 +288,26 @@ def diversity_figure(runs: pd.DataFrame, pca: GaitPCA, path: str | Path,
                     hue_order=dense, palette=GROUP_COLOURS, common_norm=True, levels=1,
                     thresh=KDE_THRESHOLD, warn_singular=False, ax=ax)
     fitted = points[~failed]
+    markers = {group: GROUP_MARKERS[group] for group in groups}
     sns.scatterplot(data=fitted, x="PC1", y="PC2", hue="group", hue_order=groups,
-                    palette=GROUP_COLOURS, s=10, alpha=0.4, legend=False, ax=ax)
+                    palette=GROUP_COLOURS, style="group", markers=markers, s=18, alpha=0.5,
+                    legend=False, ax=ax)
     best = points.loc[best_runs(runs.loc[points.index]).index]
-    sns.scatterplot(data=best[~failed.loc[best.index]], x="PC1", y="PC2", hue="group",
-                    hue_order=groups, palette=GROUP_COLOURS, style="reward", s=120,
+    shown = best[~failed.loc[best.index]]
+    sns.scatterplot(data=shown, x="PC1", y="PC2", hue="group", hue_order=groups,
+                    palette=GROUP_COLOURS, style="group", markers=markers, s=130,
                     edgecolor="black", linewidth=1.2, ax=ax)
+    for run in shown.itertuples():  # which reward each best run was trained on
+        ax.annotate(_math(f"R_{REWARD_SUFFIX[run.reward]}"), (run.PC1, run.PC2),
+                    textcoords="offset points", xytext=(7, 5), fontsize=LABEL_SIZE - 1)
     if failed.any():
         x, y = points.loc[failed, ["PC1", "PC2"]].iloc[0]
         hidden = int(failed.loc[best.index].sum())
-        ax.scatter([x], [y], marker="X", s=90, color="0.4", zorder=3)
-        ax.annotate(f"{int(failed.sum())} runs with every foot fit rejected"
+        ax.scatter([x], [y], marker="+", s=160, color="black", linewidths=2, zorder=3)
+        ax.annotate(f"+: {int(failed.sum())} runs with every foot fit rejected"
                     + (f", {hidden} of them best runs" if hidden else ""),
-                    (x, y), textcoords="offset points", xytext=(8, -12), fontsize=8, color="0.3")
+                    (x, y), textcoords="offset points", xytext=(10, -14),
+                    fontsize=LABEL_SIZE - 1)
     ratio = pca.explained_variance_ratio
     ax.set(xlabel=f"PC1 ({ratio['PC1']:.1%} of variance)",
            ylabel=f"PC2 ({ratio['PC2']:.1%} of variance)")
@@ -261,7 +332,8 @@ def learning_curve_figure(bands: pd.DataFrame, path: str | Path) -> Figure:
                 ax.text(0.5, 0.5, "not run", ha="center", va="center", transform=ax.transAxes)
             for (group, _), line in mine.groupby(["group", "condition"], sort=False):
                 colour = GROUP_COLOURS[group]
-                ax.plot(line["spent"], line["median"], color=colour, lw=0.9, alpha=0.8)
+                ax.plot(line["spent"], line["median"], color=colour, lw=0.9, alpha=0.8,
+                        marker=GROUP_MARKERS[group], markersize=3)
                 ax.fill_between(line["spent"], line["q1"], line["q3"], color=colour, alpha=0.15,
                                 lw=0)
             ax.set(xlabel=unit, ylabel=_math(f"R_{REWARD_SUFFIX[reward]}"),
