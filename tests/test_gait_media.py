@@ -152,7 +152,11 @@ def test_the_best_run_of_each_group_and_reward_is_filmed(run, tmp_path):
     assert gaits[["reward", "group", "video"]].values.tolist() == [
         ["speed", "CMA/CPG", "speed-cma-cpg.mp4"]]
     assert pd.read_csv(tmp_path / "gaits" / "gaits.csv", keep_default_na=False).equals(gaits)
-    for column in ("video", "filmstrip", "feet"):
+    for column in gait_media.REPORT_MEDIA:
         assert (tmp_path / "gaits" / gaits.loc[0, column]).stat().st_size > 0
+    poster = iio.imread(tmp_path / "gaits" / gaits.loc[0, "poster"])
+    assert poster.shape[:2] == (48, 64)
     video = iio.imread(tmp_path / "gaits" / gaits.loc[0, "video"], plugin="FFMPEG")
-    assert video.shape[0] == 101  # every second row: 10 frames per second
+    assert video.shape[0] == 201  # every row: 20 frames per second, the control rate
+    fps = iio.immeta(tmp_path / "gaits" / gaits.loc[0, "video"], plugin="FFMPEG")["fps"]
+    assert fps == 20

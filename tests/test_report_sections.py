@@ -27,8 +27,8 @@ def test_a_flagged_gait_says_so_in_its_heading(tmp_path):
     png.write_bytes(b"\x89PNG\r\n")
     rows = [{"reward": "speed", "group": "CMA/MLP", "arch": "mlp-2-8", "seed": seed,
              "value": 0.7, "flags": flags, "run": f"r{seed}", "video": "a.mp4",
-             "filmstrip": "a.png", "feet": "a.png"} for seed, flags in ((1, "timestep;penetration"),
-                                                                       (2, ""))]
+             "filmstrip": "a.png", "feet": "a.png", "poster": "a.png"}
+            for seed, flags in ((1, "timestep;penetration"), (2, ""))]
     pd.DataFrame(rows).to_csv(tmp_path / "gaits.csv", index=False)
     headings = [entry.split("</h3>")[0] for entry in gaits(tmp_path).split("<h3>")[1:]]
     assert "flagged by the physics checks: timestep, penetration" in headings[0]

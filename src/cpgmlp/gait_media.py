@@ -118,6 +118,18 @@ def write_video(replay: GaitReplay, path: Path, width: int = 640, height: int = 
     return path
 
 
+def save_poster(replay: GaitReplay, path: Path, width: int = 640, height: int = 480) -> Path:
+    """The frame at :data:`POSTER_TIME` as a PNG, the video's poster."""
+    import imageio.v2 as imageio
+
+    row = min(len(replay.states) - 1, round(POSTER_TIME / CONTROL_PERIOD))
+    (frame,) = frames(replay, [row], width, height)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    imageio.imwrite(path, frame)
+    return path
+
+
 def filmstrip_rows(record: EpisodeRecord, count: int) -> np.ndarray:
     """``count`` rows evenly spaced from the reset state to the last step."""
     return np.linspace(0, record.steps, count).round().astype(int)
@@ -192,11 +204,16 @@ def _save(figure: Figure, path: Path) -> Path:
     return path
 
 
-REPORT_VIDEO_EVERY = 2
-"""The report's videos keep every second row: 10 frames per second, still in real time."""
+REPORT_VIDEO_EVERY = 1
+"""The report's videos keep every row: 20 frames per second, the control rate, in real time
+(every second row would undersample CPG feet at 2–3.4 Hz)."""
+POSTER_TIME = 5.0
+"""Seconds into the episode of the frame a video shows before it plays (and in print)."""
 GAIT_MEDIA = ("video", "filmstrip", "feet")
 """The gait files of a run: its video, its filmstrip and its feet figure."""
-GAIT_COLUMNS = ("reward", "group", "arch", "seed", "value", "flags", "run", *GAIT_MEDIA)
+REPORT_MEDIA = (*GAIT_MEDIA, "poster")
+"""The gait files of a report's run: :data:`GAIT_MEDIA` and the video's poster frame."""
+GAIT_COLUMNS = ("reward", "group", "arch", "seed", "value", "flags", "run", *REPORT_MEDIA)
 """``gaits.csv``: per (reward, group) the best run, its physics flags (``;``-joined, empty if
 none) and its gait files (names in the folder)."""
 
@@ -219,8 +236,9 @@ def best_run_gaits(runs: pd.DataFrame, folder: Path, root: str | Path = ".",
         run = Path(root) / best.run
         replay = replay_gait(run)
         files = {"video": f"{stem}.mp4", "filmstrip": f"{stem}-filmstrip.png",
-                 "feet": f"{stem}-feet.png"}
+                 "feet": f"{stem}-feet.png", "poster": f"{stem}-poster.png"}
         write_video(replay, folder / files["video"], width, height, every=REPORT_VIDEO_EVERY)
+        save_poster(replay, folder / files["poster"], width, height)
         save_filmstrip(replay, folder / files["filmstrip"], width=width // 2, height=height // 2)
         save_feet_figure(run, folder / files["feet"])
         rows.append({"reward": best.reward, "group": best.group, "arch": best.arch,

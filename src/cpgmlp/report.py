@@ -21,7 +21,7 @@ import pandas as pd
 from cpgmlp.analysis.aggregate import UNCHECKED
 from cpgmlp.analysis.aggregate import flagged as is_flagged
 from cpgmlp.analysis.labels import present
-from cpgmlp.gait_media import GAIT_MEDIA
+from cpgmlp.gait_media import REPORT_MEDIA
 from cpgmlp.runs import default_budget
 from cpgmlp.workflow import PAPER_SEEDS, REPORT_FIGURES, REPORT_TABLES
 
@@ -65,7 +65,7 @@ def gait_files(report_root: str | Path) -> list[Path]:
     if not index.is_file():
         return [index]
     table = pd.read_csv(index)
-    return [index, *(folder / name for column in GAIT_MEDIA
+    return [index, *(folder / name for column in REPORT_MEDIA
                      for name in table[column])]
 
 

@@ -337,13 +337,15 @@ def gaits(folder: str | Path) -> str:
                       f"{best.flags.replace(';', ', ')} (docs/methods.md §10)")
         entries.append(
             f"<h3>{title}</h3>{report.image_html(folder / best.filmstrip, title)}"
-            f'<video controls preload="metadata" width="320" src="{folder.name}/{best.video}">'
-            f'</video> <a href="{folder.name}/{best.video}">{best.video}</a>'
-            f"<details><summary>Foot heights and fitted sinusoids</summary>"
-            f"{report.image_html(folder / best.feet, title + ': foot heights')}</details>")
+            f'<video controls preload="none" width="320" poster="{folder.name}/{best.poster}" '
+            f'src="{folder.name}/{best.video}"></video> '
+            f'<a href="{folder.name}/{best.video}">{best.video}</a>'
+            f"<p>Foot heights and fitted sinusoids:</p>"
+            f"{report.image_html(folder / best.feet, title + ': foot heights')}")
     return ('<section id="gaits"><h2>Gaits to watch</h2><p>The best run of each group on each '
             "reward it was trained on (run folders: gaits/gaits.csv): its champion's final "
-            "episode replayed, filmed by a camera following the core (10 s at 10 frames/s), "
+            "episode replayed, filmed by a camera following the core (10 s at 20 frames/s, "
+            "the control rate; the poster is the frame at 5 s), "
             "six frames of it, and its feet's heights with the sinusoids of the gait-diversity "
             "analysis. <code>cpgmlp render RUN --video gait.mp4</code> films any run.</p>"
             + "".join(entries) + "</section>")
