@@ -11,8 +11,10 @@ rule report:
         tables=tables(*wf.REPORT_TABLES),
         figures=figures(*wf.REPORT_FIGURES),
         gaits=f"{REPORT}/gaits",
+        methods="docs/methods.md",
     output:
         html=f"{REPORT}/index.html",
+        methods=f"{REPORT}/methods.html",
         notebook=executed("report"),
     log:
         stage_log("report"),
@@ -26,6 +28,7 @@ rule report:
                 "runs_csv": input.runs,
                 "provenance_json": input.provenance,
                 "report_root": str(Path(output.html).parent),
+                "methods_md": input.methods,
             }
         ),
     conda:

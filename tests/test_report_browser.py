@@ -109,3 +109,70 @@ def test_the_report_loads_offline_and_everything_in_it_resolves(rendered, browse
 
     width = browser.execute_script("return document.documentElement.scrollWidth;")
     assert width <= WIDTH  # wide tables scroll inside their section, not the page
+
+
+def test_every_table_is_in_a_section_and_no_text_shows_a_raw_tag(rendered, browser):
+    browser.get(rendered.as_uri())
+    loose = browser.execute_script(
+        "return [...document.querySelectorAll('table')].filter(t => !t.closest('section'))"
+        ".length;")
+    assert loose == 0
+    text = browser.execute_script("return document.body.innerText;")
+    assert "<b>" not in text and "</" not in text
+    source = rendered.read_text()
+    import re
+
+    assert re.findall(r"<[\s\d=≤]", source) == []  # every "<" of the text is escaped
+
+
+def test_every_video_has_a_poster_and_plays_at_the_control_rate(rendered, browser):
+    import imageio.v3 as iio
+
+    browser.get(rendered.as_uri())
+    videos = browser.execute_script(
+        "return [...document.querySelectorAll('video')].map(v => [v.getAttribute('src'), "
+        "v.getAttribute('poster')]);")
+    assert videos
+    for src, poster in videos:
+        assert poster and (rendered.parent / poster).is_file(), src
+        assert iio.immeta(rendered.parent / src, plugin="FFMPEG")["fps"] >= 20, src
+
+
+def test_every_methods_reference_links_into_the_shipped_methods_page(rendered, browser):
+    methods = rendered.parent / report.METHODS_PAGE
+    assert methods.is_file()
+    browser.get(rendered.as_uri())
+    text = browser.execute_script("return document.body.innerText;")
+    assert "docs/methods.md §" not in text  # every reference is a link
+    targets = browser.execute_script(
+        "return [...document.querySelectorAll('a[href^=\"methods.html\"]')]"
+        ".map(a => a.getAttribute('href'));")
+    assert any("#s" in target for target in targets)
+    browser.get(methods.as_uri())
+    ids = set(browser.execute_script("return [...document.querySelectorAll('[id]')]"
+                                     ".map(e => e.id);"))
+    anchors = {target.split("#", 1)[1] for target in targets if "#" in target}
+    assert anchors <= ids
+    inner = browser.execute_script(
+        "return [...document.querySelectorAll('a[href^=\"#\"]')].map(a => a.hash.slice(1));")
+    assert inner and set(inner) <= ids  # the methods page's own "§n" links resolve
+
+
+def test_the_printed_report_shows_every_figure_and_table_unclipped(rendered, browser):
+    import base64
+
+    browser.get(rendered.as_uri())
+    browser.execute_cdp_cmd("Emulation.setEmulatedMedia", {"media": "print"})
+    hidden = browser.execute_script(
+        "return [...document.querySelectorAll('table, img')].filter(e => "
+        "e.offsetWidth === 0 || e.offsetHeight === 0).map(e => e.tagName + ' ' + "
+        "(e.alt || e.closest('section').id));")
+    assert hidden == []
+    clipped = browser.execute_script(
+        "return [...document.querySelectorAll('section')].filter(s => "
+        "s.scrollWidth > s.clientWidth + 1).map(s => s.id);")
+    assert clipped == []
+    browser.execute_cdp_cmd("Emulation.setEmulatedMedia", {"media": ""})
+    pdf = base64.b64decode(browser.print_page())
+    assert pdf.startswith(b"%PDF") and pdf.count(b"/Subtype /Image") >= len(
+        report.REPORT_FIGURES)

@@ -50,7 +50,7 @@ def physics_check_summary(runs: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFram
 def report_files(report_root: str | Path) -> list[Path]:
     """Every file a finished report consists of."""
     root = Path(report_root)
-    return [root / "index.html",
+    return [root / "index.html", root / METHODS_PAGE,
             *(root / "tables" / f"{name}{suffix}" for name in REPORT_TABLES
               for suffix in (".csv", ".tex")),
             *(root / "figures" / f"{name}{suffix}" for name in REPORT_FIGURES
@@ -162,13 +162,19 @@ def side_by_side(comparison: pd.DataFrame, table: str, digits: int = 2) -> pd.Da
 
 
 def table_html(frame: pd.DataFrame, section: str, title: str, caption: str = "",
-               index: bool = False, escape: bool = True) -> str:
-    """A report section holding one table, in the paper's names (:func:`present`):
-    ``<section id=…><h2>…</h2><table>…<p>caption</p>``."""
-    table = present(frame).to_html(index=index, escape=escape, border=0, na_rep="–",
-                          float_format=_number)
-    note = f"<p>{caption}</p>" if caption else ""
-    return f'<section id="{section}"><h2>{title}</h2>{table}{note}</section>'
+               index: bool = False, escape: bool = True, more: str = "") -> str:
+    """A report section holding one table, in the paper's names (:func:`present`), its plain
+    text ``caption`` escaped, then ``more`` (HTML: further tables of the same section):
+    ``<section id=…><h2>…</h2><table>…<p>caption</p>…</section>``."""
+    note = f"<p>{html.escape(caption, quote=False)}</p>" if caption else ""
+    return (f'<section id="{section}"><h2>{title}</h2>{plain_table(frame, index, escape)}'
+            f"{note}{more}</section>")
+
+
+def plain_table(frame: pd.DataFrame, index: bool = False, escape: bool = True) -> str:
+    """A table in the paper's names (:func:`present`), no section around it."""
+    return present(frame).to_html(index=index, escape=escape, border=0, na_rep="–",
+                                  float_format=_number)
 
 
 def _number(value: float) -> str:
@@ -222,7 +228,15 @@ th, td { padding: 0.2rem 0.5rem; border-bottom: 1px solid #ddd; text-align: left
 th { background: #f4f4f4; }
 img { max-width: 100%; height: auto; }
 nav ol { columns: 2; }
-@media print { nav { display: none; } section { break-inside: avoid; } }
+@media print {
+  @page { size: A4 landscape; margin: 1cm; }
+  body { max-width: none; }
+  nav { display: none; }
+  section { overflow: visible; }
+  table { font-size: 0.6rem; }
+  th, td { padding: 0.1rem 0.25rem; overflow-wrap: anywhere; }
+  figure, img, video, tr { break-inside: avoid; }
+}
 """
 """The page's own style: nothing is fetched from outside, so it opens offline and prints."""
 
@@ -230,13 +244,68 @@ _SECTION = re.compile(r'<section id="([^"]+)"><h[12]>(.*?)</h[12]>')
 
 
 def page_html(title: str, sections: Sequence[str]) -> str:
-    """The whole report page: the sections after a table of contents linking to each."""
+    """The whole report page: the sections after a table of contents linking to each, every
+    reference to docs/methods.md a link into the methods page shipped beside it."""
     entries = [match for section in sections for match in _SECTION.finditer(section)]
     contents = "".join(f'<li><a href="#{m[1]}">{m[2]}</a></li>' for m in entries)
     return ('<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
             f"<title>{html.escape(title)}</title><style>{STYLE}</style></head><body>"
             f'<nav id="contents"><h2>Contents</h2><ol>{contents}</ol></nav>'
-            + "".join(sections) + "</body></html>\n")
+            + link_methods("".join(sections)) + "</body></html>\n")
+
+
+METHODS_PAGE = "methods.html"
+"""The methods (docs/methods.md) as shipped in every report folder, so that a report copied
+alone keeps them."""
+_METHODS_REFERENCE = re.compile(r"docs/methods\.md(?: §(\d+(?:\.\d+)*))?")
+_NUMBERED_HEADING = re.compile(r"<h([1-4])>(\d+(?:\.\d+)*)\.? ")
+_SECTION_REFERENCE = re.compile(r"§(\d+(?:\.\d+)*)")
+_PAPER_SIGN = "\u2e39"  # a placeholder sign no text of the methods uses
+_PAPER_LINE = re.compile(r"^\*\*Paper:\*\*.*$", re.M)
+_PAPER_REFERENCE = re.compile(r"paper's §|§\d+(?:\.\d+)* of the paper")
+
+
+def section_anchor(number: str) -> str:
+    """The id of the methods page's section ``number`` (``7.2`` -> ``s7.2``)."""
+    return f"s{number}"
+
+
+def link_methods(text: str) -> str:
+    """``text`` with every ``docs/methods.md`` and ``docs/methods.md §n`` a link to the
+    methods page (its section ``n``)."""
+    def link(match: re.Match[str]) -> str:
+        anchor = f"#{section_anchor(match[1])}" if match[1] else ""
+        label = f"methods §{match[1]}" if match[1] else "methods"
+        return f'<a href="{METHODS_PAGE}{anchor}">{label}</a>'
+    return _METHODS_REFERENCE.sub(link, text)
+
+
+def methods_html(markdown: str) -> str:
+    """The methods page from docs/methods.md's text: every numbered heading with its anchor
+    (:func:`section_anchor`) and every "§n" a link to it."""
+    import mistune
+
+    # The paper's own sections ("**Paper:** §3.3", "the paper's §4", "§3.4 of the paper") are
+    # not this page's: their sign is held apart while the page's own are linked.
+    markdown = _PAPER_LINE.sub(lambda m: m[0].replace("§", _PAPER_SIGN), markdown)
+    markdown = _PAPER_REFERENCE.sub(lambda m: m[0].replace("§", _PAPER_SIGN), markdown)
+    body = mistune.create_markdown(plugins=["table"])(markdown)
+    body = _NUMBERED_HEADING.sub(
+        lambda m: f'<h{m[1]} id="{section_anchor(m[2])}">{m[2]}{"." if "." not in m[2] else ""} ',
+        body)
+    body = _SECTION_REFERENCE.sub(lambda m: f'<a href="#{section_anchor(m[1])}">§{m[1]}</a>', body)
+    body = body.replace(_PAPER_SIGN, "§")
+    # The contents' links, written for a Markdown viewer (#7-analysis), to the anchors here.
+    body = re.sub(r'href="#(\d+)-[^"]*"', lambda m: f'href="#{section_anchor(m[1])}"', body)
+    return ('<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
+            f"<title>Methods</title><style>{STYLE}</style></head><body>{body}</body></html>\n")
+
+
+def write_methods(markdown_path: str | Path, report_root: str | Path) -> Path:
+    """Write :data:`METHODS_PAGE` into ``report_root`` from the Markdown at ``markdown_path``."""
+    path = Path(report_root) / METHODS_PAGE
+    path.write_text(methods_html(Path(markdown_path).read_text()))
+    return path
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -6,7 +6,6 @@ helpers and the check of a rendered report.
 
 from __future__ import annotations
 
-import os
 import platform
 from collections.abc import Mapping, Sequence
 from html import escape
@@ -75,7 +74,6 @@ def settings(config: Mapping[str, Any], config_files: Sequence[str], runs: pd.Da
              expected: Sequence[workflow.Run], report_root: str | Path) -> str:
     """The title, what the config is for, a link to docs/methods.md and the settings."""
     title = report.report_title(config)
-    methods = os.path.relpath(Path("docs") / "methods.md", report_root)
     banner = ('<p style="background:#fdd;padding:0.5em;font-weight:bold">Smoke test: tiny '
               "budgets and few seeds exercise every step of the workflow; its numbers are not "
               "results.</p>" if report.is_smoke(config) else "")
@@ -88,10 +86,10 @@ def settings(config: Mapping[str, Any], config_files: Sequence[str], runs: pd.Da
             "seeds": ", ".join(map(str, config["seeds"])),
             "budgets": f'cma {config["budgets"]["cma"]} evaluations, '
                        f'ppo {config["budgets"]["ppo"]} timesteps',
-            "runs": f"{len(runs)} of {len(expected)} expected"}
+            "runs": f"{len(runs)} of {len(expected)} expected" + _not_run(expected, config)}
     table = pd.DataFrame({"setting": list(rows), "value": list(rows.values())})
     return (f'<section id="config"><h1>{title}</h1>{banner}<p>{config["description"]}</p>'
-            f'<p>How each number is computed: <a href="{methods}">docs/methods.md</a>.</p>'
+            '<p>How each number is computed: docs/methods.md, shipped with this report.</p>'
             f"{mixed_physics(config['servo'])}{table.to_html(index=False, border=0)}</section>")
 
 
@@ -273,15 +271,16 @@ def tests(asymptotic: pd.DataFrame, exact: pd.DataFrame) -> str:
 def physics_checks(runs: pd.DataFrame) -> str:
     """How many champions per group raise a physics flag, and which."""
     counts, flagged = report.physics_check_summary(runs)
-    html = report.table_html(
+    return report.table_html(
         counts, "physics-checks", "Physics checks of every champion",
-        "Each champion's final episode is replayed one physics step at a time "
-        "(cpgmlp.diagnostics): MuJoCo's warnings, the deepest contact penetration, the core's "
-        "highest point and its fastest and mean horizontal speed, against bounds a servo-driven "
-        "gait stays within (docs/methods.md §10). A flagged champion moves in a way the robot "
-        "cannot without exploiting the simulation; its numbers count in every table, as in the "
-        "paper, and are listed here.")
-    return html + (present(flagged).to_html(index=False, border=0) if len(flagged) else "")
+        "Each champion's final episode is replayed one physics step at a time, and again with "
+        "the physics timestep halved and quartered (cpgmlp.diagnostics): MuJoCo's warnings, "
+        "the deepest contact penetration, the robot's self-contacts, the core's highest point, "
+        "its fastest and mean horizontal speed, and the share of its speed it keeps at a finer "
+        "timestep, against bounds derived from the robot's geometry (docs/methods.md §10). A "
+        "flagged champion moves in a way the robot cannot without exploiting the simulation; "
+        "its numbers count in every table, as in the paper, marked, and are listed here.",
+        more=report.plain_table(flagged) if len(flagged) else "")
 
 
 def calibration(root: str | Path) -> str:
@@ -291,7 +290,20 @@ def calibration(root: str | Path) -> str:
 
     runs = rule.load_calibration_runs(root)
     tested, settings, outcome = rule.identification(runs)
-    html = report.table_html(
+    verdict = (f"<p><b>Outcome: {escape(outcome.status)}.</b> "
+               f"{escape(outcome.reason[0].upper() + outcome.reason[1:])}. The study's one "
+               f"robot: servo setting <b>{escape(outcome.study_servo)}</b>.</p>")
+    per_setting = _subtable(
+        "The verdict per setting", settings,
+        "Per servo setting: its constants, the cells run, the verdict of each family's cells, "
+        "the log-likelihood of our runs under the paper's medians (per family and in all), and "
+        "whether every champion passes the physics checks (plausible).")
+    transfer = _subtable(
+        "Each champion replayed on every documented servo set", rule.transfer(runs),
+        "The final episode of each calibration champion replayed on each documented set: the "
+        "median over seeds of the reward it was trained on. A gait that scores only on the "
+        "setting it was trained with is fitted to that physics (docs/methods.md §11.4).")
+    return report.table_html(
         rule.cell_report(tested), "calibration",
         "Servo identification: each setting's runs on the paper's trained champion cells",
         "CMA-ES at the paper's budget with each servo setting (docs/methods.md §11). × paper: "
@@ -300,21 +312,13 @@ def calibration(root: str | Path) -> str:
         "median of 10 seeds; p: two-sided t test of a ratio of 1; verdict: rejected below the "
         "corrected level, flagged where a champion fails the physics checks (docs/methods.md "
         "§10), which cannot count as a match. These cells are fitted here: they are not fresh "
-        "evidence that the study matches the paper.")
-    table = report.table_html(
-        settings, "servo_settings", "Servo identification: the verdict per setting",
-        "Per servo setting: its constants, the cells run, the verdict of each family's cells, "
-        "the log-likelihood of our runs under the paper's medians (per family and in all), and "
-        "whether every champion passes the physics checks (plausible).")
-    transfer = report.table_html(
-        rule.transfer(runs), "servo_transfer",
-        "Servo identification: each champion replayed on every documented servo set",
-        "The final episode of each calibration champion replayed on each documented set: the "
-        "median over seeds of the reward it was trained on. A gait that scores only on the "
-        "setting it was trained with is fitted to that physics (docs/methods.md §11.4).")
-    return (html + table + f"<p><b>Outcome: {escape(outcome.status)}.</b> "
-            f"{escape(outcome.reason[0].upper() + outcome.reason[1:])}. The study's one robot: "
-            f"servo setting <b>{escape(outcome.study_servo)}</b>.</p>" + transfer)
+        "evidence that the study matches the paper.", more=verdict + per_setting + transfer)
+
+
+def _subtable(title: str, frame: pd.DataFrame, caption: str) -> str:
+    """A further table of a section: its heading, the table and its plain-text caption."""
+    return (f"<h3>{title}</h3>{report.plain_table(frame)}"
+            f"<p>{escape(caption, quote=False)}</p>")
 
 
 def figures(folder: str | Path) -> str:
@@ -414,10 +418,19 @@ def provenance(config: Mapping[str, Any], config_files: Sequence[str],
                              "Provenance")
 
 
+def _not_run(expected: Sequence[workflow.Run], config: Mapping[str, Any]) -> str:
+    """"; not run: <run>, ..." naming the expected runs that have no finished folder."""
+    done = set(workflow.finished_runs(expected, config["data_root"]))
+    absent = [f"{run.reward} {run.condition.name} seed {run.seed}" for run in expected
+              if run not in done]
+    return f"; not run: {', '.join(absent)}" if absent else ""
+
+
 def wall_time(expected: Sequence[workflow.Run], data_root: str | Path) -> str:
-    benchmarks, missing = workflow.read_benchmarks(expected, data_root)
-    note = (f"{len(missing)} training job(s) have no benchmark file (made outside the workflow)."
-            if missing else "")
+    finished = workflow.finished_runs(expected, data_root)
+    benchmarks, missing = workflow.read_benchmarks(finished, data_root)
+    note = (f"{len(missing)} finished training job(s) have no benchmark file (made outside "
+            "the workflow)." if missing else "")
     table = workflow.wall_time_by_group(benchmarks) if len(benchmarks) else pd.DataFrame()
     return report.table_html(
         table, "wall-time", "Wall time of the training jobs per group",
