@@ -120,8 +120,8 @@ def table2(comparison: pd.DataFrame, unflagged: pd.DataFrame, whole_grid: bool) 
     same = comparison.groupby("table")["same_arch"].agg(["sum", "size"])
     fitted = ", ".join(f"{group} {column}" for group, column in paper_cells())
     provenance = (f" Fitted, not fresh: {fitted} (and the cross cells of the same runs) were "
-                  "used to choose the servo setting (docs/methods.md §11), so their agreement "
-                  "with the paper is by construction; every other cell is fresh evidence.")
+                  "used to choose the servo setting (docs/methods.md §11), so how well they "
+                  "match the paper is no independent evidence; every other cell is fresh.")
     if not whole_grid:
         provenance += (" Parameter Impact (I) is min–max normalised over the runs present, a "
                        "subset of the paper's grid: its values are not on the paper's scale "

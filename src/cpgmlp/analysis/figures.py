@@ -304,10 +304,12 @@ def diversity_figure(runs: pd.DataFrame, pca: GaitPCA, path: str | Path,
         x, y = points.loc[failed, ["PC1", "PC2"]].iloc[0]
         hidden = int(failed.loc[best.index].sum())
         ax.scatter([x], [y], marker="+", s=160, color="black", linewidths=2, zorder=3)
-        ax.annotate(f"+: {int(failed.sum())} runs with every foot fit rejected"
-                    + (f", {hidden} of them best runs" if hidden else ""),
-                    (x, y), textcoords="offset points", xytext=(10, -14),
-                    fontsize=LABEL_SIZE - 1)
+        handles, labels = ax.get_legend_handles_labels()
+        handles.append(Line2D([], [], linestyle="none", marker="+", color="black",
+                              markersize=10, markeredgewidth=2))
+        labels.append(f"{int(failed.sum())} runs with every foot fit rejected"
+                      + (f"\n({hidden} of them best runs)" if hidden else ""))
+        ax.legend(handles, labels, fontsize=LABEL_SIZE - 1)
     ratio = pca.explained_variance_ratio
     ax.set(xlabel=f"PC1 ({ratio['PC1']:.1%} of variance)",
            ylabel=f"PC2 ({ratio['PC2']:.1%} of variance)")
