@@ -341,6 +341,8 @@ def learning_curve_figure(bands: pd.DataFrame, path: str | Path) -> Figure:
             ax.set(xlabel=unit, ylabel=_math(f"R_{REWARD_SUFFIX[reward]}"),
                    title=f"{trainer} on {_math(f'R_{REWARD_SUFFIX[reward]}')}")
     shown = _groups(bands) if len(bands) else list(GROUPS)
-    handles = [Line2D([], [], color=GROUP_COLOURS[group], label=group) for group in shown]
-    figure.legend(handles=handles, loc="outside lower center", ncols=len(handles))
+    handles = [Line2D([], [], color=GROUP_COLOURS[group], marker=GROUP_MARKERS[group],
+                      label=group) for group in shown]
+    figure.legend(handles=handles, loc="outside lower center", ncols=min(4, len(handles)),
+                  fontsize=LABEL_SIZE, frameon=False)
     return _save(figure, path)
