@@ -388,7 +388,8 @@ def test_check_report_names_what_is_missing(tmp_path):
     assert f"missing {tmp_path / 'figures' / 'robot.pdf'}" in problems
     assert f"missing {tmp_path / 'gaits' / 'gaits.csv'}" in problems
     (tmp_path / "gaits").mkdir()
-    (tmp_path / "gaits" / "gaits.csv").write_text("video,filmstrip,feet\na.mp4,a.png,a-feet.png\n")
+    (tmp_path / "gaits" / "gaits.csv").write_text(
+        "video,filmstrip,feet,poster\na.mp4,a.png,a-feet.png,a-poster.png\n")
     assert f"missing {tmp_path / 'gaits' / 'a.mp4'}" in report.check_report(tmp_path)
     for path in report.report_files(tmp_path):
         path.parent.mkdir(parents=True, exist_ok=True)
@@ -408,15 +409,15 @@ def test_side_by_side_sets_ours_beside_the_papers():
         {"table": "summary", "group": "CMA/CPG", "column": "R_s", "value_ours": 0.5,
          "arch_ours": "c4", "bold_ours": True, "star_ours": True, "value_paper": 0.63,
          "arch_paper": "c6", "bold_paper": False, "star_paper": False, "n_ours": 3,
-         "same_arch": False},
+         "flagged_ours": 0, "same_arch": False},
         {"table": "summary", "group": "PPO/MLP", "column": "R_s", "value_ours": float("nan"),
          "arch_ours": float("nan"), "bold_ours": float("nan"), "star_ours": float("nan"),
          "value_paper": 0.93, "arch_paper": "m2_64", "bold_paper": True, "star_paper": True,
-         "n_ours": 0, "same_arch": False},
+         "n_ours": 0, "flagged_ours": 0, "same_arch": False},
         {"table": "cross", "group": "CMA/CPG", "column": "Rs/Rg", "value_ours": 0.1,
          "arch_ours": "c0", "bold_ours": False, "star_ours": False, "value_paper": 0.64,
          "arch_paper": "c4", "bold_paper": True, "star_paper": False, "n_ours": 3,
-         "same_arch": False},
+         "flagged_ours": 0, "same_arch": False},
     ])
     frame = report.side_by_side(comparison, "summary")
     assert frame.loc[("CMA/CPG", "median"), ("R_s", "ours")] == "<b>0.50*</b>"
