@@ -86,14 +86,16 @@ def test_the_results_data_root_links_each_cma_condition_to_its_groups_calibratio
                                     / condition.name).resolve()
 
 
-def test_the_readme_shows_the_identification_as_cpgmlp_calibration_prints_it():
+def test_the_readme_shows_the_identification_and_the_claims_as_generated():
     import importlib.util
 
     spec = importlib.util.spec_from_file_location("update_readme",
                                                   ROOT / "scripts" / "update-readme.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
-    block = module.BLOCK.search((ROOT / "README.md").read_text())
-    assert block, "README.md lacks the <!-- cpgmlp calibration --> block"
-    assert block[0] == block[1] + module.calibration_block(ROOT) + block[2], (
-        "README.md is stale: run .venv/bin/python scripts/update-readme.py")
+    readme = (ROOT / "README.md").read_text()
+    for name, content in module.BLOCKS.items():
+        block = module.block(name).search(readme)
+        assert block, f"README.md lacks the <!-- {name} --> block"
+        assert block[0] == block[1] + content(ROOT) + block[2], (
+            f"README.md's {name} block is stale: run .venv/bin/python scripts/update-readme.py")
