@@ -88,6 +88,8 @@ def test_a_flagged_champion_cannot_count_as_a_match():
     # Nothing fits both families: the study falls back to the most likely setting on the CPG
     # cells among those with no flagged CPG champion: early, whose CPGs match the paper.
     assert outcome.status == "no setting fits both families" and outcome.study_servo == "early"
+    assert "matched only by champions that fail the physics checks: early on CMA/MLP R_s" \
+        in outcome.reason
 
 
 def test_a_value_that_is_not_positive_rejects_its_setting():

@@ -200,8 +200,10 @@ class Outcome:
     reason: str
 
 
-def identify(settings: pd.DataFrame) -> Outcome:
-    """The outcome of the rule (see the module docstring) from :func:`setting_table`."""
+def identify(settings: pd.DataFrame, tested: pd.DataFrame | None = None) -> Outcome:
+    """The outcome of the rule (see the module docstring) from :func:`setting_table`; with the
+    per-cell ``tested`` (:func:`cell_tests`), an outcome where nothing fits also says which
+    settings match the paper's MLP values only with flagged champions."""
     consistent = settings[settings["verdict"] == "consistent"]
     incomplete = settings[settings["verdict"] == "incomplete"]
     missing = (f"{', '.join(incomplete['servo'])} are not rejected yet and need their missing "
@@ -226,7 +228,21 @@ def identify(settings: pd.DataFrame) -> Outcome:
                        "on the CPG cells among the settings with no flagged CPG champion")
     return Outcome("no setting fits both families", fallback,
                    f"every setting is rejected by a cell; the study runs on {fallback}, the "
-                   "most likely on the CPG cells among the settings with no flagged CPG champion")
+                   "most likely on the CPG cells among the settings with no flagged CPG champion"
+                   + _mlp_needs(tested))
+
+
+def _mlp_needs(tested: pd.DataFrame | None) -> str:
+    """Which MLP cells only physics-flagged champions match (their test alone would pass)."""
+    if tested is None or tested.empty:
+        return ""
+    only = tested[(tested["group"] == "CMA/MLP") & (tested["verdict"] == "flagged")]
+    if only.empty:
+        return "; no setting's MLP champions match the paper's MLP values"
+    cells = ", ".join(f"{row.servo} on CMA/MLP {row.column} (×{math.exp(row.log_ratio):.2f})"
+                      for row in only.itertuples())
+    return (f"; the paper's MLP values are matched only by champions that fail the physics "
+            f"checks: {cells}")
 
 
 def _fallback(settings: pd.DataFrame) -> str:
@@ -246,7 +262,7 @@ def identification(runs: pd.DataFrame, screen: tuple[str, ...] = SCREEN,
     ``screen``) and the outcome of the calibration ``runs``."""
     tested = cell_tests(calibration_cells(runs))
     settings = setting_table(tested, screen)
-    return tested, settings, identify(settings)
+    return tested, settings, identify(settings, tested)
 
 
 def markdown(runs: pd.DataFrame) -> str:
