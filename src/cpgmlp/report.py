@@ -248,10 +248,15 @@ def page_html(title: str, sections: Sequence[str]) -> str:
     reference to docs/methods.md a link into the methods page shipped beside it."""
     entries = [match for section in sections for match in _SECTION.finditer(section)]
     contents = "".join(f'<li><a href="#{m[1]}">{m[2]}</a></li>' for m in entries)
+    return _document(title, f'<nav id="contents"><h2>Contents</h2><ol>{contents}</ol></nav>'
+                     + link_methods("".join(sections)))
+
+
+def _document(title: str, body: str) -> str:
+    """A stand-alone HTML page with the report's style."""
     return ('<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
             f"<title>{html.escape(title)}</title><style>{STYLE}</style></head><body>"
-            f'<nav id="contents"><h2>Contents</h2><ol>{contents}</ol></nav>'
-            + link_methods("".join(sections)) + "</body></html>\n")
+            f"{body}</body></html>\n")
 
 
 METHODS_PAGE = "methods.html"
@@ -297,8 +302,7 @@ def methods_html(markdown: str) -> str:
     body = body.replace(_PAPER_SIGN, "§")
     # The contents' links, written for a Markdown viewer (#7-analysis), to the anchors here.
     body = re.sub(r'href="#(\d+)-[^"]*"', lambda m: f'href="#{section_anchor(m[1])}"', body)
-    return ('<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
-            f"<title>Methods</title><style>{STYLE}</style></head><body>{body}</body></html>\n")
+    return _document("Methods", body)
 
 
 def write_methods(markdown_path: str | Path, report_root: str | Path) -> Path:
