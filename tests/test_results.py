@@ -69,7 +69,7 @@ def test_every_study_runs_all_its_groups_on_the_identifications_one_robot(name):
     assert config["servo"] == outcome.study_servo, (name, outcome)
 
 
-def test_the_results_data_root_links_each_cma_condition_to_its_groups_calibration_runs():
+def test_the_results_data_root_links_every_identification_run_and_trains_the_others_beside():
     import yaml
 
     from cpgmlp import workflow as wf
@@ -79,11 +79,16 @@ def test_the_results_data_root_links_each_cma_condition_to_its_groups_calibratio
     for reward, condition in {(run.reward, run.condition) for run in runs}:
         if condition.trainer != "cma":
             continue
-        folder = ROOT / config["data_root"] / "runs" / reward / condition.name
         servo = wf.servo_of(config["servo"], condition)
-        assert folder.is_symlink(), f"{folder} is not linked (scripts/link-results.py)"
-        assert folder.resolve() == (ROOT / config["calibration_root"] / servo / "runs" / reward
-                                    / condition.name).resolve()
+        identified = ROOT / config["calibration_root"] / servo / "runs" / reward / condition.name
+        folder = ROOT / config["data_root"] / "runs" / reward / condition.name
+        for seed in identified.glob("seed-*[0-9]"):
+            linked = folder / seed.name
+            assert linked.is_symlink(), f"{linked} is not linked (scripts/link-results.py)"
+            assert linked.resolve() == seed.resolve()
+        for run in folder.glob("seed-*[0-9]"):
+            assert run.is_symlink() or not (identified / run.name).exists(), (
+                f"{run}: a fresh run with the seed of an identification run")
 
 
 def test_the_readme_shows_the_identification_and_the_claims_as_generated():
