@@ -20,6 +20,7 @@ rule aggregate:
         parameters=lambda wildcards, output: as_yaml(
             {
                 **grid_parameters(),
+                "identification_root": config.get("calibration_root"),
                 "runs_csv": output.runs,
                 "gait_csv": output.gait,
                 "provenance_json": output.provenance,

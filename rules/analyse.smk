@@ -16,7 +16,7 @@ rule stats:
     output:
         tables(
             "table1", "table2_summary", "table2_cross", "tests", "tests_exact", "paper_comparison",
-            "paper_comparison_unflagged", "baselines", "claims", "uncertainty", "improvement", "held_out", "beyond_paper",
+            "paper_comparison_unflagged", "paper_comparison_fresh", "baselines", "claims", "uncertainty", "improvement", "held_out", "beyond_paper",
         ),
         notebook=executed("stats"),
     log:

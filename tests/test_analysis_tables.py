@@ -49,7 +49,7 @@ def runs_of(group: str, arch: str, values: Sequence[float], reward: str = "speed
             "condition": f"{TRAINER[group]}-{arch}", "group": group,
             "subgroup": subgroup(group, arch), "seed": seed, "params": params,
             "speed": 0.0, "gym": 0.0, "kernels": 0.0, "wall_time_s": 1.0,
-            "quirk_set": "paper", "servo": "legacy", "flags": "",
+            "quirk_set": "paper", "servo": "legacy", "flags": "", "fitted": False,
             "run": f"{reward}/{TRAINER[group]}-{arch}/seed-{seed}",
         }
         row[metric or reward] = float(value)

@@ -33,3 +33,25 @@ def test_a_flagged_gait_says_so_in_its_heading(tmp_path):
     headings = [entry.split("</h3>")[0] for entry in gaits(tmp_path).split("<h3>")[1:]]
     assert "flagged by the physics checks: timestep, penetration" in headings[0]
     assert "flagged" not in headings[1]
+
+
+def test_table_2_names_the_fitted_runs_from_the_data_and_shows_the_fresh_ones_alone():
+    import pandas as pd
+
+    from cpgmlp.analysis import add_impact, compare_with_paper, table2
+    from cpgmlp.report_sections import fitted_runs_text
+    from cpgmlp.report_sections import table2 as table2_html
+
+    runs = pd.DataFrame([{"reward": "speed", "trainer": "cma", "arch": "cpg-6",
+                          "condition": "cma-cpg-6", "group": "CMA/CPG", "subgroup": "CC",
+                          "seed": seed, "params": 6, "speed": 0.4 + seed / 100, "gym": 1.0,
+                          "kernels": 1.0, "flags": "", "fitted": seed <= 3, "run": f"r{seed}"}
+                         for seed in range(1, 6)])
+    runs = add_impact(runs)
+    assert fitted_runs_text(runs) == "CMA/CPG c6 on R_s seeds 1, 2, 3"
+    comparison = compare_with_paper(table2(runs))
+    fresh = compare_with_paper(table2(runs[~runs["fitted"]]))
+    html = table2_html(comparison, comparison, fresh, runs)
+    assert 'id="table-2-fresh"' in html and "seeds 1, 2, 3" in html
+    assert "every run is fresh" in table2_html(comparison, comparison, comparison,
+                                               runs.assign(fitted=False))

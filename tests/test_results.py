@@ -32,9 +32,10 @@ def test_a_fresh_clone_reports_on_the_results_without_training(tmp_path):
     clone = tmp_path / "elsewhere" / "cpgmlp"
     subprocess.run(["git", "clone", "-q", str(ROOT), str(clone)], check=True)
     assert list((clone / "results").glob(f"**/{SUMMARY}")), "results/ is not committed"
-    result = subprocess.run([SNAKEMAKE, "-n", "--quiet", "rules", "--configfile",
-                             "config/results.yaml"], cwd=clone, capture_output=True, text=True,
-                            check=False)
+    # forced from the aggregation on: a clone's checkout times decide whether it is due anyway
+    result = subprocess.run([SNAKEMAKE, "-n", "--quiet", "rules", "--forcerun", "aggregate",
+                             "report", "--configfile", "config/results.yaml"], cwd=clone,
+                            capture_output=True, text=True, check=False)
     assert result.returncode == 0, result.stderr[-2000:]
     table = (result.stdout + result.stderr).split("Job stats:")[-1]
     jobs = dict(re.findall(r"^(\w+)\s+(\d+)\s*$", table, re.M))

@@ -203,3 +203,13 @@ def test_a_run_that_records_only_a_name_replays_on_that_sets_constants(finished_
     summary = {key: value for key, value in runs.read_summary(finished_run).items()
                if key != "servo_constants"}
     assert runs.recorded_servo(summary) == runs.recorded_servo(runs.read_summary(finished_run))
+
+
+def test_a_run_linked_from_the_identifications_runs_is_fitted_and_no_other(finished_run, tmp_path):
+    identification = finished_run.parent
+    linked = tmp_path / "study" / "seed-1"
+    linked.parent.mkdir()
+    linked.symlink_to(finished_run, target_is_directory=True)
+    assert collect_runs([linked], identification_root=identification).loc[0, "fitted"]
+    assert not collect_runs([linked], identification_root=tmp_path / "study").loc[0, "fitted"]
+    assert not collect_runs([linked]).loc[0, "fitted"]

@@ -94,7 +94,7 @@ def test_smoke_config_covers_every_group_and_subgroup_cheaply():
     assert "not results" in report.report_title(config)
     results = load("results")
     assert not report.is_smoke(results)
-    assert report.report_title(results).endswith("3 of the paper's 10 seeds")
+    assert report.report_title(results).endswith("(quirk set paper)")  # all 10 of the paper's seeds
     assert len(wf.check_config(config)) == 48 + 2 * len(BEYOND_GROUPS)
 
 

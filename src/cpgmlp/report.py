@@ -26,7 +26,7 @@ from cpgmlp.runs import default_budget
 from cpgmlp.workflow import PAPER_SEEDS, REPORT_FIGURES, REPORT_TABLES
 
 REPORT_SECTIONS = ("config", "claims", "table-1", "table-2-left", "table-2-right",
-                   "table-2-unflagged", "uncertainty", "beyond-paper", "baselines",
+                   "table-2-unflagged", "table-2-fresh", "uncertainty", "beyond-paper", "baselines",
                    "table-tests",
                    "physics-checks",
                    "fig-robot", "fig-performance", "fig-impact", "fig-violins",

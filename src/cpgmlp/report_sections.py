@@ -17,8 +17,9 @@ import pandas as pd
 
 from cpgmlp import report, workflow
 from cpgmlp.analysis import paper_numbers
+from cpgmlp.analysis.aggregate import fresh
 from cpgmlp.analysis.impact import is_whole_grid
-from cpgmlp.analysis.labels import display_label, present
+from cpgmlp.analysis.labels import REWARD_SUFFIX, display_label, present
 from cpgmlp.analysis.stats import TEST_METHOD
 from cpgmlp.quirks import DESCRIPTIONS, NOT_REPLICATED, QUIRKS
 from cpgmlp.quirks import quirk_set as named_quirk_set
@@ -111,18 +112,28 @@ def table1(table: pd.DataFrame) -> str:
         "the PPO count includes the critic and the log-std. –: not trained with that trainer.")
 
 
-def table2(comparison: pd.DataFrame, unflagged: pd.DataFrame, whole_grid: bool) -> str:
-    """Both halves of Table 2, ours beside the paper's, and again without the runs whose
-    champions fail a physics check when there are any; which cells were fitted by the servo
-    identification, and whether Parameter Impact is on the paper's scale (``whole_grid``)."""
-    from cpgmlp.analysis.calibration import paper_cells
+def fitted_runs_text(runs: pd.DataFrame) -> str:
+    """Which runs of the run table are the servo identification's, per cell and seeds, in words."""
+    fitted = runs[~fresh(runs)]
+    cells = [f"{group} {display_label(arch)} on R_{REWARD_SUFFIX[reward]} seeds "
+             f"{', '.join(str(seed) for seed in sorted(cell['seed']))}"
+             for (group, reward, arch), cell in fitted.groupby(["group", "reward", "arch"])]
+    return "; ".join(cells)
 
+
+def table2(comparison: pd.DataFrame, unflagged: pd.DataFrame, fresh_only: pd.DataFrame,
+           runs: pd.DataFrame) -> str:
+    """Both halves of Table 2, ours beside the paper's, again without the runs whose champions
+    fail a physics check when there are any, and again on the fresh runs only (without the
+    servo identification's); whether Parameter Impact is on the paper's scale."""
     same = comparison.groupby("table")["same_arch"].agg(["sum", "size"])
-    fitted = ", ".join(f"{group} {column}" for group, column in paper_cells())
+    fitted = fitted_runs_text(runs)
     provenance = (f" Fitted, not fresh: {fitted} (and the cross cells of the same runs) were "
                   "used to choose the servo setting (docs/methods.md §11), so how well they "
-                  "match the paper is no independent evidence; every other cell is fresh.")
-    if not whole_grid:
+                  "match the paper is no independent evidence; every other run is fresh "
+                  "(Table 2 on the fresh runs only is below)." if fitted
+                  else " No run here was used to choose the servo setting: every run is fresh.")
+    if not is_whole_grid(runs):
         provenance += (" Parameter Impact (I) is min–max normalised over the runs present, a "
                        "subset of the paper's grid: its values are not on the paper's scale "
                        "(docs/methods.md §7.2).")
@@ -147,12 +158,30 @@ def table2(comparison: pd.DataFrame, unflagged: pd.DataFrame, whole_grid: bool) 
         caption = (f"Table 2 computed again without the {flagged} flagged run(s) of its cells "
                    "(docs/methods.md §10): champions, medians, bold and stars re-chosen from "
                    "the remaining runs.")
-        halves = "".join(present(report.side_by_side(unflagged, table)).to_html(
-            escape=False, border=0, na_rep="–") for table in ("summary", "cross"))
     else:
-        caption, halves = "No run of Table 2's cells is flagged: the table is the same.", ""
-    return (left + right + '<section id="table-2-unflagged"><h2>Table 2 without the '
-            f"physics-flagged runs</h2>{halves}<p>{caption}</p></section>")
+        caption = "No run of Table 2's cells is flagged: the table is the same."
+    if fitted:
+        fresh_caption = (f"Table 2 computed again on the fresh runs only, without the servo "
+                         f"identification's ({fitted}): how well these cells match the paper is "
+                         "independent evidence, a replication of the paper's values on runs "
+                         f"that chose nothing. {report.FLAG_MARK} as above.")
+    else:
+        fresh_caption = "Every run is fresh: the table is the same."
+    return (left + right
+            + _table2_again("table-2-unflagged", "Table 2 without the physics-flagged runs",
+                            unflagged if flagged else None, caption)
+            + _table2_again("table-2-fresh", "Table 2 on the fresh runs only",
+                            fresh_only if fitted else None, fresh_caption))
+
+
+def _table2_again(anchor: str, title: str, comparison: pd.DataFrame | None, caption: str) -> str:
+    """A section with both halves of a Table 2 computed again on a subset of the runs (none
+    when ``comparison`` is None: the subset is every run)."""
+    halves = "" if comparison is None else "".join(
+        present(report.side_by_side(comparison, table)).to_html(escape=False, border=0,
+                                                                na_rep="–")
+        for table in ("summary", "cross"))
+    return f'<section id="{anchor}"><h2>{title}</h2>{halves}<p>{caption}</p></section>'
 
 
 def claims(table: pd.DataFrame, seeds: int) -> str:
@@ -448,7 +477,7 @@ def page(config: Mapping[str, Any], config_files: Sequence[str], runs: pd.DataFr
     sections = [settings(config, config_files, runs, expected, root),
                 claims(table["claims"], len(config["seeds"])), table1(table["table1"]),
                 table2(table["paper_comparison"], table["paper_comparison_unflagged"],
-                       is_whole_grid(runs)),
+                       table["paper_comparison_fresh"], runs),
                 uncertainty(table["uncertainty"], table["improvement"], table["held_out"]),
                 beyond_paper(table["beyond_paper"], expected),
                 baselines(table["baselines"]),

@@ -20,6 +20,7 @@ TEXT_COLUMNS = ("reward", "trainer", "arch", "condition", "group", "subgroup", "
                 "servo", "flags", "run")
 INTEGER_COLUMNS = ("seed", "params")
 FLOAT_COLUMNS = (*REWARDS, "wall_time_s")
+BOOL_COLUMNS = ("fitted",)
 
 _ALLOWED = {"reward": REWARDS, "trainer": TRAINERS, "group": ALL_GROUPS, "subgroup": ALL_SUBGROUPS}
 
@@ -33,6 +34,11 @@ def check_runs(runs: pd.DataFrame, source: str = "runs table") -> pd.DataFrame:
         if not pd.api.types.is_integer_dtype(runs[name]):
             raise ValueError(
                 f"{source}: column {name!r} must hold integers, not {runs[name].dtype}"
+            )
+    for name in BOOL_COLUMNS:
+        if not pd.api.types.is_bool_dtype(runs[name]):
+            raise ValueError(
+                f"{source}: column {name!r} must hold booleans, not {runs[name].dtype}"
             )
     for name in FLOAT_COLUMNS:
         if not pd.api.types.is_numeric_dtype(runs[name]):
@@ -56,13 +62,17 @@ def load_runs(csv: str | Path) -> pd.DataFrame:
 
 
 RUN_COLUMNS = ("reward", "trainer", "arch", "condition", "group", "subgroup", "seed", "params",
-               "speed", "gym", "kernels", "wall_time_s", "quirk_set", "servo", "flags", "run")
-"""Columns of ``runs.csv``: one row per finished run."""
+               "speed", "gym", "kernels", "wall_time_s", "quirk_set", "servo", "flags", "fitted",
+               "run")
+"""Columns of ``runs.csv``: one row per finished run. ``fitted``: the run is one of the servo
+identification's (docs/methods.md §11), so its match with the paper is no fresh evidence."""
 
 
-def run_row(out: Path, expected: Mapping[str, Any] | None = None) -> dict[str, Any]:
+def run_row(out: Path, expected: Mapping[str, Any] | None = None,
+            identification_root: str | Path | None = None) -> dict[str, Any]:
     """The ``runs.csv`` row of a finished run; ``ValueError`` naming the path if unusable or if
-    its summary differs from ``expected`` (summary keys and the values they must hold)."""
+    its summary differs from ``expected`` (summary keys and the values they must hold). The run
+    is ``fitted`` if its folder is (or links to) one under ``identification_root``."""
     record = read_summary(out)
     mismatched = [f"{key} {record.get(key)!r} instead of {value!r}"
                   for key, value in (expected or {}).items() if record.get(key) != value]
@@ -77,20 +87,28 @@ def run_row(out: Path, expected: Mapping[str, Any] | None = None) -> dict[str, A
             "params": int(record["params"]), **{k: float(record["metrics"][k])
                                                  for k in ("speed", "gym", "kernels")},
             "wall_time_s": float(record["wall_time_s"]), "quirk_set": record["quirk_set"],
-            "servo": recorded_servo(record).name, "flags": physics_flags(record), "run": str(out),
+            "servo": recorded_servo(record).name, "flags": physics_flags(record),
+            "fitted": is_within(out, identification_root), "run": str(out),
         }
     except (KeyError, TypeError, ValueError) as error:
         raise ValueError(f"corrupt {str(Path(out) / SUMMARY)!r}: {error!r}") from None
 
 
-def collect_runs(folders: Sequence[Path],
-                 expected: Sequence[Mapping[str, Any]] | None = None) -> pd.DataFrame:
+def is_within(folder: str | Path, root: str | Path | None) -> bool:
+    """Whether ``folder``, links resolved, lies under ``root`` (False if there is no root)."""
+    return root is not None and Path(folder).resolve().is_relative_to(Path(root).resolve())
+
+
+def collect_runs(folders: Sequence[Path], expected: Sequence[Mapping[str, Any]] | None = None,
+                 identification_root: str | Path | None = None) -> pd.DataFrame:
     """One row per run folder; ``expected`` holds, per folder, the summary values it must
-    have. Every missing, corrupt or mismatched run is named in one ``ValueError``."""
+    have; the runs under ``identification_root`` are ``fitted``. Every missing, corrupt or
+    mismatched run is named in one ``ValueError``."""
     rows, problems = [], []
     for i, folder in enumerate(folders):
         try:
-            rows.append(run_row(Path(folder), None if expected is None else expected[i]))
+            rows.append(run_row(Path(folder), None if expected is None else expected[i],
+                                identification_root))
         except ValueError as error:
             problems.append(str(error))
     if problems:
@@ -106,6 +124,11 @@ def physics_flags(record: dict[str, Any]) -> str:
     """The physics flags of a run's summary, joined by ``;`` ("" if none)."""
     checks = record.get("physics_checks")
     return UNCHECKED if checks is None else ";".join(checks["flags"])
+
+
+def fresh(runs: pd.DataFrame) -> pd.Series:
+    """Which runs of a run table are fresh evidence: not one of the servo identification's."""
+    return ~runs["fitted"] if "fitted" in runs else pd.Series(True, index=runs.index)
 
 
 def flagged(runs: pd.DataFrame) -> pd.Series:
