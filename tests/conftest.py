@@ -1,11 +1,18 @@
 """Test set-up shared by every module."""
 
 import itertools
+import os
 from collections.abc import Iterator
 
-import pytest
+# One thread per test process for torch, OpenMP and BLAS, as the workflow gives each training
+# job: pytest-xdist already runs a process per core, and more threads than cores make SB3's
+# small networks many times slower (set before torch or numpy load; subprocesses inherit it).
+for _variable in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
+    os.environ.setdefault(_variable, "1")
 
-import cpgmlp  # noqa: F401  (chooses MuJoCo's GL backend before any test imports MuJoCo)
+import pytest  # noqa: E402
+
+import cpgmlp  # noqa: E402, F401  (chooses MuJoCo's GL backend before any test imports MuJoCo)
 
 
 class Interruptions:
