@@ -1,4 +1,5 @@
-# Analysis: tables and figures from the aggregated run table, one notebook per topic.
+# Analysis: tables and figures from the aggregated run table, one notebook per topic; each
+# rule's outputs are the artefacts declared for it in cpgmlp.artefacts.
 # Tables go to <report_root>/tables/ as CSV and LaTeX, figures to <report_root>/figures/ as PNG
 # and PDF.
 
@@ -14,10 +15,7 @@ rule stats:
         runs=f"{DATA}/aggregate/runs.csv",
         gait=f"{DATA}/aggregate/gait.csv",
     output:
-        tables(
-            "table1", "table2_summary", "table2_cross", "tests", "tests_exact", "paper_comparison",
-            "paper_comparison_unflagged", "paper_comparison_fresh", "baselines", "claims", "uncertainty", "improvement", "held_out", "beyond_paper",
-        ),
+        tables(*artefacts.names("table", "stats")),
         notebook=executed("stats"),
     log:
         stage_log("stats"),
@@ -39,7 +37,7 @@ rule cross_performance:
         notebook=notebook("cross_performance"),
         runs=f"{DATA}/aggregate/runs.csv",
     output:
-        tables("cross_performance"),
+        tables(*artefacts.names("table", "cross_performance")),
         notebook=executed("cross_performance"),
     log:
         stage_log("cross_performance"),
@@ -61,8 +59,8 @@ rule diversity:
         runs=f"{DATA}/aggregate/runs.csv",
         gait=f"{DATA}/aggregate/gait.csv",
     output:
-        tables("gait_pca", "gait_fits"),
-        reported_figures("diversity_pca", category="Gait diversity"),
+        tables(*artefacts.names("table", "diversity")),
+        reported_figures(*artefacts.names("figure", "diversity"), category="Gait diversity"),
         notebook=executed("diversity"),
     log:
         stage_log("diversity"),
@@ -86,10 +84,7 @@ rule figures:
         runs=f"{DATA}/aggregate/runs.csv",
         curves=run_folders(),
     output:
-        reported_figures(
-            "performance_vs_params", "impact_vs_params", "violins", "learning_curves",
-            category="Performance",
-        ),
+        reported_figures(*artefacts.names("figure", "figures"), category="Performance"),
         notebook=executed("figures"),
     log:
         stage_log("figures"),

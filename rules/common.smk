@@ -9,6 +9,7 @@ from pathlib import Path
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import min_version, validate
 
+from cpgmlp import artefacts
 from cpgmlp import workflow as wf
 from cpgmlp.conditions import parse_condition
 from cpgmlp.controllers import ARCH_PATTERN

@@ -8,8 +8,8 @@ rule report:
         notebook=notebook("report"),
         runs=f"{DATA}/aggregate/runs.csv",
         provenance=f"{DATA}/aggregate/provenance.json",
-        tables=tables(*wf.REPORT_TABLES),
-        figures=figures(*wf.REPORT_FIGURES),
+        tables=tables(*artefacts.names("table")),
+        figures=figures(*artefacts.names("figure")),
         gaits=f"{REPORT}/gaits",
         methods="docs/methods.md",
     output:

@@ -16,7 +16,7 @@ from urllib.parse import unquote, urlparse
 import pytest
 import yaml
 
-from cpgmlp import report
+from cpgmlp import artefacts, report
 
 ROOT = Path(__file__).resolve().parents[1]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
@@ -87,7 +87,7 @@ def test_the_report_loads_offline_and_everything_in_it_resolves(rendered, browse
         ".map(i => i.alt || i.src.slice(0, 80));")
     assert broken_images == []
     assert browser.execute_script("return document.images.length;") >= len(
-        report.REPORT_FIGURES)
+        artefacts.names("figure"))
 
     links = browser.execute_script(
         "return [...document.querySelectorAll('a[href], video source[src], video[src]')]"
@@ -103,8 +103,8 @@ def test_the_report_loads_offline_and_everything_in_it_resolves(rendered, browse
     assert set(anchors) - ids == set()
     contents = browser.execute_script(
         "return [...document.querySelectorAll('#contents a')].map(a => a.hash.slice(1));")
-    assert set(report.REPORT_SECTIONS) <= set(contents) <= ids
-    for name in report.REPORT_TABLES:  # every table's files are linked
+    assert set(report.report_sections()) <= set(contents) <= ids
+    for name in artefacts.names("table"):  # every table's files are linked
         assert f"tables/{name}.csv" in files and f"tables/{name}.tex" in files
 
     width = browser.execute_script("return document.documentElement.scrollWidth;")
@@ -175,4 +175,4 @@ def test_the_printed_report_shows_every_figure_and_table_unclipped(rendered, bro
     browser.execute_cdp_cmd("Emulation.setEmulatedMedia", {"media": ""})
     pdf = base64.b64decode(browser.print_page())
     assert pdf.startswith(b"%PDF") and pdf.count(b"/Subtype /Image") >= len(
-        report.REPORT_FIGURES)
+        artefacts.names("figure"))

@@ -15,7 +15,7 @@ import pytest
 import yaml
 from snakemake.utils import validate
 
-from cpgmlp import report
+from cpgmlp import artefacts, report
 from cpgmlp import workflow as wf  # not "workflow": snakemake.utils.validate reads that global
 from cpgmlp.analysis import GROUPS, SUBGROUPS, align_gait, cross_performance_matrix
 from cpgmlp.analysis.labels import BEYOND_GROUPS
@@ -395,7 +395,7 @@ def test_check_report_names_what_is_missing(tmp_path):
         path.parent.mkdir(parents=True, exist_ok=True)
         if path.name != "gaits.csv":
             path.write_text("x")
-    sections = "".join(f'<section id="{name}"></section>' for name in report.REPORT_SECTIONS)
+    sections = "".join(f'<section id="{name}"></section>' for name in report.report_sections())
     (tmp_path / "index.html").write_text(sections)
     assert report.check_report(tmp_path) == []
     (tmp_path / "index.html").write_text(sections.replace('id="wall-time"', ""))
@@ -497,7 +497,7 @@ def test_the_report_page_stands_alone_with_its_contents():
 
 def test_the_files_section_links_every_table_and_figure_file():
     files = report.files_html()
-    for name in report.REPORT_TABLES:
+    for name in artefacts.names("table"):
         assert f'href="tables/{name}.csv"' in files and f'href="tables/{name}.tex"' in files
-    for name in report.REPORT_FIGURES:
+    for name in artefacts.names("figure"):
         assert f'href="figures/{name}.png"' in files and f'href="figures/{name}.pdf"' in files

@@ -18,22 +18,23 @@ from typing import Any
 
 import pandas as pd
 
+from cpgmlp import artefacts
 from cpgmlp.analysis.aggregate import UNCHECKED
 from cpgmlp.analysis.aggregate import flagged as is_flagged
 from cpgmlp.analysis.labels import present
 from cpgmlp.gait_media import REPORT_MEDIA
 from cpgmlp.runs import default_budget
-from cpgmlp.workflow import PAPER_SEEDS, REPORT_FIGURES, REPORT_TABLES
+from cpgmlp.workflow import PAPER_SEEDS
 
-REPORT_SECTIONS = ("config", "claims", "table-1", "table-2-left", "table-2-right",
-                   "table-2-unflagged", "table-2-fresh", "uncertainty", "beyond-paper", "baselines",
-                   "table-tests",
-                   "physics-checks",
-                   "fig-robot", "fig-performance", "fig-impact", "fig-violins",
-                   "fig-learning-curves", "fig-diversity", "gaits",
-                   "table-gait-pca", "table-gait-fits", "table-cross-performance", "quirks",
-                   "errata", "provenance", "wall-time", "files")
-"""The ``id`` of every section ``index.html`` must hold."""
+PAGE_SECTIONS = ("config", "physics-checks", "gaits", "quirks", "errata", "provenance",
+                 "wall-time", "files")
+"""The ``id`` of every section of ``index.html`` that shows no table or figure file."""
+
+
+def report_sections() -> tuple[str, ...]:
+    """The ``id`` of every section ``index.html`` must hold: the page's own and those showing
+    the tables and figures (:mod:`cpgmlp.artefacts`)."""
+    return (*PAGE_SECTIONS, *artefacts.sections())
 
 
 def physics_check_summary(runs: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
@@ -51,9 +52,9 @@ def report_files(report_root: str | Path) -> list[Path]:
     """Every file a finished report consists of."""
     root = Path(report_root)
     return [root / "index.html", root / METHODS_PAGE,
-            *(root / "tables" / f"{name}{suffix}" for name in REPORT_TABLES
+            *(root / "tables" / f"{name}{suffix}" for name in artefacts.names("table")
               for suffix in (".csv", ".tex")),
-            *(root / "figures" / f"{name}{suffix}" for name in REPORT_FIGURES
+            *(root / "figures" / f"{name}{suffix}" for name in artefacts.names("figure")
               for suffix in (".png", ".pdf")),
             *gait_files(root)]
 
@@ -77,7 +78,7 @@ def check_report(report_root: str | Path) -> list[str]:
     index = Path(report_root) / "index.html"
     if index.is_file():
         html = index.read_text(errors="replace")
-        problems += [f"{index} lacks section id {name!r}" for name in REPORT_SECTIONS
+        problems += [f"{index} lacks section id {name!r}" for name in report_sections()
                      if f'id="{name}"' not in html]
         if 'class="jp-InputArea' in html:
             problems.append(f"{index} shows code cells (render with --no-input)")
@@ -206,8 +207,10 @@ def file_links(folder: str, name: str) -> str:
 
 def files_html() -> str:
     """The section linking every table and figure file of the report."""
-    tables = "".join(f"<li>{file_links('tables', name)}</li>" for name in REPORT_TABLES)
-    figures = "".join(f"<li>{file_links('figures', name)}</li>" for name in REPORT_FIGURES)
+    tables = "".join(f"<li>{file_links('tables', a.name)}: {html.escape(a.about)}</li>"
+                     for a in artefacts.of_kind("table"))
+    figures = "".join(f"<li>{file_links('figures', a.name)}: {html.escape(a.title)}</li>"
+                      for a in artefacts.of_kind("figure"))
     return ('<section id="files"><h2>Files of this report</h2><p>Tables (tidy CSV at full '
             f"precision, LaTeX as typeset):</p><ul>{tables}</ul><p>Figures (PNG, PDF):</p>"
             f"<ul>{figures}</ul></section>")
@@ -324,7 +327,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(problem, file=sys.stderr)
     if not problems:
         print(f"{root}: complete ({len(report_files(root))} files, "
-              f"{len(REPORT_SECTIONS)} sections)")
+              f"{len(report_sections())} sections)")
     return 1 if problems else 0
 
 

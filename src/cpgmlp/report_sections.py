@@ -7,6 +7,7 @@ helpers and the check of a rendered report.
 from __future__ import annotations
 
 import platform
+import re
 from collections.abc import Mapping, Sequence
 from html import escape
 from importlib import metadata
@@ -15,7 +16,7 @@ from typing import Any
 
 import pandas as pd
 
-from cpgmlp import report, workflow
+from cpgmlp import artefacts, report, workflow
 from cpgmlp.analysis import paper_numbers
 from cpgmlp.analysis.aggregate import fresh
 from cpgmlp.analysis.impact import is_whole_grid
@@ -28,47 +29,6 @@ from cpgmlp.runs import git_commit, versions
 REPORT_PACKAGES = ("pandas", "statsmodels", "scikit-learn", "matplotlib", "seaborn", "snakemake",
                    "papermill", "nbconvert")
 """The analysis and workflow libraries the report's provenance lists beside the runs' own."""
-
-FIGURES = {
-    "robot": ("fig-robot", "The robot: spider45",
-              "The paper's Figure 1, rendered offscreen by MuJoCo (cpgmlp render)."),
-    "performance_vs_params": ("fig-performance", "Performance against the number of parameters",
-                              "One panel per reward (runs trained on it), one log axis of "
-                              "parameters (PPO counts its critic). Per group and MLP family "
-                              "(colour per group, shape per group, m0 darker, m2 lighter and "
-                              "dashed): every seed as a small point, the median over seeds per "
-                              "architecture as a line and the seeds' range (min to max) as a "
-                              "band. Circled: each group's champion (best median, as in Table "
-                              "2), named; grey lines: the untrained baselines (dashed: still, "
-                              "dash-dotted: random); red crosses: runs flagged by the physics "
-                              "checks (docs/methods.md §10)."),
-    "impact_vs_params": ("fig-impact", "Parameter Impact against the number of parameters",
-                         "I_r = normalised R_r / log10(params), drawn as the performance figure; "
-                         "normalised over the runs present, so on the paper's scale only over "
-                         "its whole grid (docs/methods.md §7.2)."),
-    "violins": ("fig-violins", "Each group's best architecture, with the tests' stars",
-                "The runs of each group's best architecture per column: violins from 10 runs a "
-                "group on, below that a box with every run as a point (a density of a few "
-                "values would invent a shape); brackets: Bonferroni-corrected Mann–Whitney U "
-                "(asymptotic); red crosses: runs flagged by the physics checks "
-                "(docs/methods.md §10)."),
-    "learning_curves": ("fig-learning-curves", "Learning curves",
-                        "Per condition, the trained reward against the budget spent: CMA-ES's "
-                        "best so far, PPO's deterministic policy at each tenth of its budget; "
-                        "median over seeds with the interquartile band, colour and marker by "
-                        "group. PPO's points are its policy as trained, evaluated in float32 "
-                        "torch; Table 2 holds the float64 re-evaluation of the final policy "
-                        "(docs/methods.md §4.3), so a curve's last point and the table may "
-                        "differ."),
-    "diversity_pca": ("fig-diversity", "Gait diversity: PCA of the 16 gait values",
-                      "Per group one KDE contour covering 95 % of the density (seaborn's "
-                      "iso-proportion level 0.05 of all groups' joint density, as the paper's); "
-                      "points: every run, colour and shape by group; large markers with a black "
-                      "edge: the best run per (group, reward), its reward beside it; black "
-                      "plus: the runs whose every foot fit was rejected (one shared point, "
-                      "counted in the PCA and the contours)."),
-}
-"""Each figure's section id, heading and caption, in the report's order."""
 
 
 def settings(config: Mapping[str, Any], config_files: Sequence[str], runs: pd.DataFrame,
@@ -351,8 +311,17 @@ def _subtable(title: str, frame: pd.DataFrame, caption: str) -> str:
 
 
 def figures(folder: str | Path) -> str:
-    return "".join(report.figure_html(Path(folder) / f"{name}.png", *texts)
-                   for name, texts in FIGURES.items())
+    """Every figure of the report, in its declared order, with its declared caption."""
+    return "".join(report.figure_html(Path(folder) / f"{a.name}.png", a.section, a.title,
+                                      a.about) for a in artefacts.of_kind("figure"))
+
+
+def declared_tables(tables: Mapping[str, pd.DataFrame], shown: str) -> str:
+    """A section for each declared table whose section the page (``shown``, its HTML so far)
+    lacks: its title, the table and what it holds (:mod:`cpgmlp.artefacts`)."""
+    present = set(re.findall(r'<section id="([^"]+)"', shown))
+    return "".join(report.table_html(tables[a.name], a.section, a.title, a.about)
+                   for a in artefacts.of_kind("table") if a.section not in present)
 
 
 def gaits(folder: str | Path) -> str:
@@ -472,7 +441,8 @@ def page(config: Mapping[str, Any], config_files: Sequence[str], runs: pd.DataFr
     """Every section of the report, in order, from the tables and figures under
     ``report_root``."""
     root = Path(report_root)
-    table = {name: pd.read_csv(root / "tables" / f"{name}.csv") for name in report.REPORT_TABLES}
+    table = {name: pd.read_csv(root / "tables" / f"{name}.csv")
+             for name in artefacts.names("table")}
     expected = workflow.expand_runs(config["rewards"], config["conditions"], config["seeds"])
     sections = [settings(config, config_files, runs, expected, root),
                 claims(table["claims"], len(config["seeds"])), table1(table["table1"]),
@@ -490,5 +460,5 @@ def page(config: Mapping[str, Any], config_files: Sequence[str], runs: pd.DataFr
                                             table["cross_performance"]),
                  quirks_and_errata(config["quirk_set"]),
                  provenance(config, config_files, made_with),
-                 wall_time(expected, config["data_root"]), report.files_html()]
-    return sections
+                 wall_time(expected, config["data_root"])]
+    return [*sections, declared_tables(table, "".join(sections)), report.files_html()]

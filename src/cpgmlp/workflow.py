@@ -34,14 +34,6 @@ SMOKE_BUDGETS = {name: trainers.get(name).smoke_budget for name in trainers.TRAI
 
 PAPER_SEEDS = tuple(range(1, 11))
 
-REPORT_TABLES = ("table1", "table2_summary", "table2_cross", "tests", "tests_exact",
-                 "paper_comparison", "paper_comparison_unflagged", "paper_comparison_fresh",
-                 "baselines", "cross_performance", "gait_pca", "gait_fits", "claims",
-                 "uncertainty", "improvement", "held_out", "beyond_paper")
-"""Tables in ``<report_root>/tables/``, each as ``.csv`` and ``.tex``."""
-REPORT_FIGURES = ("robot", "performance_vs_params", "impact_vs_params", "violins",
-                  "learning_curves", "diversity_pca")
-"""Figures in ``<report_root>/figures/``, each as ``.png`` and ``.pdf``."""
 
 # ------------------------------------------------------------------------------ the run list
 

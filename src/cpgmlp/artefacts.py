@@ -1,0 +1,131 @@
+"""Every table and figure of the report, declared once: its file name, the analysis stage
+(Snakemake rule and notebook) that writes it, the report section that shows it and what it
+holds. The analysis rules' outputs, the report rule's inputs, the sections ``index.html`` must
+hold, the figures' captions and the report's file list are all derived from :data:`ARTEFACTS`.
+
+A table whose section no custom renderer of :mod:`cpgmlp.report_sections` makes is shown by a
+generic section (its ``title`` and ``about`` as heading and caption), so that adding a table
+to the report is one declaration here plus the code in its stage's notebook that writes it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+Kind = Literal["table", "figure"]
+
+
+@dataclass(frozen=True)
+class Artefact:
+    """One table (``tables/<name>.csv`` and ``.tex``) or figure (``figures/<name>.png`` and
+    ``.pdf``) of the report."""
+
+    name: str
+    kind: Kind
+    stage: str
+    """The analysis rule, and notebook, that writes it (``robot``: the rendering rule)."""
+    section: str
+    """The ``id`` of the report section that shows it."""
+    title: str
+    about: str
+    """What it holds: the figure's caption, the table's description in the file list (and the
+    caption of a generic table section)."""
+
+
+_PERFORMANCE = ("One panel per reward (runs trained on it), one log axis of parameters (PPO "
+                "counts its critic). Per group and MLP family (colour per group, shape per "
+                "group, m0 darker, m2 lighter and dashed): every seed as a small point, the "
+                "median over seeds per architecture as a line and the seeds' range (min to max) "
+                "as a band. Circled: each group's champion (best median, as in Table 2), named; "
+                "grey lines: the untrained baselines (dashed: still, dash-dotted: random); red "
+                "crosses: runs flagged by the physics checks (docs/methods.md §10).")
+
+ARTEFACTS: tuple[Artefact, ...] = (
+    Artefact("table1", "table", "stats", "table-1", "Table 1: parameters per architecture",
+             "The parameter count of every architecture and trainer."),
+    Artefact("table2_summary", "table", "stats", "table-2-left", "Table 2, left",
+             "Table 2's left half as computed: per group and column the champion's median."),
+    Artefact("table2_cross", "table", "stats", "table-2-right", "Table 2, right",
+             "Table 2's right half as computed: the cross-performance of the champions."),
+    Artefact("paper_comparison", "table", "stats", "table-2-left", "Table 2 beside the paper's",
+             "Every cell of Table 2, ours beside the paper's."),
+    Artefact("paper_comparison_unflagged", "table", "stats", "table-2-unflagged",
+             "Table 2 without the physics-flagged runs",
+             "Table 2 beside the paper's, without the runs whose champions fail a physics "
+             "check."),
+    Artefact("paper_comparison_fresh", "table", "stats", "table-2-fresh",
+             "Table 2 on the fresh runs only",
+             "Table 2 beside the paper's, without the servo identification's runs."),
+    Artefact("tests", "table", "stats", "table-tests", "Mann–Whitney tests",
+             "The tests between the groups' champions, asymptotic with continuity correction."),
+    Artefact("tests_exact", "table", "stats", "table-tests", "Mann–Whitney tests, exact",
+             "The same tests, exact."),
+    Artefact("baselines", "table", "stats", "baselines", "Untrained baselines",
+             "The metrics of the robot standing still and under random actions."),
+    Artefact("claims", "table", "stats", "claims", "Claims against evidence",
+             "Every quantitative claim of the paper with its test and verdict."),
+    Artefact("uncertainty", "table", "stats", "uncertainty", "Uncertainty of each cell",
+             "Per Table 2 cell the median with its interval and the interquartile mean."),
+    Artefact("improvement", "table", "stats", "uncertainty", "Probability of improvement",
+             "Per column and pair of groups P(A > B) with its interval."),
+    Artefact("held_out", "table", "stats", "uncertainty", "Held-out champion selection",
+             "Champions chosen on the odd seeds, reported on the even ones."),
+    Artefact("beyond_paper", "table", "stats", "beyond-paper", "Beyond the paper",
+             "Each group's champion per column, the groups beyond the paper included."),
+    Artefact("cross_performance", "table", "cross_performance", "table-cross-performance",
+             "Cross-performance of every condition",
+             "Every condition's median of each metric, per reward it was trained on."),
+    Artefact("gait_pca", "table", "diversity", "table-gait-pca",
+             "Gait PCA: explained variance and loadings",
+             "The gait PCA's explained variance and loadings."),
+    Artefact("gait_fits", "table", "diversity", "table-gait-fits", "Gait fits kept and rejected",
+             "Per group the feet whose sinusoid fits were kept and rejected, and why."),
+    Artefact("robot", "figure", "robot", "fig-robot", "The robot: spider45",
+             "The paper's Figure 1, rendered offscreen by MuJoCo (cpgmlp render)."),
+    Artefact("performance_vs_params", "figure", "figures", "fig-performance",
+             "Performance against the number of parameters", _PERFORMANCE),
+    Artefact("impact_vs_params", "figure", "figures", "fig-impact",
+             "Parameter Impact against the number of parameters",
+             "I_r = normalised R_r / log10(params), drawn as the performance figure; "
+             "normalised over the runs present, so on the paper's scale only over its whole "
+             "grid (docs/methods.md §7.2)."),
+    Artefact("violins", "figure", "figures", "fig-violins",
+             "Each group's best architecture, with the tests' stars",
+             "The runs of each group's best architecture per column: violins from 10 runs a "
+             "group on, below that a box with every run as a point (a density of a few values "
+             "would invent a shape); brackets: Bonferroni-corrected Mann–Whitney U "
+             "(asymptotic); red crosses: runs flagged by the physics checks "
+             "(docs/methods.md §10)."),
+    Artefact("learning_curves", "figure", "figures", "fig-learning-curves", "Learning curves",
+             "Per condition, the trained reward against the budget spent: CMA-ES's best so "
+             "far, PPO's deterministic policy at each tenth of its budget; median over seeds "
+             "with the interquartile band, colour and marker by group. PPO's points are its "
+             "policy as trained, evaluated in float32 torch; Table 2 holds the float64 "
+             "re-evaluation of the final policy (docs/methods.md §4.3), so a curve's last "
+             "point and the table may differ."),
+    Artefact("diversity_pca", "figure", "diversity", "fig-diversity",
+             "Gait diversity: PCA of the 16 gait values",
+             "Per group one KDE contour covering 95 % of the density (seaborn's "
+             "iso-proportion level 0.05 of all groups' joint density, as the paper's); points: "
+             "every run, colour and shape by group; large markers with a black edge: the best "
+             "run per (group, reward), its reward beside it; black plus: the runs whose every "
+             "foot fit was rejected (one shared point, counted in the PCA and the contours)."),
+)
+"""Every table and figure of the report, in the report's order within each kind."""
+
+
+def of_kind(kind: Kind, stage: str | None = None) -> tuple[Artefact, ...]:
+    """Every artefact of ``kind`` (written by ``stage``, if given), read from :data:`ARTEFACTS`
+    at the call."""
+    return tuple(a for a in ARTEFACTS if a.kind == kind and stage in (None, a.stage))
+
+
+def names(kind: Kind, stage: str | None = None) -> tuple[str, ...]:
+    """The file names of every artefact of ``kind`` (written by ``stage``, if given)."""
+    return tuple(a.name for a in of_kind(kind, stage))
+
+
+def sections() -> tuple[str, ...]:
+    """The section ids the artefacts are shown in, each once, in order."""
+    return tuple(dict.fromkeys(a.section for a in ARTEFACTS))

@@ -1,0 +1,63 @@
+"""The report's tables and figures are declared once (cpgmlp.artefacts): the analysis rules'
+outputs, the report rule's inputs, the page's sections and its file list follow the
+declarations."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+import yaml
+
+from cpgmlp import artefacts, report
+from cpgmlp.report_sections import declared_tables
+
+ROOT = Path(__file__).resolve().parents[1]
+SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
+THROWAWAY = artefacts.Artefact("throwaway", "table", "stats", "table-throwaway",
+                               "A throw-away table", "Declared by a test, computed by none.")
+
+
+def test_every_artefact_has_one_declaration_and_a_stage_that_is_a_rule():
+    names = [a.name for a in artefacts.ARTEFACTS]
+    assert len(names) == len(set(names))
+    rules = (ROOT / "rules" / "analyse.smk").read_text()
+    for artefact in artefacts.ARTEFACTS:
+        assert f"rule {artefact.stage}:" in rules, artefact
+    assert set(artefacts.sections()) <= set(report.report_sections())
+
+
+def test_a_declared_table_is_an_output_of_its_stage_and_an_input_of_the_report(tmp_path):
+    (tmp_path / "site").mkdir()
+    (tmp_path / "site" / "sitecustomize.py").write_text(
+        "from cpgmlp import artefacts\n"
+        f"artefacts.ARTEFACTS += (artefacts.{THROWAWAY!r},)\n")
+    smoke = yaml.safe_load((ROOT / "config" / "smoke.yaml").read_text())
+    config = {**smoke, "name": "throwaway", "rewards": ["speed"], "conditions": ["cma-cpg-0"],
+              "seeds": [1, 2], "data_root": str(tmp_path / "data"),
+              "report_root": str(tmp_path / "report")}
+    (tmp_path / "throwaway.yaml").write_text(yaml.safe_dump(config))
+    (tmp_path / "docs").symlink_to(ROOT / "docs")  # the report rule reads docs/methods.md
+    result = subprocess.run(
+        [SNAKEMAKE, "-n", "-s", str(ROOT / "Snakefile"), "--configfile", "throwaway.yaml",
+         "--cores", "1"], cwd=tmp_path, capture_output=True, text=True, check=False,
+        env={**os.environ, "PYTHONPATH": str(tmp_path / "site")})
+    assert result.returncode == 0, (result.stdout + result.stderr)[-3000:]
+    jobs = {block.split("\n", 1)[0].strip(): block
+            for block in (result.stdout + result.stderr).split("rule ")[1:]}
+    throwaway = str(tmp_path / "report" / "tables" / "throwaway.csv")
+    assert throwaway in jobs["stats:"].split("output:")[1].split("\n")[0]
+    assert throwaway in jobs["report:"].split("input:")[1].split("\n")[0]
+
+
+def test_a_declared_table_that_no_renderer_shows_gets_its_own_section(monkeypatch):
+    monkeypatch.setattr(artefacts, "ARTEFACTS", (*artefacts.ARTEFACTS, THROWAWAY))
+    tables = {a.name: pd.DataFrame({"x": [1]}) for a in artefacts.of_kind("table")}
+    shown = "".join(f'<section id="{name}"></section>' for name in report.report_sections()
+                    if name != "table-throwaway")
+    html = declared_tables(tables, shown)
+    assert html.count("<section") == 1 and 'id="table-throwaway"' in html
+    assert "A throw-away table" in html and "Declared by a test" in html
+    assert "throwaway.csv" in report.files_html()
+    assert "table-throwaway" in report.report_sections()
