@@ -7,7 +7,7 @@
 rule stats:
     """Table 1 (from the implementations), Table 2 left and right, the Mann-Whitney tests
     (asymptotic with continuity correction, as the paper's tooling; and exact), and every cell of
-    Table 2 beside the paper's; the metrics of an untrained robot (still, random actions); the
+    Table 2 beside the paper's; the
     uncertainty of every cell, the held-out champion selection and the paper's claims against
     the evidence (the gait PCA claims from gait.csv, made by the aggregate rule)."""
     input:
@@ -22,13 +22,54 @@ rule stats:
     params:
         python=PYTHON,
         papermill=PAPERMILL,
-        parameters=lambda wildcards, input: analysis_parameters(
-            tables=True, servo=config["servo"], gait_csv=input.gait
-        ),
+        parameters=lambda wildcards, input: analysis_parameters(tables=True, gait_csv=input.gait),
     conda:
         "envs/cpgmlp.yaml"
     shell:
         ANALYSIS_SHELL
+
+
+rule baselines:
+    """What each reward gives without training on the config's servo setting(s): a robot
+    holding its spawn pose and one under random actions (cpgmlp.baselines). It simulates (as the
+    gaits rule does); the analysis and the report read its table only."""
+    input:
+        notebook=notebook("baselines"),
+    output:
+        tables(*artefacts.names("table", "baselines")),
+        notebook=executed("baselines"),
+    log:
+        stage_log("baselines"),
+    params:
+        python=PYTHON,
+        papermill=PAPERMILL,
+        parameters=as_yaml({"servo": config["servo"], "tables_dir": f"{REPORT}/tables"}),
+    conda:
+        "envs/cpgmlp.yaml"
+    shell:
+        ANALYSIS_SHELL
+
+
+if config.get("calibration_root"):
+
+    rule transfer:
+        """Each servo-identification champion replayed on every documented servo set (cpgmlp
+        calibration --transfer-table): it simulates; the report reads its table."""
+        input:
+            calibration_summaries(),
+        output:
+            tables(*artefacts.names("table", "transfer", config)),
+        log:
+            stage_log("transfer"),
+        params:
+            python=PYTHON,
+            root=lambda wildcards: config["calibration_root"],
+            tables_dir=lambda wildcards, output: str(Path(output[0]).parent),
+        conda:
+            "envs/cpgmlp.yaml"
+        shell:
+            "{params.python} -m cpgmlp.cli calibration {params.root:q} "
+            "--transfer-table {params.tables_dir:q} > {log:q} 2>&1"
 
 
 rule cross_performance:
@@ -82,6 +123,7 @@ rule figures:
     input:
         notebook=notebook("figures"),
         runs=f"{DATA}/aggregate/runs.csv",
+        baselines=f"{REPORT}/tables/baselines.csv",
         curves=run_folders(),
     output:
         reported_figures(*artefacts.names("figure", "figures"), category="Performance"),
@@ -91,7 +133,9 @@ rule figures:
     params:
         python=PYTHON,
         papermill=PAPERMILL,
-        parameters=analysis_parameters(figures=True, servo=config["servo"]),
+        parameters=lambda wildcards, input: analysis_parameters(
+            figures=True, baselines_csv=input.baselines
+        ),
     conda:
         "envs/cpgmlp.yaml"
     shell:

@@ -85,6 +85,22 @@ def reported_figures(*names, category):
     ]
 
 
+def calibration_summaries():
+    """The summary.json of every servo-identification run under the config's calibration_root
+    (none without one): what the report's calibration section reads."""
+    root = config.get("calibration_root")
+    if not root:
+        return []
+    return sorted(str(path) for path in Path(root).glob("*/runs/*/*/seed-*/summary.json"))
+
+
+def finished_benchmarks():
+    """The benchmark file of every run finished when the workflow starts (the report's wall
+    times; a run trained in this invocation adds its file before the report runs)."""
+    return [str(path) for run in wf.finished_runs(RUNS, DATA)
+            if (path := run.benchmark(DATA)).is_file()]
+
+
 def grid_parameters():
     """The notebook parameters naming the config's runs (see cpgmlp.workflow.expand_runs) and
     what each must have been made with (cpgmlp.workflow.expected_summary)."""

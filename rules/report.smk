@@ -8,9 +8,11 @@ rule report:
         notebook=notebook("report"),
         runs=f"{DATA}/aggregate/runs.csv",
         provenance=f"{DATA}/aggregate/provenance.json",
-        tables=tables(*artefacts.names("table")),
+        tables=tables(*artefacts.names("table", None, config)),
         figures=figures(*artefacts.names("figure")),
         gaits=f"{REPORT}/gaits",
+        calibration=calibration_summaries(),
+        benchmarks=finished_benchmarks(),
         methods="docs/methods.md",
     output:
         html=f"{REPORT}/index.html",

@@ -1,11 +1,12 @@
-"""Fill the README's generated blocks from the committed runs and their report: between
-``<!-- cpgmlp calibration -->`` and ``<!-- end cpgmlp calibration -->``, what ``cpgmlp
-calibration`` prints; between ``<!-- claims -->`` and ``<!-- end claims -->``, the verdicts of
-``report/results/tables/claims.csv``.
+"""Fill the generated blocks of README.md and docs/results.md from the committed runs and their
+report: between ``<!-- cpgmlp calibration -->`` and ``<!-- end cpgmlp calibration -->``, what
+``cpgmlp calibration`` prints; between ``<!-- claims -->`` and ``<!-- end claims -->``, the
+verdicts of ``report/results/tables/claims.csv``. ``FILES`` names the blocks each file holds:
+README.md the claims, docs/results.md both.
 
     .venv/bin/python scripts/update-readme.py
 
-``tests/test_results.py`` checks that the README holds what this writes.
+``tests/test_results.py`` checks that every file of ``FILES`` holds what this writes.
 """
 
 from __future__ import annotations
@@ -16,10 +17,14 @@ from pathlib import Path
 import pandas as pd
 
 from cpgmlp.analysis.calibration import load_calibration_runs, markdown
+from cpgmlp.analysis.claims import min_p
+from cpgmlp.analysis.labels import GROUPS
 
 ROOT = Path(__file__).resolve().parents[1]
+
+
 def block(name: str) -> re.Pattern[str]:
-    """The README block ``<!-- name -->`` … ``<!-- end name -->``."""
+    """The generated block ``<!-- name -->`` … ``<!-- end name -->``."""
     return re.compile(rf"(<!-- {name} -->\n).*?(<!-- end {name} -->)", re.S)
 
 
@@ -30,28 +35,39 @@ def calibration_block(root: Path = ROOT) -> str:
 
 def claims_block(root: Path = ROOT) -> str:
     """Each claim's verdict in the report on the committed runs, with and without the
-    physics-flagged runs."""
+    physics-flagged runs, and the seeds its cells have with the smallest corrected p they
+    allow."""
     claims = pd.read_csv(root / "report" / "results" / "tables" / "claims.csv")
     table = claims[["id", "section", "verdict", "verdict without flagged runs"]]
     counts = ", ".join(f"{n} {verdict}" for verdict, n in claims["verdict"].value_counts().items())
-    return f"{table.to_markdown(index=False)}\n\nIn all: {counts}.\n"
+    runs = pd.read_csv(root / "results" / "paper" / "aggregate" / "runs.csv")
+    seeds = runs[runs["group"].isin(GROUPS)].groupby(["reward", "condition"])["seed"].size()
+    fewest = int(seeds.min())
+    smallest = min_p(fewest, fewest, "asymptotic", pairs=3)
+    return (f"{table.to_markdown(index=False)}\n\nIn all: {counts}. The paper's champion cells "
+            f"have {fewest} to {int(seeds.max())} seeds; with {fewest} a cell, the smallest "
+            f"corrected p possible is {smallest:.3g}.\n")
 
 
 BLOCKS = {"cpgmlp calibration": calibration_block, "claims": claims_block}
-"""Each generated block of the README and what writes it."""
+"""Each generated block and what writes it."""
+
+FILES = {"README.md": ("claims",), "docs/results.md": ("cpgmlp calibration", "claims")}
+"""Each file with generated blocks (relative to the repository) and the blocks it holds."""
 
 
 def main() -> None:
-    readme = ROOT / "README.md"
-    text = readme.read_text()
-    for name, content in BLOCKS.items():
-        pattern = block(name)
-        if not pattern.search(text):
-            raise SystemExit(f"README.md has no <!-- {name} --> block")
-        made = content()
-        text = pattern.sub(lambda match, made=made: match[1] + made + match[2], text)
-    readme.write_text(text)
-    print(f"README.md: {', '.join(BLOCKS)} blocks updated")
+    made = {name: content() for name, content in BLOCKS.items()}
+    for relative, names in FILES.items():
+        path = ROOT / relative
+        text = path.read_text()
+        for name in names:
+            pattern = block(name)
+            if not pattern.search(text):
+                raise SystemExit(f"{relative} has no <!-- {name} --> block")
+            text = pattern.sub(lambda match, new=made[name]: match[1] + new + match[2], text)
+        path.write_text(text)
+        print(f"{relative}: {', '.join(names)} blocks updated")
 
 
 if __name__ == "__main__":

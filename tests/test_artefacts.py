@@ -61,3 +61,21 @@ def test_a_declared_table_that_no_renderer_shows_gets_its_own_section(monkeypatc
     assert "A throw-away table" in html and "Declared by a test" in html
     assert "throwaway.csv" in report.files_html()
     assert "table-throwaway" in report.report_sections()
+
+
+def test_the_analysis_and_the_report_import_nothing_that_simulates():
+    """Simulation happens in declared rules only (training, baselines, transfer, gaits, robot):
+    the analysis and the report read data, so a report re-renders without the physics."""
+    code = ("import pkgutil, sys, importlib\n"
+            "import cpgmlp.analysis, cpgmlp.report, cpgmlp.report_sections, cpgmlp.artefacts\n"
+            "for module in pkgutil.iter_modules(cpgmlp.analysis.__path__):\n"
+            "    importlib.import_module(f'cpgmlp.analysis.{module.name}')\n"
+            "print(' '.join(sorted(sys.modules)))\n")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                            check=True)
+    loaded = set(result.stdout.split())
+    simulating = {"mujoco", "torch", "stable_baselines3", "cpgmlp.physics", "cpgmlp.rollout",
+                  "cpgmlp.env", "cpgmlp.robot.build", "cpgmlp.render", "cpgmlp.gait_media",
+                  "cpgmlp.baselines"}
+    assert not loaded & simulating, sorted(loaded & simulating)
+    assert "cpgmlp.analysis.calibration" in loaded  # the walk did import every module

@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from cpgmlp import gait_media, runs
+from cpgmlp import artefacts, gait_media, runs
 from cpgmlp.analysis.diversity import FootFit, fit_foot
 from cpgmlp.cli import main
 from cpgmlp.episode import EpisodeRecord
@@ -148,11 +148,11 @@ def test_the_best_run_of_each_group_and_reward_is_filmed(run, tmp_path):
                               for key in ("reward", "group", "arch", "seed")},
                            "speed": runs.read_summary(run)["metrics"]["speed"], "run": str(run)}])
     gaits = gait_media.best_run_gaits(table, tmp_path / "gaits", width=64, height=48)
-    assert list(gaits.columns) == list(gait_media.GAIT_COLUMNS)
+    assert list(gaits.columns) == list(artefacts.GAIT_COLUMNS)
     assert gaits[["reward", "group", "video"]].values.tolist() == [
         ["speed", "CMA/CPG", "speed-cma-cpg.mp4"]]
     assert pd.read_csv(tmp_path / "gaits" / "gaits.csv", keep_default_na=False).equals(gaits)
-    for column in gait_media.REPORT_MEDIA:
+    for column in artefacts.REPORT_MEDIA:
         assert (tmp_path / "gaits" / gaits.loc[0, column]).stat().st_size > 0
     poster = iio.imread(tmp_path / "gaits" / gaits.loc[0, "poster"])
     assert poster.shape[:2] == (48, 64)

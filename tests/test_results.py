@@ -99,9 +99,12 @@ def test_the_readme_shows_the_identification_and_the_claims_as_generated():
                                                   ROOT / "scripts" / "update-readme.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
-    readme = (ROOT / "README.md").read_text()
-    for name, content in module.BLOCKS.items():
-        block = module.block(name).search(readme)
-        assert block, f"README.md lacks the <!-- {name} --> block"
-        assert block[0] == block[1] + content(ROOT) + block[2], (
-            f"README.md's {name} block is stale: run .venv/bin/python scripts/update-readme.py")
+    assert set().union(*module.FILES.values()) == set(module.BLOCKS)
+    for relative, names in module.FILES.items():
+        text = (ROOT / relative).read_text()
+        for name in names:
+            block = module.block(name).search(text)
+            assert block, f"{relative} lacks the <!-- {name} --> block"
+            assert block[0] == block[1] + module.BLOCKS[name](ROOT) + block[2], (
+                f"{relative}'s {name} block is stale: "
+                "run .venv/bin/python scripts/update-readme.py")

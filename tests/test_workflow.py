@@ -28,8 +28,8 @@ from cpgmlp.runs import default_budget
 ROOT = Path(__file__).resolve().parents[1]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
 SCHEMA = ROOT / "config" / "schema.yaml"
-NOTEBOOKS = ("train", "aggregate", "stats", "cross_performance", "diversity", "figures", "gaits",
-             "report")
+NOTEBOOKS = ("train", "aggregate", "baselines", "stats", "cross_performance", "diversity",
+             "figures", "gaits", "report")
 
 
 def load(name):
@@ -269,7 +269,8 @@ def test_dry_run_of_the_smoke_config_exercises_every_rule(tmp_path):
     assert counts["train_cma"] == 3 * 5 * 2 and counts["train_ppo"] == 3 * 3 * 2
     assert counts["train_sepcma"] == counts["train_vkd"] == 2 * 2  # R_s only, 2 seeds
     assert counts["train_ppocpg"] == 2
-    assert counts["total"] == 48 + 10 + 9
+    # robot, aggregate, baselines, stats, cross_performance, diversity, figures, gaits, report, all
+    assert counts["total"] == 48 + 10 + 10
 
 
 def test_lint_is_clean():

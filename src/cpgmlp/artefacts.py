@@ -10,8 +10,9 @@ to the report is one declaration here plus the code in its stage's notebook that
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Literal
+from typing import Any, Literal
 
 Kind = Literal["table", "figure"]
 
@@ -31,6 +32,8 @@ class Artefact:
     about: str
     """What it holds: the figure's caption, the table's description in the file list (and the
     caption of a generic table section)."""
+    needs: str | None = None
+    """The config key it needs (made only for a config that sets it)."""
 
 
 _PERFORMANCE = ("One panel per reward (runs trained on it), one log axis of parameters (PPO "
@@ -61,7 +64,7 @@ ARTEFACTS: tuple[Artefact, ...] = (
              "The tests between the groups' champions, asymptotic with continuity correction."),
     Artefact("tests_exact", "table", "stats", "table-tests", "Mann–Whitney tests, exact",
              "The same tests, exact."),
-    Artefact("baselines", "table", "stats", "baselines", "Untrained baselines",
+    Artefact("baselines", "table", "baselines", "baselines", "Untrained baselines",
              "The metrics of the robot standing still and under random actions."),
     Artefact("claims", "table", "stats", "claims", "Claims against evidence",
              "Every quantitative claim of the paper with its test and verdict."),
@@ -73,6 +76,11 @@ ARTEFACTS: tuple[Artefact, ...] = (
              "Champions chosen on the odd seeds, reported on the even ones."),
     Artefact("beyond_paper", "table", "stats", "beyond-paper", "Beyond the paper",
              "Each group's champion per column, the groups beyond the paper included."),
+    Artefact("calibration_transfer", "table", "transfer", "calibration",
+             "Each champion replayed on every documented servo set",
+             "The final episode of each servo-identification champion replayed on each "
+             "documented servo set: the median over seeds of the reward it was trained on.",
+             needs="calibration_root"),
     Artefact("cross_performance", "table", "cross_performance", "table-cross-performance",
              "Cross-performance of every condition",
              "Every condition's median of each metric, per reward it was trained on."),
@@ -115,17 +123,35 @@ ARTEFACTS: tuple[Artefact, ...] = (
 """Every table and figure of the report, in the report's order within each kind."""
 
 
-def of_kind(kind: Kind, stage: str | None = None) -> tuple[Artefact, ...]:
-    """Every artefact of ``kind`` (written by ``stage``, if given), read from :data:`ARTEFACTS`
-    at the call."""
-    return tuple(a for a in ARTEFACTS if a.kind == kind and stage in (None, a.stage))
+GAIT_MEDIA = ("video", "filmstrip", "feet")
+"""The gait files of a run: its video, its filmstrip and its feet figure."""
+REPORT_MEDIA = (*GAIT_MEDIA, "poster")
+"""The gait files of a report's run (``gaits/``): :data:`GAIT_MEDIA` and the video's poster."""
+GAIT_COLUMNS = ("reward", "group", "arch", "seed", "value", "flags", "run", *REPORT_MEDIA)
+"""``gaits/gaits.csv``: per (reward, group) the best run, its physics flags (``;``-joined, empty
+if none) and its gait files (names in the folder)."""
 
 
-def names(kind: Kind, stage: str | None = None) -> tuple[str, ...]:
-    """The file names of every artefact of ``kind`` (written by ``stage``, if given)."""
-    return tuple(a.name for a in of_kind(kind, stage))
+def made_for(config: Mapping[str, Any] | None = None) -> tuple[Artefact, ...]:
+    """The artefacts of a report on ``config``, read from :data:`ARTEFACTS` at the call: those
+    that need no config key and those whose ``needs`` the config sets (without a config: those
+    every report has)."""
+    return tuple(a for a in ARTEFACTS if a.needs is None or (config or {}).get(a.needs))
 
 
-def sections() -> tuple[str, ...]:
-    """The section ids the artefacts are shown in, each once, in order."""
-    return tuple(dict.fromkeys(a.section for a in ARTEFACTS))
+def of_kind(kind: Kind, stage: str | None = None,
+            config: Mapping[str, Any] | None = None) -> tuple[Artefact, ...]:
+    """Every artefact of ``kind`` (written by ``stage``, if given) of a report on ``config``."""
+    return tuple(a for a in made_for(config) if a.kind == kind and stage in (None, a.stage))
+
+
+def names(kind: Kind, stage: str | None = None,
+          config: Mapping[str, Any] | None = None) -> tuple[str, ...]:
+    """The file names of every artefact of ``kind`` (written by ``stage``, if given) of a report
+    on ``config``."""
+    return tuple(a.name for a in of_kind(kind, stage, config))
+
+
+def sections(config: Mapping[str, Any] | None = None) -> tuple[str, ...]:
+    """The section ids the artefacts of a report on ``config`` are shown in, each once."""
+    return tuple(dict.fromkeys(a.section for a in made_for(config)))

@@ -42,7 +42,7 @@ def _robot(args: argparse.Namespace) -> None:
 
 
 def _render(args: argparse.Namespace) -> None:
-    from cpgmlp.gait_media import GAIT_MEDIA
+    from cpgmlp.artefacts import GAIT_MEDIA
 
     media = [name for name in GAIT_MEDIA if getattr(args, name) is not None]
     if args.run_dir is None and (args.out is None or media):
@@ -196,11 +196,16 @@ def _calibration(args: argparse.Namespace) -> None:
     with _bad_input():
         runs = calibration.load_calibration_runs(args.root)
     print(calibration.markdown(runs))
-    if args.transfer:
+    if args.transfer or args.transfer_table:
+        transfer = calibration.transfer(runs)
         print()
         print("Each champion replayed on every documented servo set (median over seeds of the "
               "reward it was trained on):")
-        print(calibration.transfer(runs).to_markdown(index=False, floatfmt=".3g"))
+        print(transfer.to_markdown(index=False, floatfmt=".3g"))
+        if args.transfer_table:
+            from cpgmlp.analysis import write_table
+
+            write_table(transfer, args.transfer_table, "calibration_transfer")
 
 
 TRAINER_OPTIONS = ("workers", "checkpoint_every")
@@ -321,6 +326,8 @@ def _parser() -> argparse.ArgumentParser:
                            help="folder of <servo>/runs/... (default: results/calibration)")
     calibrate.add_argument("--transfer", action="store_true",
                            help="also replay every champion on every servo set (seconds per run)")
+    calibrate.add_argument("--transfer-table", type=Path, metavar="DIR",
+                           help="also write that table to DIR/calibration_transfer.csv and .tex")
     calibrate.set_defaults(run=_calibration)
     return parser
 

@@ -23,6 +23,7 @@ from matplotlib.figure import Figure
 from cpgmlp import trainers
 from cpgmlp.analysis.diversity import best_runs, fit_foot, kept_samples, sinusoid
 from cpgmlp.analysis.labels import REWARD_SUFFIX, paper_label
+from cpgmlp.artefacts import GAIT_COLUMNS
 from cpgmlp.episode import CONTROL_PERIOD, FEET, SUBSTEPS, EpisodeRecord
 from cpgmlp.gl import require_rendering
 from cpgmlp.physics import SpiderSim
@@ -209,13 +210,6 @@ REPORT_VIDEO_EVERY = 1
 (every second row would undersample CPG feet at 2–3.4 Hz)."""
 POSTER_TIME = 5.0
 """Seconds into the episode of the frame a video shows before it plays (and in print)."""
-GAIT_MEDIA = ("video", "filmstrip", "feet")
-"""The gait files of a run: its video, its filmstrip and its feet figure."""
-REPORT_MEDIA = (*GAIT_MEDIA, "poster")
-"""The gait files of a report's run: :data:`GAIT_MEDIA` and the video's poster frame."""
-GAIT_COLUMNS = ("reward", "group", "arch", "seed", "value", "flags", "run", *REPORT_MEDIA)
-"""``gaits.csv``: per (reward, group) the best run, its physics flags (``;``-joined, empty if
-none) and its gait files (names in the folder)."""
 
 
 def _flags(flags: Any) -> str:
@@ -227,7 +221,8 @@ def best_run_gaits(runs: pd.DataFrame, folder: Path, root: str | Path = ".",
                    width: int = 320, height: int = 240) -> pd.DataFrame:
     """The video, filmstrip and feet figure of the best run of each group on each reward
     (:func:`cpgmlp.analysis.diversity.best_runs`, the run table's ``run`` folders under
-    ``root``) in ``folder``, listed in ``folder/gaits.csv`` (:data:`GAIT_COLUMNS`)."""
+    ``root``) in ``folder``, listed in ``folder/gaits.csv`` (:data:`~cpgmlp.artefacts.GAIT_COLUMNS`
+    columns)."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     rows = []

@@ -22,7 +22,6 @@ from cpgmlp import artefacts
 from cpgmlp.analysis.aggregate import UNCHECKED
 from cpgmlp.analysis.aggregate import flagged as is_flagged
 from cpgmlp.analysis.labels import present
-from cpgmlp.gait_media import REPORT_MEDIA
 from cpgmlp.runs import default_budget
 from cpgmlp.workflow import PAPER_SEEDS
 
@@ -31,10 +30,11 @@ PAGE_SECTIONS = ("config", "physics-checks", "gaits", "quirks", "errata", "prove
 """The ``id`` of every section of ``index.html`` that shows no table or figure file."""
 
 
-def report_sections() -> tuple[str, ...]:
-    """The ``id`` of every section ``index.html`` must hold: the page's own and those showing
-    the tables and figures (:mod:`cpgmlp.artefacts`)."""
-    return (*PAGE_SECTIONS, *artefacts.sections())
+def report_sections(config: Mapping[str, Any] | None = None) -> tuple[str, ...]:
+    """The ``id`` of every section ``index.html`` of a report on ``config`` must hold (without
+    a config: those every report has): the page's own and those showing the tables and
+    figures (:mod:`cpgmlp.artefacts`)."""
+    return (*PAGE_SECTIONS, *artefacts.sections(config))
 
 
 def physics_check_summary(runs: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
@@ -48,11 +48,13 @@ def physics_check_summary(runs: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFram
     return counts, runs.loc[flagged, columns].reset_index(drop=True)
 
 
-def report_files(report_root: str | Path) -> list[Path]:
-    """Every file a finished report consists of."""
+def report_files(report_root: str | Path,
+                 config: Mapping[str, Any] | None = None) -> list[Path]:
+    """Every file a finished report on ``config`` consists of (without a config: the files
+    every report has)."""
     root = Path(report_root)
     return [root / "index.html", root / METHODS_PAGE,
-            *(root / "tables" / f"{name}{suffix}" for name in artefacts.names("table")
+            *(root / "tables" / f"{name}{suffix}" for name in artefacts.names("table", None, config)
               for suffix in (".csv", ".tex")),
             *(root / "figures" / f"{name}{suffix}" for name in artefacts.names("figure")
               for suffix in (".png", ".pdf")),
@@ -66,7 +68,7 @@ def gait_files(report_root: str | Path) -> list[Path]:
     if not index.is_file():
         return [index]
     table = pd.read_csv(index)
-    return [index, *(folder / name for column in REPORT_MEDIA
+    return [index, *(folder / name for column in artefacts.REPORT_MEDIA
                      for name in table[column])]
 
 
@@ -205,10 +207,10 @@ def file_links(folder: str, name: str) -> str:
                      for suffix in suffixes)
 
 
-def files_html() -> str:
-    """The section linking every table and figure file of the report."""
+def files_html(config: Mapping[str, Any] | None = None) -> str:
+    """The section linking every table and figure file of a report on ``config``."""
     tables = "".join(f"<li>{file_links('tables', a.name)}: {html.escape(a.about)}</li>"
-                     for a in artefacts.of_kind("table"))
+                     for a in artefacts.of_kind("table", None, config))
     figures = "".join(f"<li>{file_links('figures', a.name)}: {html.escape(a.title)}</li>"
                       for a in artefacts.of_kind("figure"))
     return ('<section id="files"><h2>Files of this report</h2><p>Tables (tidy CSV at full '

@@ -272,7 +272,7 @@ def physics_checks(runs: pd.DataFrame) -> str:
         more=report.plain_table(flagged) if len(flagged) else "")
 
 
-def calibration(root: str | Path) -> str:
+def calibration(root: str | Path, transfer: pd.DataFrame) -> str:
     """The servo identification: each setting's runs tested on the paper's cells, the table of
     settings and the outcome (docs/methods.md §11)."""
     from cpgmlp.analysis import calibration as rule
@@ -288,7 +288,7 @@ def calibration(root: str | Path) -> str:
         "the log-likelihood of our runs under the paper's medians (per family and in all), and "
         "whether every champion passes the physics checks (plausible).")
     transfer = _subtable(
-        "Each champion replayed on every documented servo set", rule.transfer(runs),
+        "Each champion replayed on every documented servo set", transfer,
         "The final episode of each calibration champion replayed on each documented set: the "
         "median over seeds of the reward it was trained on. A gait that scores only on the "
         "setting it was trained with is fitted to that physics (docs/methods.md §11.4).")
@@ -316,12 +316,14 @@ def figures(folder: str | Path) -> str:
                                       a.about) for a in artefacts.of_kind("figure"))
 
 
-def declared_tables(tables: Mapping[str, pd.DataFrame], shown: str) -> str:
-    """A section for each declared table whose section the page (``shown``, its HTML so far)
-    lacks: its title, the table and what it holds (:mod:`cpgmlp.artefacts`)."""
+def declared_tables(tables: Mapping[str, pd.DataFrame], shown: str,
+                    config: Mapping[str, Any] | None = None) -> str:
+    """A section for each declared table of a report on ``config`` whose section the page
+    (``shown``, its HTML so far) lacks: its title, the table and what it holds
+    (:mod:`cpgmlp.artefacts`)."""
     present = set(re.findall(r'<section id="([^"]+)"', shown))
     return "".join(report.table_html(tables[a.name], a.section, a.title, a.about)
-                   for a in artefacts.of_kind("table") if a.section not in present)
+                   for a in artefacts.of_kind("table", None, config) if a.section not in present)
 
 
 def gaits(folder: str | Path) -> str:
@@ -442,7 +444,7 @@ def page(config: Mapping[str, Any], config_files: Sequence[str], runs: pd.DataFr
     ``report_root``."""
     root = Path(report_root)
     table = {name: pd.read_csv(root / "tables" / f"{name}.csv")
-             for name in artefacts.names("table")}
+             for name in artefacts.names("table", None, config)}
     expected = workflow.expand_runs(config["rewards"], config["conditions"], config["seeds"])
     sections = [settings(config, config_files, runs, expected, root),
                 claims(table["claims"], len(config["seeds"])), table1(table["table1"]),
@@ -454,11 +456,12 @@ def page(config: Mapping[str, Any], config_files: Sequence[str], runs: pd.DataFr
                 tests(table["tests"], table["tests_exact"]),
                 physics_checks(runs)]
     if config.get("calibration_root"):
-        sections.append(calibration(config["calibration_root"]))
+        sections.append(calibration(config["calibration_root"], table["calibration_transfer"]))
     sections += [figures(root / "figures"), gaits(root / "gaits"),
                  gait_and_cross_performance(table["gait_pca"], table["gait_fits"],
                                             table["cross_performance"]),
                  quirks_and_errata(config["quirk_set"]),
                  provenance(config, config_files, made_with),
                  wall_time(expected, config["data_root"])]
-    return [*sections, declared_tables(table, "".join(sections)), report.files_html()]
+    return [*sections, declared_tables(table, "".join(sections), config),
+            report.files_html(config)]

@@ -3,7 +3,6 @@ statistics, the paper comparison, the servo calibration, gait diversity, figures
 Functions on pandas DataFrames."""
 
 from cpgmlp.analysis.aggregate import RUN_COLUMNS, UNCHECKED, check_runs, collect_runs, load_runs
-from cpgmlp.analysis.baselines import baselines
 from cpgmlp.analysis.champions import champion_runs, champions
 from cpgmlp.analysis.columns import CROSS_COLUMNS, SUMMARY_COLUMNS, Column, column_values
 from cpgmlp.analysis.cross_performance import cross_performance_matrix
@@ -50,7 +49,6 @@ __all__ = [
     "align_gait",
     "all_rejected",
     "arch_key",
-    "baselines",
     "best_runs",
     "bonferroni",
     "champion_runs",

@@ -266,7 +266,7 @@ def identification(runs: pd.DataFrame, screen: tuple[str, ...] = SCREEN,
 
 
 def markdown(runs: pd.DataFrame) -> str:
-    """The identification as ``cpgmlp calibration`` prints it and the README shows it: the
+    """The identification as ``cpgmlp calibration`` prints it and docs/results.md shows it: the
     per-cell tests, the per-setting table and the outcome, in Markdown."""
     tested, settings, outcome = identification(runs)
     shown = settings.drop(columns=["CMA/CPG cells run", "CMA/CPG plausible"])

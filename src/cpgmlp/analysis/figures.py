@@ -20,7 +20,6 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from cpgmlp.analysis.aggregate import flagged
-from cpgmlp.analysis.baselines import RANDOM, STILL
 from cpgmlp.analysis.champions import champion_runs, champions
 from cpgmlp.analysis.columns import SUMMARY_COLUMNS, Column, column_values
 from cpgmlp.analysis.diversity import GaitPCA, best_runs
@@ -28,7 +27,9 @@ from cpgmlp.analysis.labels import (
     ALL_GROUPS,
     BEYOND_GROUPS,
     GROUPS,
+    RANDOM,
     REWARD_SUFFIX,
+    STILL,
     arch_key,
     paper_label,
 )

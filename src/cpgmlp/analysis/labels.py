@@ -25,6 +25,12 @@ BEYOND_SUBGROUPS = tuple(dict.fromkeys(condition.subgroup for condition in BEYON
                                        if condition.subgroup not in SUBGROUPS))
 ALL_GROUPS = GROUPS + BEYOND_GROUPS
 ALL_SUBGROUPS = SUBGROUPS + BEYOND_SUBGROUPS
+RANDOM_EPISODES = 10
+"""Episodes of random actions whose median is the random baseline (:mod:`cpgmlp.baselines`)."""
+STILL = "still (zero actions)"
+"""The baseline of a robot holding its spawn pose."""
+RANDOM = f"random actions (median of {RANDOM_EPISODES})"
+"""The baseline of a robot driven by random actions."""
 REWARD_SUFFIX = {"speed": "s", "gym": "g", "kernels": "k"}
 """The paper's subscript of each reward: R_s, R_g, R_k."""
 

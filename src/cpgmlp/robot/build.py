@@ -16,7 +16,7 @@ import mujoco
 
 from cpgmlp.episode import PHYSICS_TIMESTEP
 from cpgmlp.robot import parts
-from cpgmlp.robot.modules import HINGE_AXES, Brick, Core, Hinge, Module, hinges, spider45
+from cpgmlp.robot.modules import HINGE_AXES, Brick, Core, Hinge, Module, spider45
 
 
 def _yaw_quat(degrees: float) -> list[float]:
@@ -148,9 +148,3 @@ def write_xml(path: str | Path, servo: parts.ServoLike = parts.DEFAULT_SERVO) ->
     path = Path(path)
     path.write_text(mjcf(servo))
     return path
-
-
-def hinge_names(root: Core | None = None) -> list[str]:
-    """Joint and actuator names in actuator order."""
-    return [hinge.name for hinge in hinges(root if root is not None else spider45())]
-

@@ -129,6 +129,11 @@ def hinges(root: Module) -> list[Hinge]:
     return [module for module in root.walk() if isinstance(module, Hinge)]
 
 
+def hinge_names(root: Core | None = None) -> list[str]:
+    """Joint and actuator names in actuator order."""
+    return [hinge.name for hinge in hinges(root if root is not None else spider45())]
+
+
 def _ancestry(root: Module) -> dict[Module, list[Module]]:
     """Each module's path from the root (root first)."""
     paths: dict[Module, list[Module]] = {}

@@ -1,20 +1,20 @@
 """What a reward gives without any training: a robot that holds its spawn pose (zero actions) and
-one driven by random actions, for reading every trained value against them."""
+one driven by random actions, for reading every trained value against them. Simulated by the
+workflow's ``baselines`` rule into the report's ``tables/baselines.csv``, which the analysis
+reads."""
 
 from __future__ import annotations
 
 import numpy as np
 import pandas as pd
 
+from cpgmlp.analysis.labels import RANDOM, RANDOM_EPISODES, STILL
 from cpgmlp.episode import EPISODE_STEPS, NUM_HINGES
 from cpgmlp.physics import SpiderSim
 from cpgmlp.rewards import REWARDS, episodic_all
 from cpgmlp.rollout import rollout
 
-RANDOM_EPISODES = 10
 RANDOM_SEED = 0
-STILL = "still (zero actions)"
-RANDOM = f"random actions (median of {RANDOM_EPISODES})"
 
 
 def baselines(*servos: str) -> pd.DataFrame:
