@@ -1,15 +1,15 @@
 # results: the report on the committed runs at the paper's budget (results/), training nothing.
 # Validated by config/schema.yaml (every key required but train and calibration_root).
 name: results
-description: "The committed runs at the paper's budget (results/): the paper's champion cells of Table 2 on the study's one robot (servo setting legacy), seeds 1-10 (seeds 1-3 of the CMA-ES cells are the servo identification's, the rest fresh), and a first look beyond the paper (PPO on c6, R_s, seed 1); runs not yet trained are marked not run."
+description: "The committed runs at the paper's budget (results/): the paper's champion cells of Table 2 on the study's one robot (servo setting kp5-kv0.5-arm0.1, the servo identification's outcome), seeds 1-10 (seed 1 of the CMA-ES cells is the identification's, the rest fresh), and PPO/CPG on c6 beyond the paper; runs not yet trained are marked not run."
 smoke: false
 quirk_set: paper
 # The servo setting of every group: the study's one robot, the servo identification's outcome
 # (docs/methods.md §11.4; `cpgmlp calibration` prints it).
-servo: legacy
+servo: kp5-kv0.5-arm0.1
 rewards: [speed, gym, kernels]
 conditions:
-  # the paper's champion cells; beyond the paper (seed 1 only): ppocpg-cpg-6
+  # the paper's champion cells; beyond the paper: ppocpg-cpg-6
   speed: [cma-cpg-6, cma-mlp-2-8, ppo-mlp-2-64, ppocpg-cpg-6]
   gym: [cma-cpg-4, cma-mlp-0-0, ppo-mlp-0-0]
   kernels: [cma-cpg-6, cma-mlp-1-16, ppo-mlp-2-8]

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from cpgmlp.runs import SUMMARY, read_summary
+from cpgmlp.runs import SUMMARY, read_summary, used
 
 
 def rows(root: Path) -> list[dict[str, object]]:
@@ -22,7 +22,7 @@ def rows(root: Path) -> list[dict[str, object]]:
             "run": f"`{path.parent.relative_to(root)}`", "servo": summary["servo"],
             "trained on": summary["reward"], "condition": summary["condition"],
             "seed": summary["seed"],
-            "used": f'{summary[summary["budget_unit"]]:,} {summary["budget_unit"]}',
+            "used": f'{used(summary):,} {summary["budget_unit"]}',
             "stop": summary["stop_reason"], "R_s": f"{metrics['speed']:.3f}",
             "R_g": f"{metrics['gym']:.2f}", "R_k": f"{metrics['kernels']:.2f}",
             "minutes": round(summary["wall_time_s"] / 60),
