@@ -29,7 +29,6 @@ from cpgmlp.analysis.claims import (
     VERDICTS,
     claims,
     min_p,
-    smallest_p,
 )
 from cpgmlp.conditions import GRID
 
@@ -203,10 +202,3 @@ def test_the_gain_claims_count_each_trainers_own_parameters() -> None:
     row = verdicts(rows).loc["rs-gain-3pct"]
     assert "46.6× the parameters" in row["evidence"]
     assert row["verdict"] == HOLDS  # +3 % with a tight interval
-
-
-def test_smallest_p_per_column() -> None:
-    runs = add_impact(pd.DataFrame(separated("speed", n=3)))
-    table = smallest_p(group_tests(runs, SUMMARY_COLUMNS[:1])).iloc[0]
-    assert (table["pairs"], table["n_a"], table["n_b"]) == (3, 3, 3)
-    assert table["min_p_exact"] == pytest.approx(min(1.0, 3 * 2 / 20))

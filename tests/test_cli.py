@@ -75,7 +75,7 @@ def test_train_cma_then_evaluate_the_run_folder(tmp_path, capsys):
             "--seed", "3", "--budget", "13", "--out", str(out)]
     assert main(args) == 0
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["evaluations"] == 24 and summary["budget"] == 13  # 2 generations of 12
+    assert summary["used"] == 24 and summary["budget"] == 13  # 2 generations of 12
     assert summary["params"] == 18 and summary["neighbourhood"] == 2
     assert summary["quirk_set"] == "paper" and summary["servo"] == "legacy"
     for name in ("curve.csv", "final_episode.csv", "champion.npy"):
@@ -125,8 +125,12 @@ def test_train_ppo_then_evaluate_the_run_folder(tmp_path, capsys):
                  "--seed", "1", "--budget", "2048", "--quirk-set", "corrected",
                  "--out", str(out)]) == 0
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["timesteps"] == 2048 and summary["params"] == 27 * 2 + 17
+    assert summary["used"] == 2048 and summary["params"] == 27 * 2 + 17
     assert summary["quirks"] == [] and (out / "model.zip").is_file()
+    options = summary["trainer_options"]  # the resolved hyperparameters (docs/methods.md §5)
+    assert (options["n_envs"], options["n_steps"], options["batch_size"]) == (8, 256, 32)
+    assert options["policy_kwargs"]["net_arch"] == {"pi": [2], "vf": [2]}
+    assert options["policy_kwargs"]["activation_fn"] == "torch.nn.modules.activation.Tanh"
     capsys.readouterr()
     assert main(["evaluate", str(out), "--json"]) == 0
     assert json.loads(capsys.readouterr().out) == summary["metrics"]

@@ -115,3 +115,17 @@ def test_seed_zero_and_small_budget_refused(tmp_path):
         trainers.CMA.train(spec(seed=0), tmp_path)
     with pytest.raises(ValueError, match=r"budget 9 is below 10 evaluations \(one generation\)"):
         trainers.CMA.train(spec(budget=9), tmp_path)
+
+
+def test_a_cma_es_run_never_imports_torch(tmp_path):
+    import subprocess
+    import sys
+
+    code = ("import sys\n"
+            "from cpgmlp.runs import make_spec, train_run\n"
+            "spec = make_spec(reward='speed', trainer='cma', arch='cpg-0', seed=1, budget=10)\n"
+            f"train_run(spec, {str(tmp_path / 'run')!r})\n"
+            "print('torch' in sys.modules)\n")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                            check=True)
+    assert result.stdout.strip() == "False"

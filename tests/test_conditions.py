@@ -13,7 +13,6 @@ from cpgmlp.conditions import (
     check_seeds,
     conditions_json,
     format_table1,
-    grid,
     paper_label,
     parse_condition,
     runs,
@@ -44,7 +43,6 @@ def test_grid_has_the_35_conditions_of_spec_in_order() -> None:
     ]
     assert len(expected) == 4 + 14 + 17 == 35
     assert [c.name for c in GRID] == expected
-    assert grid() == GRID
 
 
 def test_grid_excludes_the_three_large_cma_mlps() -> None:

@@ -121,7 +121,7 @@ def test_run_folder_is_complete_and_replays_bit_for_bit(run_folder):
     for name in (runs.SUMMARY, runs.CURVE, runs.FINAL_EPISODE, "champion.npy", ppo.MODEL_FILE):
         assert (run_folder / name).is_file(), name
     summary = json.loads((run_folder / runs.SUMMARY).read_text())
-    assert summary["group"] == "PPO/CPG" and summary["timesteps"] == BUDGET
+    assert summary["group"] == "PPO/CPG" and summary["used"] == BUDGET
     assert summary["params"] == num_params("cpg-4")
     curve = pd.read_csv(run_folder / runs.CURVE)
     assert list(curve["timesteps"]) == ppo.evaluation_points(BUDGET)

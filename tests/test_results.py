@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from cpgmlp.rewards import episodic_all
-from cpgmlp.runs import SUMMARY, read_summary, replay
+from cpgmlp.runs import SUMMARY, read_summary, verified_replay
 
 ROOT = Path(__file__).resolve().parents[1]
 RUNS = sorted(path.parent for path in (ROOT / "results").glob(f"**/runs/*/*/seed-*/{SUMMARY}"))
@@ -23,7 +23,7 @@ def test_results_hold_runs():
 @pytest.mark.parametrize("run", RUNS, ids=lambda path: str(path.relative_to(ROOT / "results")))
 def test_every_committed_champion_replays_bit_for_bit(run):
     summary = read_summary(run)
-    assert episodic_all(replay(run)) == summary["metrics"]
+    assert episodic_all(verified_replay(run)) == summary["metrics"]
     assert "physics_checks" in summary
     assert not (run / "checkpoint.pkl").exists()
 

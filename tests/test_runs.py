@@ -53,11 +53,11 @@ def test_make_spec_names_the_bad_value(kwargs, match):
 def test_finished_run_folder(finished_run):
     summary = json.loads((finished_run / runs.SUMMARY).read_text())
     for key in ("reward", "trainer", "arch", "depth", "width", "neighbourhood", "seed", "params",
-                "budget", "evaluations", "stop_reason", "quirk_set", "quirks", "metrics",
+                "budget", "used", "stop_reason", "quirk_set", "quirks", "metrics",
                 "wall_time_s", "versions", "git_commit", "host", "command"):
         assert key in summary, key
     assert summary["versions"]["mujoco"] == "4.0.1"
-    assert summary["evaluations"] == 10 and summary["params"] == 8
+    assert summary["used"] == 10 and summary["params"] == 8
     assert not runs.partial_dir(finished_run).exists()
     with pytest.raises(runs.RunExistsError, match="already holds a finished run"):
         runs.train_run(runs.make_spec("gym", "cma", "cpg-0", seed=2, budget=10), finished_run)
@@ -213,3 +213,13 @@ def test_a_run_linked_from_the_identifications_runs_is_fitted_and_no_other(finis
     assert collect_runs([linked], identification_root=identification).loc[0, "fitted"]
     assert not collect_runs([linked], identification_root=tmp_path / "study").loc[0, "fitted"]
     assert not collect_runs([linked]).loc[0, "fitted"]
+
+
+def test_a_run_records_the_trainers_resolved_options(finished_run):
+    summary = runs.read_summary(finished_run)
+    options = summary["trainer_options"]
+    assert options["x0"] == 0.5 and options["sigma0"] == 0.5 and options["bounds"] is None
+    assert options["tolfun"] == 0 and options["tolflatfitness"] == 10  # docs/methods.md §5
+    assert options["popsize"] == summary["popsize"] and options["seed"] == summary["seed"]
+    assert summary["used"] == runs.used(summary)
+    assert runs.used({"budget_unit": "timesteps", "timesteps": 2048}) == 2048  # older records

@@ -89,7 +89,8 @@ def test_smoke_config_covers_every_group_and_subgroup_cheaply():
     beyond = {c.group for conditions in per_reward.values() for c in conditions if c.beyond_paper}
     assert beyond == set(BEYOND_GROUPS)
     assert config["rewards"] == list(REWARDS) and len(config["seeds"]) >= 2
-    assert config["budgets"] == wf.SMOKE_BUDGETS
+    smoke_budgets = {name: wf.trainers.get(name).smoke_budget for name in wf.trainers.TRAINERS}
+    assert config["budgets"] == smoke_budgets
     assert config["smoke"] and report.is_smoke(config)
     assert "not results" in report.report_title(config)
     results = load("results")

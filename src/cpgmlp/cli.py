@@ -116,16 +116,19 @@ def _load_actions(path: Path) -> np.ndarray:
 
 
 def _replay_run(run: Path, servo: str | None):
-    """The final episode of a finished run's champion, replayed (on ``servo``, if given)."""
-    from cpgmlp.runs import read_summary, replay
+    """The final episode of a finished run's champion, replayed (on ``servo``, if given; on its
+    own servo setting checked to be its recorded episode bit for bit)."""
+    from cpgmlp.runs import read_summary, replay, verified_replay
 
     with _bad_input():
         recorded = read_summary(run)["servo"]
     if servo is not None and servo != recorded:
         print(f"cpgmlp evaluate: warning: --servo {servo} changes the physics: {run} was trained "
               f"with the {recorded!r} servo set", file=sys.stderr)
+        with _bad_input():
+            return replay(run, servo)
     with _bad_input():
-        return replay(run, servo)
+        return verified_replay(run)
 
 
 def _evaluate(args: argparse.Namespace) -> None:

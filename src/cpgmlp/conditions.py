@@ -152,11 +152,6 @@ LARGE_CMA: tuple[Condition, ...] = tuple(
 out included) and on c6, where full CMA-ES runs too (docs/methods.md §5.5)."""
 
 
-def grid() -> tuple[Condition, ...]:
-    """The 35 conditions of :data:`GRID`, in their stable order."""
-    return GRID
-
-
 PPO_CPG: tuple[Condition, ...] = tuple(Condition("ppocpg", f"cpg-{k}") for k in NEIGHBOURHOODS)
 """Beyond the paper, not in :data:`GRID`: PPO/CPG c0, c2, c4, c6 (docs/methods.md §5.4)."""
 BEYOND_PAPER: tuple[Condition, ...] = LARGE_CMA + PPO_CPG

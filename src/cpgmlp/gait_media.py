@@ -29,7 +29,7 @@ from cpgmlp.gl import require_rendering
 from cpgmlp.physics import SpiderSim
 from cpgmlp.render import camera, draw, render_model, sized
 from cpgmlp.rollout import rollout
-from cpgmlp.runs import FINAL_EPISODE, read_episode, read_summary, recorded_servo
+from cpgmlp.runs import read_episode, read_summary, recorded_servo, verify_replay
 
 VIDEO_FPS = round(1 / CONTROL_PERIOD)
 """One video frame per control step: 20 frames per second, so the video plays in real time."""
@@ -81,12 +81,7 @@ def replay_gait(run: Path) -> GaitReplay:
     policy = trainers.get(summary["trainer"]).champion_policy(Path(run), summary["arch"])
     sim = SpiderSim(servo=recorded_servo(summary))
     hook = _RowStates(sim.model)
-    record = rollout(policy, sim, each_substep=hook)
-    recorded = read_episode(run)
-    for name in ("core_pos", "action", "feet"):
-        if not np.array_equal(getattr(record, name), getattr(recorded, name)):
-            raise ValueError(f"the champion of {str(run)!r} replays to another episode than its "
-                             f"{FINAL_EPISODE} ({name} differs)")
+    record = verify_replay(rollout(policy, sim, each_substep=hook), Path(run))
     return GaitReplay(summary, record, hook.states)
 
 

@@ -13,7 +13,7 @@ import platform
 import subprocess
 import sys
 import time
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 from importlib import metadata
 from pathlib import Path
@@ -29,7 +29,7 @@ from cpgmlp.episode import FEET, NUM_HINGES, EpisodeRecord
 from cpgmlp.quirks import quirk_set as named_quirk_set
 from cpgmlp.rewards import check_reward, episodic_all
 from cpgmlp.robot import DEFAULT_SERVO, ServoLike, ServoSet, hinge_names, servo_set
-from cpgmlp.trainers.base import RunSpec, TrainingResult, check_seed, seed_everything
+from cpgmlp.trainers.base import RunSpec, TrainingResult, check_seed
 
 SUMMARY = "summary.json"
 CURVE = "curve.csv"
@@ -243,12 +243,13 @@ def summary(spec: RunSpec, result: TrainingResult, seconds: list[float],
         "params": condition.num_params,
         "budget": spec.budget,
         "budget_unit": unit,
-        unit: result.used,
+        "used": result.used,
         "stop_reason": result.stop_reason,
         "quirk_set": spec.quirk_set.name,
         "quirks": list(spec.quirk_set.quirks),
         "servo": spec.servo,
         "servo_constants": servo_set(spec.servo).as_dict(),
+        "trainer_options": as_json(result.options),
         "metrics": episodic_all(result.final_episode),
         "physics_checks": checks,
         **{key: value for key, value in result.extra.items() if _is_json(value)},
@@ -258,6 +259,28 @@ def summary(spec: RunSpec, result: TrainingResult, seconds: list[float],
 
 def _is_json(value: Any) -> bool:
     return isinstance(value, str | int | float | bool | type(None))
+
+
+def as_json(value: Any) -> Any:
+    """``value`` as JSON can hold it: mappings and sequences element by element, numbers and
+    strings as they are, a class or function by its qualified name, anything else by ``repr``."""
+    if isinstance(value, dict):
+        return {str(key): as_json(item) for key, item in value.items()}
+    if isinstance(value, list | tuple):
+        return [as_json(item) for item in value]
+    if isinstance(value, np.generic):
+        return value.item()
+    if _is_json(value):
+        return value
+    if isinstance(value, type) or callable(value):
+        return f"{value.__module__}.{value.__qualname__}"
+    return repr(value)
+
+
+def used(summary: Mapping[str, Any]) -> int:
+    """What a run used of its budget (``budget_unit``): under ``used``, or, in summaries made
+    before that key, under the unit's name."""
+    return int(summary["used"] if "used" in summary else summary[summary["budget_unit"]])
 
 
 ATTEMPTS = "attempts.json"
@@ -307,7 +330,6 @@ def train_run(spec: RunSpec, out: Path, progress: bool = False,
     try:
         partial.mkdir(parents=True, exist_ok=True)
         with _timed_attempt(partial) as seconds:
-            seed_everything(spec.seed)
             result = trainer.train(spec, partial, progress=progress)
         _write_results(spec, result, partial, seconds, command)
     except OSError as error:
@@ -338,14 +360,36 @@ def recorded_servo(summary: dict[str, Any]) -> ServoSet:
     return servo_set(summary["servo"])
 
 
+def verify_replay(replayed: EpisodeRecord, folder: Path,
+                  metrics: Mapping[str, float] | None = None) -> EpisodeRecord:
+    """``replayed`` if it is the run's recorded final episode bit for bit: the same core
+    positions, actions and feet as ``folder``'s :data:`FINAL_EPISODE`, and the same metrics
+    as the run's summary (or ``metrics``). The contact term is not compared row by row: its
+    last bits follow the summation order of the code that recorded it (up to 4e-15 apart in
+    runs of older versions), and R_g, the metric that reads it, is compared. The one notion
+    of "replays bit for bit" of the package; ``ValueError`` naming the run and what differs."""
+    metrics = read_summary(folder)["metrics"] if metrics is None else metrics
+    if episodic_all(replayed) != dict(metrics):
+        raise ValueError(f"the champion of {str(folder)!r} replays to {episodic_all(replayed)}, "
+                         f"not to the recorded {dict(metrics)}")
+    recorded = read_episode(folder)
+    for name in ("core_pos", "action", "feet"):
+        if not np.array_equal(getattr(replayed, name), getattr(recorded, name)):
+            raise ValueError(f"the champion of {str(folder)!r} replays to another episode than "
+                             f"its {FINAL_EPISODE} ({name} differs)")
+    return replayed
+
+
 def _inspect_champion(folder: Path, trainer: str, arch: str, servo: ServoLike,
-                      metrics: dict[str, float]) -> dict[str, Any]:
+                      metrics: Mapping[str, float]) -> dict[str, Any]:
     """The physics checks of the champion saved in ``folder`` (:func:`cpgmlp.diagnostics.
-    inspect`), after checking that it replays to ``metrics`` bit for bit (``ValueError``)."""
+    inspect`), after checking that it replays to its final episode and ``metrics`` bit for bit
+    (:func:`verify_replay`)."""
     replayed, checks = _replay_champion(folder, trainer, arch, servo)
-    if episodic_all(replayed) != metrics:
-        raise ValueError(f"{folder}: the champion replays to {episodic_all(replayed)}, not to "
-                         f"the recorded {metrics}; physics checks not written")
+    try:
+        verify_replay(replayed, folder, metrics)
+    except ValueError as error:
+        raise ValueError(f"{error}; physics checks not written") from None
     return checks
 
 
@@ -369,6 +413,11 @@ def replay(out: Path, servo: ServoLike | None = None) -> EpisodeRecord:
     record = read_summary(out)
     return trainers.get(record["trainer"]).champion_episode(
         Path(out), record["arch"], build_model(servo or recorded_servo(record)))
+
+
+def verified_replay(out: Path) -> EpisodeRecord:
+    """:func:`replay` on the run's own servo constants, checked by :func:`verify_replay`."""
+    return verify_replay(replay(out), Path(out))
 
 
 def add_physics_checks(out: Path) -> dict[str, Any]:

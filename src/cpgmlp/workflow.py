@@ -27,10 +27,7 @@ import pandas as pd
 from cpgmlp import trainers
 from cpgmlp.conditions import Condition
 from cpgmlp.conditions import runs as grid_runs
-from cpgmlp.runs import make_spec, read_summary, run_dir
-
-SMOKE_BUDGETS = {name: trainers.get(name).smoke_budget for name in trainers.TRAINERS}
-"""The smoke budgets per trainer: the train notebook's default and ``config/smoke.yaml``'s."""
+from cpgmlp.runs import make_spec, read_summary, run_dir, used
 
 PAPER_SEEDS = tuple(range(1, 11))
 
@@ -260,7 +257,7 @@ def run_provenance(folders: Sequence[str | Path]) -> dict[str, Any]:
         "quirk_set": tally(s["quirk_set"] for s in summaries),
         "servo": tally(s["servo"] for s in summaries),
         "budget": tally(f"{s['trainer']} {s['budget']} {s['budget_unit']}" for s in summaries),
-        "used": tally(f"{s['trainer']} {s[s['budget_unit']]} {s['budget_unit']}"
+        "used": tally(f"{s['trainer']} {used(s)} {s['budget_unit']}"
                       for s in summaries),
         "stop_reason": tally(f"{s['trainer']}: {s['stop_reason']}" for s in summaries),
         "wall_time_s": sum(float(s.get("wall_time_s", 0.0)) for s in summaries),

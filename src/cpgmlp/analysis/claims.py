@@ -36,7 +36,6 @@ from cpgmlp.analysis.impact import is_whole_grid
 from cpgmlp.analysis.labels import GROUPS, arch_key, paper_label
 from cpgmlp.analysis.paper import paper_numbers
 from cpgmlp.analysis.significance import group_tests
-from cpgmlp.analysis.stats import METHODS
 from cpgmlp.analysis.uncertainty import interval, probability_of_improvement
 
 ALPHA = 0.05
@@ -666,16 +665,3 @@ def claim_table(runs: pd.DataFrame, pca: GaitPCA | None = None,
     again = (claims(clean, group_tests(clean, columns, method), pca)["verdict"]
              if len(clean) < len(paper) else table["verdict"])
     return table.assign(**{WITHOUT_FLAGGED: again.to_numpy()})
-
-
-def smallest_p(tests: pd.DataFrame) -> pd.DataFrame:
-    """Per column, the smallest corrected p its weakest pair's seeds allow, for either method:
-    ``column, pairs, n_a, n_b`` (of that pair), ``min_p_asymptotic, min_p_exact``."""
-    rows = []
-    for name, frame in tests.groupby("column", sort=False):
-        weakest = frame.loc[(frame["n_a"] * frame["n_b"]).idxmin()]
-        n_a, n_b = int(weakest["n_a"]), int(weakest["n_b"])
-        rows.append({"column": name, "pairs": len(frame), "n_a": n_a, "n_b": n_b,
-                     **{f"min_p_{m}": min_p(n_a, n_b, m, len(frame)) for m in METHODS}})
-    return pd.DataFrame(rows, columns=["column", "pairs", "n_a", "n_b",
-                                       *(f"min_p_{m}" for m in METHODS)])

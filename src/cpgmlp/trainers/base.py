@@ -5,6 +5,7 @@ from __future__ import annotations
 import importlib
 import numbers
 import random
+import sys
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -81,6 +82,8 @@ class TrainingResult:
     ``champion`` is the CMA-ES genome (``numpy.ndarray``) or the PPO model
     (``stable_baselines3.PPO``). ``curve`` rows are dicts with at least ``evaluations`` or
     ``timesteps`` and the champion-so-far metrics. ``used`` counts evaluations or timesteps.
+    ``options``: the trainer's configuration as resolved for this run (CMA-ES's x0, σ0,
+    population size and pycma options; PPO's hyperparameters and policy), for the run record.
     """
 
     champion: Any
@@ -89,6 +92,7 @@ class TrainingResult:
     used: int
     stop_reason: str
     extra: dict[str, Any] = field(default_factory=dict)
+    options: dict[str, Any] = field(default_factory=dict)
 
 
 class MissingChampionError(ValueError):
@@ -146,11 +150,15 @@ class Trainer:
         return importlib.import_module(self.module)
 
     def train(self, spec: RunSpec, workdir: Path, progress: bool = False) -> TrainingResult:
-        """Train ``spec`` in ``workdir`` (resuming its checkpoint), after checking its budget."""
+        """Train ``spec`` in ``workdir`` (resuming its checkpoint), after checking its budget,
+        from the global generators seeded with ``spec.seed`` (:func:`seed_everything`, once the
+        trainer's libraries are loaded)."""
         if spec.trainer != self.name:
             raise ValueError(f"the {self.name} trainer got a {spec.trainer!r} run")
         self.check_budget(spec.budget, spec.arch)
-        return self.implementation.train(spec, workdir, progress=progress)
+        implementation = self.implementation
+        seed_everything(spec.seed)
+        return implementation.train(spec, workdir, progress=progress)
 
     def check_budget(self, budget: Any, arch: str) -> int:
         """``budget`` if it is at least the minimum for ``arch``, else a ``ValueError``."""
@@ -186,14 +194,17 @@ class Trainer:
 
 
 def seed_everything(seed: int) -> None:
-    """Seed Python's, numpy's and torch's global generators with ``seed``.
+    """Seed Python's, numpy's and, once a trainer has loaded it, torch's global generators with
+    ``seed``.
 
     pycma (option ``seed``) and stable-baselines3 (``PPO(seed=...)``) seed these again
     themselves; this makes every run start from the same state whatever ran before it in the
-    process. The environment has no randomness (deterministic spawn, no reset noise).
+    process. The environment has no randomness (deterministic spawn, no reset noise). A trainer
+    that uses torch imports it with its module, before this is called; one that does not (CMA-ES)
+    never pays for importing it.
     """
-    import torch
-
     random.seed(seed)
     np.random.seed(seed)
-    torch.manual_seed(seed)
+    torch = sys.modules.get("torch")
+    if torch is not None:
+        torch.manual_seed(seed)

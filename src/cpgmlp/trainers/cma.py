@@ -150,6 +150,8 @@ def train(spec: RunSpec, workdir: Path, progress: bool = False,
         stop_reason=_stop_reason(es),
         extra={"popsize": es.popsize, "generations": es.countiter,
                "champion_fitness": state.champion_fitness},
+        options={"x0": X0, "sigma0": SIGMA0, "popsize": es.popsize, "seed": spec.seed,
+                 "bounds": None, **{key: es.opts[key] for key in (*OPTIONS, *(variant or {}))}},
     )
 
 

@@ -289,6 +289,8 @@ def train(spec: RunSpec, workdir: Path, progress: bool = False, *,
         used=model.num_timesteps,
         stop_reason="budget",
         extra={"resumed_from": start if resumed is not None else None},
+        options={**asdict(HYPERPARAMETERS), "seed": spec.seed,
+                 "policy": type(model.policy).__name__, "policy_kwargs": model.policy_kwargs},
     )
 
 
