@@ -42,11 +42,12 @@ def claims_block(root: Path = ROOT) -> str:
     counts = ", ".join(f"{n} {verdict}" for verdict, n in claims["verdict"].value_counts().items())
     runs = pd.read_csv(root / "results" / "paper" / "aggregate" / "runs.csv")
     seeds = runs[runs["group"].isin(GROUPS)].groupby(["reward", "condition"])["seed"].size()
-    fewest = int(seeds.min())
+    fewest, most = int(seeds.min()), int(seeds.max())
     smallest = min_p(fewest, fewest, "asymptotic", pairs=3)
+    have = f"{fewest} seed(s) each" if fewest == most else f"{fewest} to {most} seeds"
     return (f"{table.to_markdown(index=False)}\n\nIn all: {counts}. The paper's champion cells "
-            f"have {fewest} to {int(seeds.max())} seeds; with {fewest} a cell, the smallest "
-            f"corrected p possible is {smallest:.3g}.\n")
+            f"run so far have {have}; with {fewest} a cell, the smallest corrected p possible "
+            f"is {smallest:.3g}.\n")
 
 
 BLOCKS = {"cpgmlp calibration": calibration_block, "claims": claims_block}
