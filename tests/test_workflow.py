@@ -256,10 +256,10 @@ def test_dry_run_of_the_paper_lists_1050_training_jobs(tmp_path):
     counts = job_counts(result.stdout)
     assert counts["train_cma"] == 3 * 18 * 10 and counts["train_ppo"] == 3 * 17 * 10
     assert counts["train_cma"] + counts["train_ppo"] == 1050
-    for rule in ("aggregate", "stats", "cross_performance", "diversity", "figures", "gaits",
-                 "robot", "report", "all"):
+    for rule in ("aggregate", "baselines", "stats", "cross_performance", "diversity", "figures",
+                 "gaits", "robot", "report", "all"):
         assert counts[rule] == 1, rule
-    assert counts["total"] == 1050 + 9
+    assert counts["total"] == 1050 + 10
 
 
 def test_dry_run_of_the_smoke_config_exercises_every_rule(tmp_path):
