@@ -18,7 +18,7 @@ import pandas as pd
 
 from cpgmlp.analysis.calibration import load_calibration_runs, markdown
 from cpgmlp.analysis.claims import min_p
-from cpgmlp.analysis.labels import GROUPS
+from cpgmlp.analysis.labels import GROUPS, REWARD_SUFFIX
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -40,9 +40,11 @@ def claims_block(root: Path = ROOT) -> str:
     claims = pd.read_csv(root / "report" / "results" / "tables" / "claims.csv")
     table = claims[["id", "section", "verdict", "verdict without flagged runs"]]
     counts = ", ".join(f"{n} {verdict}" for verdict, n in claims["verdict"].value_counts().items())
-    runs = pd.read_csv(root / "results" / "paper" / "aggregate" / "runs.csv")
-    seeds = runs[runs["group"].isin(GROUPS)].groupby(["reward", "condition"])["seed"].size()
-    fewest, most = int(seeds.min()), int(seeds.max())
+    summary = pd.read_csv(root / "report" / "results" / "tables" / "table2_summary.csv")
+    trained = [f"R_{suffix}" for suffix in REWARD_SUFFIX.values()]
+    champions = summary[(summary["table"] == "summary") & summary["group"].isin(GROUPS)
+                        & summary["column"].isin(trained)]
+    fewest, most = int(champions["n"].min()), int(champions["n"].max())
     smallest = min_p(fewest, fewest, "asymptotic", pairs=3)
     have = f"{fewest} seed(s) each" if fewest == most else f"{fewest} to {most} seeds"
     return (f"{table.to_markdown(index=False)}\n\nIn all: {counts}. The paper's champion cells "
