@@ -1,5 +1,5 @@
 # Aggregation: every finished run folder into one table (data/aggregate/runs.csv, one row per
-# run, cpgmlp.runs.collect_runs), the 16 gait values per run (gait.csv, cpgmlp.analysis
+# run, cpgmlp.analysis.collect_runs), the 16 gait values per run (gait.csv, cpgmlp.analysis
 # gait_table) and what the runs were made with (provenance.json).
 
 

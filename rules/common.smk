@@ -141,7 +141,7 @@ TRAIN_SHELL = (
     "{params.python} {params.papermill} {params.notebook:q} {params.pending:q} "
     "-p reward {wildcards.reward} -p trainer {params.trainer} -p arch {wildcards.arch} "
     "-p seed {wildcards.seed} -p budget {params.budget} -p quirk_set {params.quirk_set} "
-    "-p servo {params.servo} -p workers {threads} -p out {output.run:q} > {log:q} 2>&1 && "
+    "-p servo {params.servo} {params.options} -p out {output.run:q} > {log:q} 2>&1 && "
     "mv {params.pending:q} {output.run:q}/train.ipynb && cp {log:q} {output.run:q}/train.log"
 )
 
@@ -173,6 +173,7 @@ def train_params(trainer):
         "servo": lambda wildcards: wf.servo_of(config["servo"],
                                                parse_condition(f"{trainer}-{wildcards.arch}")),
         "pending": lambda wildcards, output: str(wf.pending_notebook(output.run)),
+        "options": lambda wildcards, threads: wf.trainer_parameters(trainer, threads),
     }
 
 

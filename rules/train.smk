@@ -1,6 +1,6 @@
 # Training: one job per (reward, condition, seed), executing notebooks/train.ipynb.
 #
-# cpgmlp.runs.train_run works in <run>.partial/ (checkpoints: a re-run resumes) and renames it to
+# cpgmlp.training.train_run works in <run>.partial/ (checkpoints: a re-run resumes) and renames it to
 # <run> when finished. papermill writes the executed notebook beside the run folder
 # (<run>.train.ipynb) and it is moved in only after papermill has finished, so nothing writes into
 # <run> or <run>.partial while train_run works. <run> is a directory() output: Snakemake removes

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from cpgmlp.runs import SUMMARY, read_summary, used
+from cpgmlp.run_folder import SUMMARY, read_summary, used
 
 
 def rows(root: Path) -> list[dict[str, object]]:

@@ -22,7 +22,7 @@ from cpgmlp.analysis.diversity import (
     gait_table,
 )
 from cpgmlp.episode import EpisodeRecord
-from cpgmlp.runs import write_episode
+from cpgmlp.run_folder import write_episode
 
 T = 0.05 * np.arange(1, 201)  # rows k = 1…200: 20 Hz for 10 s
 

@@ -138,9 +138,10 @@ def test_train_ppo_then_evaluate_the_run_folder(tmp_path, capsys):
 
 @pytest.mark.parametrize("option", [("--workers", "2"), ("--checkpoint-every", "5")])
 def test_train_rejects_options_that_do_not_apply_to_the_trainer(tmp_path, capsys, option):
+    name = option[0].removeprefix("--").replace("-", "_")
     one_line_error(capsys, "train", "--reward", "speed", "--trainer", "ppo", "--arch", "mlp-1-2",
                    "--seed", "1", "--out", str(tmp_path / "run"), *option,
-                   match=f"{option[0]} only applies to --trainer cma or sepcma or vkd, not ppo")
+                   match=f"{name} only applies to trainer cma or sepcma or vkd, not ppo")
     assert not (tmp_path / "run").exists()
 
 

@@ -122,7 +122,7 @@ def test_a_cma_es_run_never_imports_torch(tmp_path):
     import sys
 
     code = ("import sys\n"
-            "from cpgmlp.runs import make_spec, train_run\n"
+            "from cpgmlp.training import make_spec, train_run\n"
             "spec = make_spec(reward='speed', trainer='cma', arch='cpg-0', seed=1, budget=10)\n"
             f"train_run(spec, {str(tmp_path / 'run')!r})\n"
             "print('torch' in sys.modules)\n")

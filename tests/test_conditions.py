@@ -10,12 +10,12 @@ import pytest
 from cpgmlp.conditions import (
     GRID,
     Condition,
+    cells,
     check_seeds,
     conditions_json,
     format_table1,
     paper_label,
     parse_condition,
-    runs,
     table1,
 )
 
@@ -137,8 +137,8 @@ def test_conditions_are_validated_when_built_directly() -> None:
         Condition("sgd", "mlp-1-8")
 
 
-def test_runs_expand_rewards_conditions_and_seeds() -> None:
-    expanded = runs(range(1, 11))
+def test_cells_expand_rewards_conditions_and_seeds() -> None:
+    expanded = cells(range(1, 11))
     assert len(expanded) == 3 * 35 * 10 == 1050
     assert len(set(expanded)) == 1050
     assert expanded[0] == ("speed", Condition("cma", "cpg-0"), 1)
@@ -148,16 +148,16 @@ def test_runs_expand_rewards_conditions_and_seeds() -> None:
     assert all(type(seed) is int for _, _, seed in expanded)
 
 
-def test_runs_of_a_sub_grid() -> None:
-    expanded = runs([np.int64(3)], rewards=["gym"], conditions=["cma-cpg-4", GRID[-1]])
+def test_cells_of_a_sub_grid() -> None:
+    expanded = cells([np.int64(3)], rewards=["gym"], conditions=["cma-cpg-4", GRID[-1]])
     assert expanded == [("gym", Condition("cma", "cpg-4"), 3), ("gym", GRID[-1], 3)]
     with pytest.raises(ValueError, match="'walk'"):
-        runs([1], rewards=["walk"])
+        cells([1], rewards=["walk"])
 
 
 def test_seed_zero_is_refused_as_time_based() -> None:
     with pytest.raises(ValueError, match=r"seed 0 .*time"):
-        runs([1, 0])
+        cells([1, 0])
 
 
 @pytest.mark.parametrize(

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from cpgmlp.diagnostics import BOUNDS, WARNINGS, flags, inspect
+from cpgmlp.diagnostics import BOUNDS, WARNINGS, checked_rollout, flags
 from cpgmlp.physics import SpiderSim
 from cpgmlp.robot import build_model
 from cpgmlp.rollout import rollout
@@ -26,14 +26,14 @@ def checks_of(**changes):
 
 def test_inspection_replays_the_rollout_bit_for_bit():
     actions = square_wave(2.0)
-    record, _ = inspect(actions, SpiderSim())
+    record, _ = checked_rollout(actions, SpiderSim())
     reference = rollout(actions, SpiderSim())
     for field in ("core_pos", "action", "contact", "feet"):
         np.testing.assert_array_equal(getattr(record, field), getattr(reference, field))
 
 
 def test_a_robot_at_rest_raises_no_flag():
-    _, checks = inspect(np.zeros((200, 8)), SpiderSim())
+    _, checks = checked_rollout(np.zeros((200, 8)), SpiderSim())
     assert checks["flags"] == [] and checks["mujoco_warnings"] == {}
     assert 0 < checks["max_penetration_m"] < 1e-3  # resting contact, MuJoCo's soft constraints
     assert checks["max_core_height_m"] == pytest.approx(0.075, abs=1e-3)
@@ -41,9 +41,9 @@ def test_a_robot_at_rest_raises_no_flag():
 
 
 def test_a_legacy_square_wave_gait_is_plausible_and_the_early_set_launches_it():
-    _, legacy = inspect(square_wave(2.0), SpiderSim(build_model("legacy")))
+    _, legacy = checked_rollout(square_wave(2.0), SpiderSim(build_model("legacy")))
     assert legacy["flags"] == []
-    _, early = inspect(square_wave(2.0), SpiderSim(build_model("early")))
+    _, early = checked_rollout(square_wave(2.0), SpiderSim(build_model("early")))
     # Light, weakly damped servos: legs driven into each other throw the robot half a metre up.
     assert early["max_core_height_m"] > 0.4 and early["max_self_contacts"] > 20
     assert {"penetration", "core-height"} <= set(early["flags"])
@@ -54,7 +54,7 @@ def test_mujoco_warnings_are_counted_and_flagged(tmp_path, monkeypatch):
     sim = SpiderSim(build_model("legacy"))
     sim.model.actuator_gainprm[:, 0] = 1e9  # servos far too stiff for the timestep
     sim.model.actuator_biasprm[:, 1] = -1e9
-    _, checks = inspect(np.ones((200, 8)), sim)
+    _, checks = checked_rollout(np.ones((200, 8)), sim)
     assert checks["mujoco_warnings"]["badqacc"] >= 1
     assert "mujoco-badqacc" in checks["flags"]
     assert set(WARNINGS.values()) >= {"badqacc", "badqpos", "badqvel", "contactfull"}

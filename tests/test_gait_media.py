@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from cpgmlp import artefacts, gait_media, runs
+from cpgmlp import artefacts, gait_media, run_folder, training
 from cpgmlp.analysis.diversity import FootFit, fit_foot
 from cpgmlp.cli import main
 from cpgmlp.episode import EpisodeRecord
@@ -20,8 +20,8 @@ T = 0.05 * np.arange(1, 201)
 
 @pytest.fixture(scope="module")
 def run(tmp_path_factory):
-    out = runs.run_dir(tmp_path_factory.mktemp("runs"), "speed", "cma", "cpg-0", 2)
-    runs.train_run(runs.make_spec("speed", "cma", "cpg-0", seed=2, budget=10), out)
+    out = run_folder.run_dir(tmp_path_factory.mktemp("runs"), "speed", "cma", "cpg-0", 2)
+    training.train_run(training.make_spec("speed", "cma", "cpg-0", seed=2, budget=10), out)
     return out
 
 
@@ -40,7 +40,7 @@ def rendering_or_skip():
 
 
 def test_each_state_is_the_recorded_row(run, replay):
-    recorded = runs.read_episode(run)
+    recorded = run_folder.read_episode(run)
     assert len(replay.states) == len(recorded.time) == 201
     sim = SpiderSim()
     for row in (0, 1, 100, 200):
@@ -51,9 +51,9 @@ def test_each_state_is_the_recorded_row(run, replay):
 
 def test_a_replay_that_differs_from_the_record_is_refused(run, tmp_path):
     copy = shutil.copytree(run, tmp_path / "run")
-    episode = pd.read_csv(copy / runs.FINAL_EPISODE)
+    episode = pd.read_csv(copy / run_folder.FINAL_EPISODE)
     episode.loc[50, "core_x"] += 1e-9
-    episode.to_csv(copy / runs.FINAL_EPISODE, index=False, float_format="%.17g")
+    episode.to_csv(copy / run_folder.FINAL_EPISODE, index=False, float_format="%.17g")
     with pytest.raises(ValueError, match="core_pos differs"):
         gait_media.replay_gait(copy)
 
@@ -144,9 +144,9 @@ def test_render_command_without_rendering_says_so(run, tmp_path, monkeypatch, ca
 
 def test_the_best_run_of_each_group_and_reward_is_filmed(run, tmp_path):
     rendering_or_skip()
-    table = pd.DataFrame([{**{key: runs.read_summary(run)[key]
-                              for key in ("reward", "group", "arch", "seed")},
-                           "speed": runs.read_summary(run)["metrics"]["speed"], "run": str(run)}])
+    summary = run_folder.read_summary(run)
+    table = pd.DataFrame([{**{key: summary[key] for key in ("reward", "group", "arch", "seed")},
+                           "speed": summary["metrics"]["speed"], "run": str(run)}])
     gaits = gait_media.best_run_gaits(table, tmp_path / "gaits", width=64, height=48)
     assert list(gaits.columns) == list(artefacts.GAIT_COLUMNS)
     assert gaits[["reward", "group", "video"]].values.tolist() == [

@@ -6,10 +6,11 @@ import numpy as np
 import pytest
 from cma.restricted_gaussian_sampler import GaussVkDSampler
 
-from cpgmlp import runs, trainers
+from cpgmlp import champion, run_folder, trainers, training
 from cpgmlp.conditions import CMA_EXCLUDED, LARGE_CMA, parse_condition
 from cpgmlp.controllers import architecture
 from cpgmlp.env import SpiderEnv
+from cpgmlp.rewards import episodic_all
 from cpgmlp.trainers import cma, large_cma
 from cpgmlp.trainers.base import popsize
 
@@ -17,20 +18,20 @@ VARIANTS = ("sepcma", "vkd")
 
 
 def spec(trainer, arch="mlp-1-2", budget=45, seed=1, checkpoint_every=10):
-    return runs.make_spec("speed", trainer, arch, seed, budget,
+    return training.make_spec("speed", trainer, arch, seed, budget,
                           checkpoint_every=checkpoint_every)
 
 
 @pytest.mark.parametrize("trainer", VARIANTS)
 def test_a_run_folder_is_complete_and_replays_to_its_metrics(trainer, tmp_path):
-    out = runs.train_run(spec(trainer), tmp_path / "run")
-    summary = runs.read_summary(out)
+    out = training.train_run(spec(trainer), tmp_path / "run")
+    summary = run_folder.read_summary(out)
     assert summary["trainer"] == trainer
     assert summary["group"] == f"{trainers.get(trainer).label}/MLP"
     assert summary["params"] == architecture("mlp-1-2").num_params  # the genome, as CMA-ES's
     assert {path.name for path in out.iterdir()} >= {"summary.json", "curve.csv",
                                                      "final_episode.csv", "champion.npy"}
-    assert runs.episodic_all(runs.replay(out)) == summary["metrics"]
+    assert episodic_all(champion.replay(out)) == summary["metrics"]
 
 
 @pytest.mark.parametrize("trainer", VARIANTS)
@@ -48,7 +49,7 @@ def test_pycma_runs_the_variants_covariance_model(trainer, tmp_path):
 
 @pytest.mark.parametrize("trainer", VARIANTS)
 def test_a_variant_differs_from_full_cma_es_on_the_same_seed(trainer, tmp_path):
-    full = cma.train(runs.make_spec("speed", "cma", "mlp-1-2", 1, 45), tmp_path / "cma")
+    full = cma.train(training.make_spec("speed", "cma", "mlp-1-2", 1, 45), tmp_path / "cma")
     variant = large_cma.train(spec(trainer), tmp_path / trainer)
     assert not np.array_equal(full.champion, variant.champion)
 
@@ -67,7 +68,7 @@ def test_resume_after_interruption_gives_the_same_champion(trainer, tmp_path, in
 
 
 def test_a_full_cma_es_checkpoint_is_not_resumed_by_a_variant(tmp_path):
-    cma.train(runs.make_spec("speed", "cma", "mlp-1-2", 1, 15), tmp_path)
+    cma.train(training.make_spec("speed", "cma", "mlp-1-2", 1, 15), tmp_path)
     with pytest.raises(ValueError, match="another run"):
         large_cma.train(spec("sepcma", budget=15), tmp_path)
 

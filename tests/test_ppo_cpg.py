@@ -8,12 +8,13 @@ import pandas as pd
 import pytest
 import torch
 
-from cpgmlp import runs, trainers
+from cpgmlp import champion, trainers, training
 from cpgmlp.conditions import GRID, PPO_CPG, parse_condition
 from cpgmlp.controllers import CPG, NEIGHBOURHOODS
 from cpgmlp.episode import EPISODE_STEPS, NUM_HINGES
 from cpgmlp.rewards import episodic_all
 from cpgmlp.robot import build_model
+from cpgmlp.run_folder import CURVE, FINAL_EPISODE, SUMMARY, read_episode
 from cpgmlp.trainers import cma, ppo, ppo_cpg
 from cpgmlp.trainers.ppo_cpg_policy import (
     X0,
@@ -32,13 +33,13 @@ BUDGET = 2 * ROLLOUT
 def make_spec(**changes):
     arguments = {"reward": "speed", "trainer": "ppocpg", "arch": "cpg-4", "seed": 1,
                  "budget": BUDGET, **changes}
-    return runs.make_spec(**arguments)
+    return training.make_spec(**arguments)
 
 
 @pytest.fixture(scope="module")
 def run_folder(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("runs") / "speed" / "ppocpg-cpg-4" / "seed-1"
-    return runs.train_run(make_spec(), out)
+    return training.train_run(make_spec(), out)
 
 
 def random_genome(cpg: CPG, seed: int) -> np.ndarray:
@@ -118,16 +119,16 @@ def test_conditions_beyond_the_grid():
 
 
 def test_run_folder_is_complete_and_replays_bit_for_bit(run_folder):
-    for name in (runs.SUMMARY, runs.CURVE, runs.FINAL_EPISODE, "champion.npy", ppo.MODEL_FILE):
+    for name in (SUMMARY, CURVE, FINAL_EPISODE, "champion.npy", ppo.MODEL_FILE):
         assert (run_folder / name).is_file(), name
-    summary = json.loads((run_folder / runs.SUMMARY).read_text())
+    summary = json.loads((run_folder / SUMMARY).read_text())
     assert summary["group"] == "PPO/CPG" and summary["used"] == BUDGET
     assert summary["params"] == num_params("cpg-4")
-    curve = pd.read_csv(run_folder / runs.CURVE)
+    curve = pd.read_csv(run_folder / CURVE)
     assert list(curve["timesteps"]) == ppo.evaluation_points(BUDGET)
-    replayed = runs.replay(run_folder)
+    replayed = champion.replay(run_folder)
     assert episodic_all(replayed) == summary["metrics"]
-    recorded = runs.read_episode(run_folder)
+    recorded = read_episode(run_folder)
     np.testing.assert_array_equal(replayed.action, recorded.action)
     np.testing.assert_array_equal(replayed.core_pos, recorded.core_pos)
     # the champion is a CPG genome that CMA-ES's replay plays identically
@@ -139,7 +140,7 @@ def test_one_update_changes_the_genome(run_folder):
     genome = np.load(run_folder / "champion.npy")
     assert genome.shape == (CPG(4).num_params,)
     assert not np.array_equal(genome, np.full_like(genome, X0))
-    curve = pd.read_csv(run_folder / runs.CURVE)
+    curve = pd.read_csv(run_folder / CURVE)
     assert not curve.iloc[0].equals(curve.iloc[-1])
 
 
@@ -154,7 +155,7 @@ def test_a_killed_and_resumed_run_is_identical_to_an_uninterrupted_one(run_folde
     resumed = ppo_cpg.train(make_spec(), tmp_path)
     assert resumed.extra["resumed_from"] == ROLLOUT and resumed.used == BUDGET
     np.testing.assert_array_equal(resumed.champion, np.load(run_folder / "champion.npy"))
-    curve = pd.read_csv(run_folder / runs.CURVE)
+    curve = pd.read_csv(run_folder / CURVE)
     assert resumed.curve == curve.to_dict("records")
-    summary = json.loads((run_folder / runs.SUMMARY).read_text())
+    summary = json.loads((run_folder / SUMMARY).read_text())
     assert episodic_all(resumed.final_episode) == summary["metrics"]

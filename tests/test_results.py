@@ -8,8 +8,9 @@ from pathlib import Path
 
 import pytest
 
+from cpgmlp.champion import verified_replay
 from cpgmlp.rewards import episodic_all
-from cpgmlp.runs import SUMMARY, read_summary, verified_replay
+from cpgmlp.run_folder import SUMMARY, read_summary
 
 ROOT = Path(__file__).resolve().parents[1]
 RUNS = sorted(path.parent for path in (ROOT / "results").glob(f"**/runs/*/*/seed-*/{SUMMARY}"))

@@ -23,7 +23,7 @@ from cpgmlp.conditions import GRID, parse_condition
 from cpgmlp.quirks import DESCRIPTIONS, QUIRK_SETS, QUIRKS
 from cpgmlp.rewards import REWARDS
 from cpgmlp.robot import SERVO_PATTERN, SERVO_SETS
-from cpgmlp.runs import default_budget
+from cpgmlp.training import default_budget
 
 ROOT = Path(__file__).resolve().parents[1]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
@@ -365,10 +365,11 @@ def test_run_layout_and_patterns():
         "d/runs/{reward}/ppo-{arch}/seed-{seed}"
     assert wf.pending_notebook(run.folder("d")) == \
         Path("d/runs/gym/cma-cpg-4/seed-3.train.ipynb")
-    assert wf.reviewer_out("gym", "cma", "cpg-4", 3, 30, "paper", "legacy") == \
-        Path("data/reviewer/paper-legacy-30/gym/cma-cpg-4/seed-3")
-    assert wf.notebook_budget("ppo", None) == 2048
-    assert wf.notebook_budget("cma", 500) == 500
+
+
+def test_a_job_passes_workers_only_to_the_trainers_that_read_them():
+    assert wf.trainer_parameters("cma", 2) == "-p workers 2"
+    assert wf.trainer_parameters("ppo", 1) == ""
 
 
 def test_runtime_estimates():

@@ -13,10 +13,12 @@ import numpy as np
 
 from cpgmlp import rewards
 from cpgmlp.gl import RenderingUnavailable
-from cpgmlp.quirks import QUIRK_SETS
+from cpgmlp.quirks import DEFAULT_QUIRK_SET, QUIRK_SETS
 from cpgmlp.robot import DEFAULT_SERVO, SERVO_SETS, servo_set
-from cpgmlp.trainers import TRAINERS
+from cpgmlp.trainers import PAPER_TRAINERS, TRAINERS
 from cpgmlp.trainers import get as get_trainer
+from cpgmlp.trainers.base import RunSpec
+from cpgmlp.training import REVIEWER_ROOT
 
 
 class UsageError(ValueError):
@@ -118,7 +120,8 @@ def _load_actions(path: Path) -> np.ndarray:
 def _replay_run(run: Path, servo: str | None):
     """The final episode of a finished run's champion, replayed (on ``servo``, if given; on its
     own servo setting checked to be its recorded episode bit for bit)."""
-    from cpgmlp.runs import read_summary, replay, verified_replay
+    from cpgmlp.champion import replay, verified_replay
+    from cpgmlp.run_folder import read_summary
 
     with _bad_input():
         recorded = read_summary(run)["servo"]
@@ -139,12 +142,12 @@ def _evaluate(args: argparse.Namespace) -> None:
     if sum(sources) != 1:
         raise UsageError("give exactly one of RUN_DIR, --actions FILE or --arch A --genome FILE")
     if args.run_dir is not None:
-        record = _replay_run(args.run_dir, args.servo)
+        episode = _replay_run(args.run_dir, args.servo)
     elif args.actions is not None:
         from cpgmlp.physics import SpiderSim
         from cpgmlp.rollout import rollout
 
-        record = rollout(_load_actions(args.actions), SpiderSim(servo=args.servo or DEFAULT_SERVO))
+        episode = rollout(_load_actions(args.actions), SpiderSim(servo=args.servo or DEFAULT_SERVO))
     else:
         from cpgmlp.controllers import architecture
         from cpgmlp.trainers.cma import evaluate_genomes
@@ -158,8 +161,8 @@ def _evaluate(args: argparse.Namespace) -> None:
             raise UsageError(f"genome in {str(args.genome)!r} has shape {genome.shape}, "
                              f"expected ({controller.num_params},) for {args.arch}")
         model = build_model(args.servo or DEFAULT_SERVO)
-        record = evaluate_genomes(controller, genome, model)[0]
-    metrics = {name: rewards.episodic(name, record) for name in names}
+        episode = evaluate_genomes(controller, genome, model)[0]
+    metrics = {name: rewards.episodic(name, episode) for name in names}
     if args.json:
         print(json.dumps(metrics))
     else:
@@ -168,22 +171,23 @@ def _evaluate(args: argparse.Namespace) -> None:
 
 
 def _check(args: argparse.Namespace) -> None:
-    from cpgmlp.diagnostics import inspect
+    from cpgmlp.champion import add_physics_checks, reevaluate
+    from cpgmlp.diagnostics import checked_rollout
     from cpgmlp.physics import SpiderSim
-    from cpgmlp.runs import add_physics_checks, read_summary, recorded_servo, reevaluate
+    from cpgmlp.run_folder import read_summary, recorded_servo
     from cpgmlp.trainers import get
 
     for run in args.run_dirs:
         with _bad_input():
-            record = read_summary(run)
+            summary = read_summary(run)
             if args.reevaluate:
                 reevaluate(run)
                 checks = read_summary(run)["physics_checks"]
             elif args.write:
                 checks = add_physics_checks(run)
             else:
-                policy = get(record["trainer"]).champion_policy(run, record["arch"])
-                checks = inspect(policy, SpiderSim(servo=recorded_servo(record)))[1]
+                policy = get(summary["trainer"]).champion_policy(run, summary["arch"])
+                checks = checked_rollout(policy, SpiderSim(servo=recorded_servo(summary)))[1]
         if args.json:
             print(json.dumps({"run": str(run), **checks}))
         else:
@@ -211,25 +215,15 @@ def _calibration(args: argparse.Namespace) -> None:
             write_table(transfer, args.transfer_table, "calibration_transfer")
 
 
-TRAINER_OPTIONS = ("workers", "checkpoint_every")
-"""``train`` options that some trainers read (:attr:`cpgmlp.trainers.Trainer.options`)."""
-
-
 def _train(args: argparse.Namespace) -> None:
-    from cpgmlp.runs import ensure_not_finished, make_spec, train_run
+    from cpgmlp.training import prepare_run, train_run
 
-    for option in TRAINER_OPTIONS:
-        if getattr(args, option) is not None and option not in get_trainer(args.trainer).options:
-            readers = [name for name in TRAINERS if option in get_trainer(name).options]
-            raise UsageError(f"--{option.replace('_', '-')} only applies to --trainer "
-                             f"{' or '.join(readers)}, not {args.trainer}")
     with _bad_input():
-        spec = make_spec(args.reward, args.trainer, args.arch, args.seed, args.budget,
-                         quirk_set=args.quirk_set, servo=args.servo or DEFAULT_SERVO,
-                         workers=args.workers or 1, checkpoint_every=args.checkpoint_every or 10)
-        ensure_not_finished(args.out)
+        spec, out = prepare_run(args.reward, args.trainer, args.arch, args.seed, args.budget,
+                                args.quirk_set, args.servo, args.out, workers=args.workers,
+                                checkpoint_every=args.checkpoint_every)
     progress = sys.stderr.isatty() if args.progress is None else args.progress
-    out = train_run(spec, args.out, progress=progress)
+    out = train_run(spec, out, progress=progress)
     print(f"finished {out}")
 
 
@@ -285,15 +279,20 @@ def _parser() -> argparse.ArgumentParser:
     train.add_argument("--trainer", required=True, choices=TRAINERS)
     train.add_argument("--arch", required=True, help="cpg-<k> or mlp-<d>-<w>")
     train.add_argument("--seed", type=int, required=True, help="integer >= 1")
-    train.add_argument("--budget", type=int,
-                       help="evaluations (cma, default 10000) or timesteps (ppo, default 2000000)")
-    train.add_argument("--quirk-set", default="paper", choices=sorted(QUIRK_SETS),
-                       help="the released code's quirks: paper (all on) or corrected (all off)")
+    budgets = " or ".join(f"{get_trainer(name).unit} ({name}, default "
+                          f"{get_trainer(name).default_budget})" for name in PAPER_TRAINERS)
+    train.add_argument("--budget", type=int, help=f"{budgets}: the paper's")
+    train.add_argument("--quirk-set", choices=sorted(QUIRK_SETS),
+                       help="the released code's quirks: paper (all on) or corrected (all off) "
+                            f"(default {DEFAULT_QUIRK_SET})")
     train.add_argument("--servo", **servo)
-    train.add_argument("--workers", type=int, help="threads evaluating CMA-ES (default 1)")
-    train.add_argument("--checkpoint-every", type=int,
-                       help="CMA-ES generations between checkpoints (default 10)")
-    train.add_argument("--out", type=Path, required=True, help="the run folder to create")
+    train.add_argument("--workers", type=int,
+                       help=f"threads evaluating CMA-ES (default {RunSpec.workers})")
+    train.add_argument("--checkpoint-every", type=int, help="CMA-ES generations between "
+                       f"checkpoints (default {RunSpec.checkpoint_every})")
+    train.add_argument("--out", type=Path, help="the run folder to create (default "
+                       f"{REVIEWER_ROOT}/<quirk-set>-<servo>-<budget>/<reward>/<trainer>-<arch>/"
+                       "seed-<seed>)")
     train.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                        help="progress bar (default: when stderr is a terminal)")
     train.set_defaults(run=_train)

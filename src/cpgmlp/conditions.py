@@ -171,7 +171,7 @@ def check_seeds(seeds: Iterable[Any]) -> tuple[int, ...]:
     return tuple(checked)
 
 
-def runs(
+def cells(
     seeds: Iterable[int],
     *,
     rewards: Iterable[str] = REWARDS,

@@ -2,10 +2,10 @@
 
 A simulation that blows up raises MuJoCo warnings (``data.warning``: bad qacc, ...). An exploit of
 the contact model raises none: a gait that drives legs through each other or through the floor
-can push the robot faster and higher than its servos could. :func:`inspect` replays an episode
-one physics step at a time and measures what betrays both; :data:`BOUNDS` are the limits a real
-gait stays within (see ``docs/methods.md``, "Physics checks", for how they were chosen), and
-:func:`flags` names every one an episode exceeds.
+can push the robot faster and higher than its servos could. :func:`checked_rollout` replays an
+episode one physics step at a time and measures what betrays both; :data:`BOUNDS` are the limits
+a real gait stays within (see ``docs/methods.md``, "Physics checks", for how they were chosen),
+and :func:`flags` names every one an episode exceeds.
 """
 
 from __future__ import annotations
@@ -84,20 +84,20 @@ class _Inspector:
             self.self_contact_pairs = max(self.self_contact_pairs, pairs)
 
 
-def inspect(policy: Controller | np.ndarray,
-            sim: SpiderSim) -> tuple[EpisodeRecord, dict[str, Any]]:
+def checked_rollout(policy: Controller | np.ndarray,
+                    sim: SpiderSim) -> tuple[EpisodeRecord, dict[str, Any]]:
     """Replay one episode of ``policy`` (as :func:`cpgmlp.rollout.rollout`, bit for bit) and
-    return its record with its physics checks: MuJoCo's warnings by kind, the deepest
+    return its episode with its physics checks: MuJoCo's warnings by kind, the deepest
     penetration, the most simultaneous contacts (points and geom pairs) between robot geoms,
     the core's highest point, its fastest and mean horizontal speed, the non-finite reward
     terms per reward, the episode's metrics replayed with finer timesteps
     (:func:`refined_replays`) and the :func:`flags` these raise."""
     inspector = _Inspector(sim)
-    record = rollout(policy, sim, each_substep=inspector)
-    horizontal = np.asarray(record.core_pos, dtype=np.float64)[:, :2]
+    episode = rollout(policy, sim, each_substep=inspector)
+    horizontal = np.asarray(episode.core_pos, dtype=np.float64)[:, :2]
     with np.errstate(invalid="ignore"):
         step_speed = np.linalg.norm(np.diff(horizontal, axis=0), axis=1) / CONTROL_PERIOD
-        mean_speed = float(np.linalg.norm(horizontal[-1] - horizontal[0]) / record.duration)
+        mean_speed = float(np.linalg.norm(horizontal[-1] - horizontal[0]) / episode.duration)
     checks: dict[str, Any] = {
         "mujoco_warnings": {name: int(sim.data.warning[index].number)
                             for index, name in WARNINGS.items()
@@ -109,13 +109,13 @@ def inspect(policy: Controller | np.ndarray,
         "max_step_speed_m_s": float(np.nanmax(step_speed)) if np.isfinite(step_speed).any()
         else float("nan"),
         "mean_speed_m_s": mean_speed,
-        "non_finite_terms": {reward: non_finite_terms(reward, record) for reward in REWARDS},
+        "non_finite_terms": {reward: non_finite_terms(reward, episode) for reward in REWARDS},
         "refined_timestep": refined_replays(policy, sim.model),
     }
-    checks["timestep_retention"] = timestep_retention(episodic("speed", record),
+    checks["timestep_retention"] = timestep_retention(episodic("speed", episode),
                                                       checks["refined_timestep"])
     checks["flags"] = flags(checks)
-    return record, checks
+    return episode, checks
 
 
 def refined_replays(policy: Controller | np.ndarray,

@@ -24,12 +24,13 @@ from cpgmlp import trainers
 from cpgmlp.analysis.diversity import best_runs, fit_foot, kept_samples, sinusoid
 from cpgmlp.analysis.labels import REWARD_SUFFIX, paper_label
 from cpgmlp.artefacts import GAIT_COLUMNS
+from cpgmlp.champion import verify_replay
 from cpgmlp.episode import CONTROL_PERIOD, FEET, SUBSTEPS, EpisodeRecord
 from cpgmlp.gl import require_rendering
 from cpgmlp.physics import SpiderSim
 from cpgmlp.render import camera, draw, render_model, sized
 from cpgmlp.rollout import rollout
-from cpgmlp.runs import read_episode, read_summary, recorded_servo, verify_replay
+from cpgmlp.run_folder import read_episode, read_summary, recorded_servo
 
 VIDEO_FPS = round(1 / CONTROL_PERIOD)
 """One video frame per control step: 20 frames per second, so the video plays in real time."""

@@ -66,6 +66,8 @@ QUIRK_SETS: dict[str, QuirkSet] = {
     "corrected": QuirkSet("corrected", quirks=()),
 }
 """The quirk sets: every quirk on (the paper's numbers), every quirk off."""
+DEFAULT_QUIRK_SET = "paper"
+"""The quirk set a run trains with unless told otherwise: the released code's."""
 
 
 def quirk_set(name: str) -> QuirkSet:

@@ -22,7 +22,7 @@ from cpgmlp import artefacts
 from cpgmlp.analysis.aggregate import UNCHECKED
 from cpgmlp.analysis.aggregate import flagged as is_flagged
 from cpgmlp.analysis.labels import present
-from cpgmlp.runs import default_budget
+from cpgmlp.training import default_budget
 from cpgmlp.workflow import PAPER_SEEDS
 
 PAGE_SECTIONS = ("config", "physics-checks", "gaits", "quirks", "errata", "provenance",

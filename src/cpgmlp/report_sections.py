@@ -22,9 +22,9 @@ from cpgmlp.analysis.aggregate import fresh
 from cpgmlp.analysis.impact import is_whole_grid
 from cpgmlp.analysis.labels import REWARD_SUFFIX, display_label, present
 from cpgmlp.analysis.stats import TEST_METHOD
+from cpgmlp.provenance import git_commit, versions
 from cpgmlp.quirks import DESCRIPTIONS, NOT_REPLICATED, QUIRKS
 from cpgmlp.quirks import quirk_set as named_quirk_set
-from cpgmlp.runs import git_commit, versions
 
 REPORT_PACKAGES = ("pandas", "statsmodels", "scikit-learn", "matplotlib", "seaborn", "snakemake",
                    "papermill", "nbconvert")

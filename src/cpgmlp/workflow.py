@@ -5,7 +5,7 @@ The Snakefile (``rules/common.smk``) and the notebooks both call these, so the f
 declares and the folders a notebook reads are the same by construction. Layout under a config's
 ``data_root`` and ``report_root``::
 
-    <data_root>/runs/<reward>/<trainer>-<arch>/seed-<n>/        one run (cpgmlp.runs.run_dir)
+    <data_root>/runs/<reward>/<trainer>-<arch>/seed-<n>/        one run (cpgmlp.run_folder.run_dir)
     <data_root>/aggregate/{runs.csv, gait.csv, provenance.json}
     <data_root>/workflow/{logs, benchmarks, notebooks}/           what the workflow keeps
     <report_root>/{index.html, tables/, figures/}
@@ -25,9 +25,9 @@ from typing import Any
 import pandas as pd
 
 from cpgmlp import trainers
-from cpgmlp.conditions import Condition
-from cpgmlp.conditions import runs as grid_runs
-from cpgmlp.runs import make_spec, read_summary, run_dir, used
+from cpgmlp.conditions import Condition, cells
+from cpgmlp.run_folder import read_summary, run_dir, used
+from cpgmlp.training import make_spec
 
 PAPER_SEEDS = tuple(range(1, 11))
 
@@ -118,7 +118,7 @@ def expand_runs(rewards: Iterable[str], conditions: ConditionsByReward,
     seeds = list(seeds)
     return [Run(reward, condition, seed)
             for reward, names in conditions_of(rewards, conditions).items()
-            for reward, condition, seed in grid_runs(seeds, rewards=[reward], conditions=names)]
+            for reward, condition, seed in cells(seeds, rewards=[reward], conditions=names)]
 
 
 def check_config(config: Mapping[str, Any]) -> list[Run]:
@@ -152,7 +152,7 @@ def check_config(config: Mapping[str, Any]) -> list[Run]:
 
 def finished_runs(runs: Iterable[Run], data_root: str | Path) -> list[Run]:
     """The runs whose folder under ``data_root`` holds a finished run."""
-    from cpgmlp.runs import is_finished
+    from cpgmlp.run_folder import is_finished
 
     return [run for run in runs if is_finished(run.folder(data_root))]
 
@@ -202,22 +202,18 @@ def pending_notebook(folder: str | Path) -> Path:
     return folder.with_name(folder.name + ".train.ipynb")
 
 
-def reviewer_out(reward: str, trainer: str, arch: str, seed: int, budget: int, quirk_set: str,
-                 servo: str, root: str | Path = "data/reviewer") -> Path:
-    """The train notebook's default run folder: ``<root>/<quirk_set>-<servo>-<budget>/`` then the
-    usual ``<reward>/<trainer>-<arch>/seed-<n>``."""
-    return run_dir(Path(root) / f"{quirk_set}-{servo}-{budget}", reward, trainer, arch, seed)
-
-
 def notebook_command(notebook: str, **parameters: Any) -> str:
-    """How a notebook run is recorded: papermill with the notebook and its parameters."""
-    return " ".join(["papermill", notebook,
-                     *(f"-p {name} {value}" for name, value in parameters.items())])
+    """How a notebook run is recorded: papermill with the notebook and its parameters (those
+    that are None are left out: they take the notebook's default)."""
+    return " ".join(["papermill", notebook, *(f"-p {name} {value}"
+                                              for name, value in parameters.items()
+                                              if value is not None)])
 
 
-def notebook_budget(trainer: str, budget: int | None) -> int:
-    """The train notebook's budget: ``budget``, or the smoke budget of the trainer if None."""
-    return trainers.get(trainer).smoke_budget if budget is None else budget
+def trainer_parameters(trainer: str, threads: int) -> str:
+    """The train notebook's parameters of a job that only some trainers read
+    (:attr:`cpgmlp.trainers.Trainer.options`): ``workers``, the job's threads."""
+    return f"-p workers {threads}" if "workers" in trainers.get(trainer).options else ""
 
 
 # ------------------------------------------------------------------------- resources of a job

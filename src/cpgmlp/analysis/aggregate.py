@@ -13,7 +13,7 @@ import pandas as pd
 from cpgmlp.analysis.labels import ALL_GROUPS, ALL_SUBGROUPS, arch_key
 from cpgmlp.conditions import parse_condition
 from cpgmlp.rewards import REWARDS
-from cpgmlp.runs import SUMMARY, read_summary, recorded_servo
+from cpgmlp.run_folder import SUMMARY, read_summary, recorded_servo
 from cpgmlp.trainers import TRAINERS
 
 TEXT_COLUMNS = ("reward", "trainer", "arch", "condition", "group", "subgroup", "quirk_set",
@@ -73,21 +73,21 @@ def run_row(out: Path, expected: Mapping[str, Any] | None = None,
     """The ``runs.csv`` row of a finished run; ``ValueError`` naming the path if unusable or if
     its summary differs from ``expected`` (summary keys and the values they must hold). The run
     is ``fitted`` if its folder is (or links to) one under ``identification_root``."""
-    record = read_summary(out)
-    mismatched = [f"{key} {record.get(key)!r} instead of {value!r}"
-                  for key, value in (expected or {}).items() if record.get(key) != value]
+    summary = read_summary(out)
+    mismatched = [f"{key} {summary.get(key)!r} instead of {value!r}"
+                  for key, value in (expected or {}).items() if summary.get(key) != value]
     if mismatched:
         raise ValueError(f"{str(Path(out) / SUMMARY)!r} has {', '.join(mismatched)}")
     try:
-        condition = parse_condition(record["condition"])
+        condition = parse_condition(summary["condition"])
         return {
-            "reward": record["reward"], "trainer": record["trainer"], "arch": record["arch"],
+            "reward": summary["reward"], "trainer": summary["trainer"], "arch": summary["arch"],
             "condition": condition.name, "group": condition.group,
-            "subgroup": condition.subgroup, "seed": int(record["seed"]),
-            "params": int(record["params"]), **{k: float(record["metrics"][k])
+            "subgroup": condition.subgroup, "seed": int(summary["seed"]),
+            "params": int(summary["params"]), **{k: float(summary["metrics"][k])
                                                  for k in ("speed", "gym", "kernels")},
-            "wall_time_s": float(record["wall_time_s"]), "quirk_set": record["quirk_set"],
-            "servo": recorded_servo(record).name, "flags": physics_flags(record),
+            "wall_time_s": float(summary["wall_time_s"]), "quirk_set": summary["quirk_set"],
+            "servo": recorded_servo(summary).name, "flags": physics_flags(summary),
             "fitted": is_within(out, identification_root), "run": str(out),
         }
     except (KeyError, TypeError, ValueError) as error:

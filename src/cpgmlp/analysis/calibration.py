@@ -295,7 +295,7 @@ def load_calibration_runs(root: str | Path) -> pd.DataFrame:
     """The run table of every servo setting's calibration runs under ``root``
     (``<root>/<setting>/runs/...``), one row per finished run."""
     from cpgmlp.analysis.aggregate import collect_runs
-    from cpgmlp.runs import SUMMARY
+    from cpgmlp.run_folder import SUMMARY
 
     folders = sorted(path.parent for path in Path(root).glob(f"*/runs/*/*/seed-*/{SUMMARY}"))
     if not folders:
@@ -313,8 +313,8 @@ def transfer(runs: pd.DataFrame, servos: tuple[str, ...] = TRANSFER_SETS) -> pd.
     (setting trained on, group, architecture, reward trained on), the median over seeds of
     the trained reward's value on each setting (column ``on <setting>``). A gait that holds only
     on the physics it was trained on points to that physics, not to the controller."""
+    from cpgmlp.champion import replay
     from cpgmlp.rewards import episodic
-    from cpgmlp.runs import replay
 
     rows = []
     keys = ["servo", "group", "arch", "reward"]

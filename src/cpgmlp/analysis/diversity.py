@@ -24,7 +24,7 @@ from scipy.optimize import OptimizeWarning, curve_fit
 from sklearn.decomposition import PCA
 
 from cpgmlp.episode import FEET, EpisodeRecord
-from cpgmlp.runs import read_episode
+from cpgmlp.run_folder import read_episode
 
 FOOT_PARAMETERS = ("A", "f", "phi", "c")
 FEATURES = tuple(f"{foot}_{name}" for foot in FEET for name in FOOT_PARAMETERS)

@@ -1,33 +1,68 @@
-"""Run folders: validation, atomic completion, the episode table and aggregation."""
+"""Training a run into its folder: one entry point and its defaults, validation, atomic
+completion, the episode table and aggregation."""
 
 import json
 import os
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from cpgmlp import runs
+from cpgmlp import champion, run_folder, training
 from cpgmlp.analysis import RUN_COLUMNS, UNCHECKED, collect_runs
+from cpgmlp.atomic import write_json_atomic
 from cpgmlp.physics import SpiderSim
+from cpgmlp.rewards import episodic_all
 from cpgmlp.rollout import rollout
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.fixture(scope="module")
 def finished_run(tmp_path_factory):
     root = tmp_path_factory.mktemp("runs")
-    spec = runs.make_spec("gym", "cma", "cpg-0", seed=2, budget=10)
-    out = runs.run_dir(root, "gym", "cma", "cpg-0", 2)
-    runs.train_run(spec, out)
+    spec = training.make_spec("gym", "cma", "cpg-0", seed=2, budget=10)
+    out = run_folder.run_dir(root, "gym", "cma", "cpg-0", 2)
+    training.train_run(spec, out)
     return out
 
 
 def test_make_spec_defaults_are_the_papers():
-    cma = runs.make_spec("speed", "cma", "cpg-4", 1)
+    cma = training.make_spec("speed", "cma", "cpg-4", 1)
     assert cma.budget == 10_000 and cma.quirk_set.name == "paper" and cma.servo == "legacy"
     assert set(cma.quirk_set.quirks) == {"gym-reward-stall", "timeout-as-terminal", "reward-lag"}
-    ppo = runs.make_spec("speed", "ppo", "mlp-1-8", 1, quirk_set="corrected", servo="optuna")
+    ppo = training.make_spec("speed", "ppo", "mlp-1-8", 1, quirk_set="corrected", servo="optuna")
     assert ppo.budget == 2_000_000 and ppo.quirk_set.quirks == () and ppo.servo == "optuna"
+
+
+def test_the_cli_and_the_train_notebook_share_one_entry_point_and_its_defaults():
+    import ast
+
+    spec, out = training.prepare_run("speed", "cma", "cpg-4", 1)
+    assert (spec.budget, spec.quirk_set.name, spec.servo) == (10_000, "paper", "legacy")
+    assert (spec.workers, spec.checkpoint_every) == (1, 10)
+    assert out == Path("data/reviewer/paper-legacy-10000/speed/cma-cpg-4/seed-1")
+    notebook = json.loads((ROOT / "notebooks" / "train.ipynb").read_text())
+    code = "".join(notebook["cells"][0]["source"])
+    defaults = {node.targets[0].id: ast.literal_eval(node.value)
+                for node in ast.parse(code).body if isinstance(node, ast.Assign)}
+    # every default but the cell the notebook opens on is left to prepare_run
+    assert {name: defaults[name] for name in ("budget", "quirk_set", "servo", "workers", "out")} \
+        == {"budget": None, "quirk_set": None, "servo": None, "workers": None, "out": ""}
+    assert "prepare_run(" in "".join("".join(cell["source"]) for cell in notebook["cells"])
+    assert "prepare_run(" in (ROOT / "src" / "cpgmlp" / "cli.py").read_text()
+
+
+@pytest.mark.parametrize(("trainer", "arch", "options", "match"), [
+    ("ppo", "mlp-1-2", {"workers": 2}, "workers only applies to trainer cma or sepcma or vkd"),
+    ("ppo", "mlp-1-2", {"checkpoint_every": 5}, "checkpoint_every only applies to trainer cma"),
+    ("cma", "cpg-4", {"worker": 2}, "unknown training option 'worker'"),
+])
+def test_an_option_the_trainer_does_not_read_is_refused(trainer, arch, options, match):
+    with pytest.raises(ValueError, match=match):
+        training.prepare_run("speed", trainer, arch, 1, **options)
+    assert training.prepare_run("speed", trainer, arch, 1, workers=None)[0].workers == 1
 
 
 @pytest.mark.parametrize(
@@ -47,26 +82,27 @@ def test_make_spec_defaults_are_the_papers():
 def test_make_spec_names_the_bad_value(kwargs, match):
     arguments = {"reward": "speed", "trainer": "cma", "arch": "cpg-4", "seed": 1, **kwargs}
     with pytest.raises(ValueError, match=match):
-        runs.make_spec(**arguments)
+        training.make_spec(**arguments)
 
 
 def test_finished_run_folder(finished_run):
-    summary = json.loads((finished_run / runs.SUMMARY).read_text())
+    summary = json.loads((finished_run / run_folder.SUMMARY).read_text())
     for key in ("reward", "trainer", "arch", "depth", "width", "neighbourhood", "seed", "params",
                 "budget", "used", "stop_reason", "quirk_set", "quirks", "metrics",
                 "wall_time_s", "versions", "git_commit", "host", "command"):
         assert key in summary, key
     assert summary["versions"]["mujoco"] == "4.0.1"
     assert summary["used"] == 10 and summary["params"] == 8
-    assert not runs.partial_dir(finished_run).exists()
-    with pytest.raises(runs.RunExistsError, match="already holds a finished run"):
-        runs.train_run(runs.make_spec("gym", "cma", "cpg-0", seed=2, budget=10), finished_run)
+    assert not run_folder.partial_dir(finished_run).exists()
+    with pytest.raises(run_folder.RunExistsError, match="already holds a finished run"):
+        training.train_run(training.make_spec("gym", "cma", "cpg-0", seed=2, budget=10),
+                           finished_run)
 
 
 def test_episode_table_round_trips_exactly(tmp_path):
     record = rollout(np.sin(np.arange(200)[:, None] * 0.3 + np.arange(8)), SpiderSim())
-    runs.write_episode(record, tmp_path / "e.csv")
-    back = runs.read_episode(tmp_path / "e.csv")
+    run_folder.write_episode(record, tmp_path / "e.csv")
+    back = run_folder.read_episode(tmp_path / "e.csv")
     for field in ("time", "core_pos", "action", "contact", "feet"):
         np.testing.assert_array_equal(getattr(back, field), getattr(record, field))
 
@@ -77,7 +113,7 @@ def test_collect_runs_names_missing_and_corrupt_runs(finished_run, tmp_path):
     assert table.loc[0, "condition"] == "cma-cpg-0" and table.loc[0, "group"] == "CMA/CPG"
     corrupt = tmp_path / "corrupt"
     corrupt.mkdir()
-    (corrupt / runs.SUMMARY).write_text("{not json")
+    (corrupt / run_folder.SUMMARY).write_text("{not json")
     missing = tmp_path / "missing"
     with pytest.raises(ValueError, match="2 unusable") as error:
         collect_runs([finished_run, corrupt, missing])
@@ -88,12 +124,12 @@ def test_unfinished_folder_is_never_published(tmp_path):
     partial = tmp_path / "run.partial"
     partial.mkdir()
     with pytest.raises(RuntimeError, match=r"summary\.json"):
-        runs.finish(partial, tmp_path / "run")
+        run_folder.finish(partial, tmp_path / "run")
     assert not (tmp_path / "run").exists()
 
 
 def test_summary_holds_the_champions_physics_checks(finished_run):
-    summary = runs.read_summary(finished_run)
+    summary = run_folder.read_summary(finished_run)
     checks = summary["physics_checks"]
     assert checks["flags"] == [] and checks["mujoco_warnings"] == {}
     assert set(checks["non_finite_terms"]) == {"speed", "gym", "kernels"}
@@ -109,31 +145,31 @@ def copy_run(run, to):
 
 def test_physics_checks_are_added_to_an_older_summary_only_if_it_replays(finished_run, tmp_path):
     old = copy_run(finished_run, tmp_path / "old")
-    summary = runs.read_summary(old)
+    summary = run_folder.read_summary(old)
     checks = summary.pop("physics_checks")
-    runs.write_json_atomic(old / runs.SUMMARY, summary)
+    write_json_atomic(old / run_folder.SUMMARY, summary)
     assert collect_runs([old]).loc[0, "flags"] == UNCHECKED
-    assert runs.add_physics_checks(old) == checks
-    assert runs.read_summary(old) == runs.read_summary(finished_run)
+    assert champion.add_physics_checks(old) == checks
+    assert run_folder.read_summary(old) == run_folder.read_summary(finished_run)
     tampered = {**summary, "metrics": {**summary["metrics"], "gym": 1.0}}
-    runs.write_json_atomic(old / runs.SUMMARY, tampered)
+    write_json_atomic(old / run_folder.SUMMARY, tampered)
     with pytest.raises(ValueError, match="physics checks not written"):
-        runs.add_physics_checks(old)
-    assert runs.read_summary(old) == tampered
+        champion.add_physics_checks(old)
+    assert run_folder.read_summary(old) == tampered
 
 
 def test_a_reevaluation_rewrites_the_final_episode_and_metrics_and_keeps_the_old(finished_run,
                                                                                   tmp_path):
     old = copy_run(finished_run, tmp_path / "old")
-    summary = runs.read_summary(old)
+    summary = run_folder.read_summary(old)
     stale = {**summary["metrics"], "gym": 1.0}
-    runs.write_json_atomic(old / runs.SUMMARY, {**summary, "metrics": stale})
-    (old / runs.FINAL_EPISODE).write_text("stale")
-    assert runs.reevaluate(old) == summary["metrics"]
-    updated = runs.read_summary(old)
+    write_json_atomic(old / run_folder.SUMMARY, {**summary, "metrics": stale})
+    (old / run_folder.FINAL_EPISODE).write_text("stale")
+    assert champion.reevaluate(old) == summary["metrics"]
+    updated = run_folder.read_summary(old)
     assert updated.pop("reevaluated")["previous_metrics"] == stale
     assert updated == summary
-    episode = runs.FINAL_EPISODE
+    episode = run_folder.FINAL_EPISODE
     assert (old / episode).read_bytes() == (finished_run / episode).read_bytes()
 
 
@@ -147,62 +183,63 @@ def test_collect_runs_names_a_run_made_otherwise_than_expected(finished_run):
 
 
 def test_provenance_names_the_machine_and_every_attempt(finished_run):
-    summary = runs.read_summary(finished_run)
+    summary = run_folder.read_summary(finished_run)
     assert summary["attempts"] == 1 and summary["wall_time_s"] > 0
     assert summary["cpu"] and "blas" in summary and summary["blas"] != "? ?"
-    assert not (finished_run / runs.ATTEMPTS).exists()
+    assert not (finished_run / training.ATTEMPTS).exists()
 
 
 def test_wall_time_sums_the_interrupted_attempts(tmp_path, interrupt):
-    spec = runs.make_spec("speed", "cma", "cpg-0", seed=1, budget=20, checkpoint_every=1)
+    spec = training.make_spec("speed", "cma", "cpg-0", seed=1, budget=20, checkpoint_every=1)
     out = tmp_path / "run"
     interrupt.at_evaluation(2)
     with pytest.raises(KeyboardInterrupt):
-        runs.train_run(spec, out)
-    first = json.loads((runs.partial_dir(out) / runs.ATTEMPTS).read_text())
+        training.train_run(spec, out)
+    first = json.loads((run_folder.partial_dir(out) / training.ATTEMPTS).read_text())
     assert len(first) == 1 and first[0] > 0
     interrupt.off()
-    runs.train_run(spec, out, command="papermill notebooks/train.ipynb -p seed 1")
-    summary = runs.read_summary(out)
+    training.train_run(spec, out, command="papermill notebooks/train.ipynb -p seed 1")
+    summary = run_folder.read_summary(out)
     assert summary["attempts"] == 2 and summary["wall_time_s"] > first[0]
     assert summary["command"] == "papermill notebooks/train.ipynb -p seed 1"
 
 
 def test_an_attempt_killed_without_notice_counts_up_to_its_last_checkpoint(tmp_path):
-    spec = runs.make_spec("speed", "cma", "cpg-0", seed=1, budget=10)
+    spec = training.make_spec("speed", "cma", "cpg-0", seed=1, budget=10)
     out = tmp_path / "run"
-    partial = runs.partial_dir(out)
+    partial = run_folder.partial_dir(out)
     partial.mkdir(parents=True)
     started = time.time() - 100.0
-    (partial / runs.ATTEMPTS).write_text(json.dumps([{"started": started}]))
+    (partial / training.ATTEMPTS).write_text(json.dumps([{"started": started}]))
     last_write = partial / "log.txt"
     last_write.write_text("the killed attempt's last write\n")
     os.utime(last_write, (started + 60.0, started + 60.0))
-    runs.train_run(spec, out)
-    summary = runs.read_summary(out)
+    training.train_run(spec, out)
+    summary = run_folder.read_summary(out)
     assert summary["attempts"] == 2
     assert 60.0 < summary["wall_time_s"] < 90.0
 
 
 def test_a_run_records_its_servo_constants_and_replays_on_them(tmp_path):
-    spec = runs.make_spec("speed", "cma", "cpg-0", seed=1, budget=10, servo="kp5-kv0.5-arm0.1")
-    out = runs.train_run(spec, runs.run_dir(tmp_path, "speed", "cma", "cpg-0", 1))
-    summary = runs.read_summary(out)
+    spec = training.make_spec("speed", "cma", "cpg-0", seed=1, budget=10, servo="kp5-kv0.5-arm0.1")
+    out = training.train_run(spec, run_folder.run_dir(tmp_path, "speed", "cma", "cpg-0", 1))
+    summary = run_folder.read_summary(out)
     assert summary["servo"] == "kp5-kv0.5-arm0.1"
     assert summary["servo_constants"] == {"kp": 5.0, "kv": 0.5, "armature": 0.1}
-    assert runs.episodic_all(runs.replay(out)) == summary["metrics"]
+    assert episodic_all(champion.replay(out)) == summary["metrics"]
     assert collect_runs([out]).loc[0, "servo"] == "kp5-kv0.5-arm0.1"
     # The numbers, not the name, are the physics a run replays on.
     renamed = copy_run(out, tmp_path / "renamed")
-    runs.write_json_atomic(renamed / runs.SUMMARY, {**summary, "servo": "legacy"})
-    assert runs.episodic_all(runs.replay(renamed)) == summary["metrics"]
-    assert runs.episodic_all(runs.replay(out, "legacy")) != summary["metrics"]
+    write_json_atomic(renamed / run_folder.SUMMARY, {**summary, "servo": "legacy"})
+    assert episodic_all(champion.replay(renamed)) == summary["metrics"]
+    assert episodic_all(champion.replay(out, "legacy")) != summary["metrics"]
 
 
 def test_a_run_that_records_only_a_name_replays_on_that_sets_constants(finished_run):
-    summary = {key: value for key, value in runs.read_summary(finished_run).items()
+    summary = {key: value for key, value in run_folder.read_summary(finished_run).items()
                if key != "servo_constants"}
-    assert runs.recorded_servo(summary) == runs.recorded_servo(runs.read_summary(finished_run))
+    recorded = run_folder.read_summary(finished_run)
+    assert run_folder.recorded_servo(summary) == run_folder.recorded_servo(recorded)
 
 
 def test_a_run_linked_from_the_identifications_runs_is_fitted_and_no_other(finished_run, tmp_path):
@@ -216,10 +253,10 @@ def test_a_run_linked_from_the_identifications_runs_is_fitted_and_no_other(finis
 
 
 def test_a_run_records_the_trainers_resolved_options(finished_run):
-    summary = runs.read_summary(finished_run)
+    summary = run_folder.read_summary(finished_run)
     options = summary["trainer_options"]
     assert options["x0"] == 0.5 and options["sigma0"] == 0.5 and options["bounds"] is None
     assert options["tolfun"] == 0 and options["tolflatfitness"] == 10  # docs/methods.md §5
     assert options["popsize"] == summary["popsize"] and options["seed"] == summary["seed"]
-    assert summary["used"] == runs.used(summary)
-    assert runs.used({"budget_unit": "timesteps", "timesteps": 2048}) == 2048  # older records
+    assert summary["used"] == run_folder.used(summary)
+    assert run_folder.used({"budget_unit": "timesteps", "timesteps": 2048}) == 2048  # older records

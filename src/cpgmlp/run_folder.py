@@ -1,0 +1,155 @@
+"""The run folder: its layout and the files in it (``summary.json``, ``curve.csv``,
+``final_episode.csv``) and its atomic completion.
+
+A run folder is complete or absent. Training works in ``<run>.partial/`` (checkpoints live
+there, so a killed run resumes); the finished files are written there and the folder is then
+renamed to ``<run>/`` in one step. A folder with ``summary.json`` is a finished run.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from cpgmlp.episode import FEET, NUM_HINGES, EpisodeRecord
+from cpgmlp.robot import ServoSet, hinge_names, servo_set
+
+SUMMARY = "summary.json"
+
+CURVE = "curve.csv"
+
+FINAL_EPISODE = "final_episode.csv"
+
+
+class RunExistsError(ValueError):
+    """The output folder already holds a finished run."""
+
+
+def run_dir(root: Path, reward: str, trainer: str, arch: str, seed: int) -> Path:
+    """``<root>/<reward>/<trainer>-<arch>/seed-<seed>``."""
+    return Path(root) / reward / f"{trainer}-{arch}" / f"seed-{seed}"
+
+
+def partial_dir(out: Path) -> Path:
+    """Where an unfinished run of ``out`` works."""
+    return out.with_name(out.name + ".partial")
+
+
+def is_finished(out: Path) -> bool:
+    return (Path(out) / SUMMARY).is_file()
+
+
+def ensure_not_finished(out: Path) -> None:
+    """Refuse to train into a folder that holds a finished run (nothing is touched)."""
+    out = Path(out)
+    if is_finished(out):
+        raise RunExistsError(f"output folder {str(out)!r} already holds a finished run")
+    if out.exists() and any(out.iterdir()):
+        raise RunExistsError(f"output folder {str(out)!r} exists and is not a run folder")
+
+
+def finish(partial: Path, out: Path) -> Path:
+    """Make the run visible: rename ``partial`` to ``out`` (after the summary is written)."""
+    if not (partial / SUMMARY).is_file():
+        raise RuntimeError(f"{partial} has no {SUMMARY}; refusing to publish it")
+    if out.exists():
+        out.rmdir()  # an empty folder made by a workflow engine
+    os.replace(partial, out)
+    return out
+
+
+def read_summary(out: Path) -> dict[str, Any]:
+    """The run's summary; ``ValueError`` naming the path if missing or corrupt."""
+    path = Path(out) / SUMMARY
+    try:
+        return json.loads(path.read_text())
+    except FileNotFoundError:
+        raise ValueError(f"no finished run at {str(out)!r}: {SUMMARY} is missing") from None
+    except json.JSONDecodeError as error:
+        raise ValueError(f"corrupt {str(path)!r}: {error}") from None
+
+
+def used(summary: Mapping[str, Any]) -> int:
+    """What a run used of its budget (``budget_unit``): under ``used``, or, in summaries made
+    before that key, under the unit's name."""
+    return int(summary["used"] if "used" in summary else summary[summary["budget_unit"]])
+
+
+def recorded_servo(summary: dict[str, Any]) -> ServoSet:
+    """The servo constants a run was trained on: the three numbers its summary records, or,
+    for a run that records only its setting's name, that setting's constants."""
+    if "servo_constants" in summary:
+        return ServoSet(**summary["servo_constants"])
+    return servo_set(summary["servo"])
+
+
+def episode_columns() -> list[str]:
+    """Column names of ``final_episode.csv``."""
+    actions = [f"action_{name}" for name in hinge_names()]
+    feet = [f"foot_{leg}_{axis}" for leg in FEET for axis in "xyz"]
+    return ["step", "time", "core_x", "core_y", "core_z", *actions, "contact", *feet]
+
+
+def episode_frame(record: EpisodeRecord) -> pd.DataFrame:
+    """The record as a table, one row per control step (row 0 the reset state)."""
+    if record.contact is None:
+        raise ValueError("an episode recorded without the contact term cannot be written")
+    rows = record.steps + 1
+    values = np.column_stack([
+        np.arange(rows), record.time, record.core_pos, record.action, record.contact,
+        record.feet.reshape(rows, -1),
+    ])
+    frame = pd.DataFrame(values, columns=episode_columns())
+    frame["step"] = frame["step"].astype(int)
+    return frame
+
+
+def read_episode(path: Path) -> EpisodeRecord:
+    """An episode record from ``final_episode.csv`` (or a run folder holding one)."""
+    path = Path(path)
+    if path.is_dir():
+        path = path / FINAL_EPISODE
+    frame = pd.read_csv(path)
+    missing = set(episode_columns()) - set(frame.columns)
+    if missing:
+        raise ValueError(f"{str(path)!r} lacks columns {sorted(missing)}")
+    actions = [f"action_{name}" for name in hinge_names()]
+    feet = [f"foot_{leg}_{axis}" for leg in FEET for axis in "xyz"]
+    return EpisodeRecord(
+        time=frame["time"].to_numpy(),
+        core_pos=frame[["core_x", "core_y", "core_z"]].to_numpy(),
+        action=frame[actions].to_numpy().reshape(-1, NUM_HINGES),
+        contact=frame["contact"].to_numpy(),
+        feet=frame[feet].to_numpy().reshape(-1, len(FEET), 3),
+    )
+
+
+def write_episode(record: EpisodeRecord, path: Path) -> None:
+    # 17 significant digits: a float64 read back is the same float64.
+    episode_frame(record).to_csv(path, index=False, float_format="%.17g")
+
+
+def is_json(value: Any) -> bool:
+    return isinstance(value, str | int | float | bool | type(None))
+
+
+def as_json(value: Any) -> Any:
+    """``value`` as JSON can hold it: mappings and sequences element by element, numbers and
+    strings as they are, a class or function by its qualified name, anything else by ``repr``."""
+    if isinstance(value, dict):
+        return {str(key): as_json(item) for key, item in value.items()}
+    if isinstance(value, list | tuple):
+        return [as_json(item) for item in value]
+    if isinstance(value, np.generic):
+        return value.item()
+    if is_json(value):
+        return value
+    if isinstance(value, type) or callable(value):
+        return f"{value.__module__}.{value.__qualname__}"
+    return repr(value)
