@@ -9,8 +9,7 @@ import sys
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from types import ModuleType
-from typing import Any
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -99,15 +98,47 @@ class MissingChampionError(ValueError):
     """A run folder without its champion file."""
 
 
+@runtime_checkable
+class TrainerImplementation(Protocol):
+    """The functions a trainer's module (:attr:`Trainer.module`) defines at module level."""
+
+    def train(self, spec: RunSpec, workdir: Path, progress: bool = False) -> TrainingResult:
+        """Train ``spec`` in ``workdir``, resuming its checkpoint there if it has one."""
+
+    def save_champion(self, champion: Any, path: Path) -> None:
+        """Save a :attr:`TrainingResult.champion` as the file ``path``."""
+
+    def load_policy(self, path: Path, arch: str) -> Any:
+        """The champion saved at ``path`` as :func:`cpgmlp.rollout.rollout` takes it."""
+
+    def replay(self, path: Path, arch: str, model: Any) -> EpisodeRecord:
+        """The episode of the champion saved at ``path`` on the MjModel ``model``, on the
+        trainer's own engine."""
+
+
+IMPLEMENTATION_FUNCTIONS = tuple(name for name, value in vars(TrainerImplementation).items()
+                                 if callable(value) and not name.startswith("_"))
+"""The names of :class:`TrainerImplementation`'s functions."""
+
+
+def check_implementation(module: Any) -> TrainerImplementation:
+    """``module`` if it defines every function of :class:`TrainerImplementation`, else a
+    ``TypeError`` naming it and the missing ones."""
+    if not isinstance(module, TrainerImplementation):
+        missing = [name for name in IMPLEMENTATION_FUNCTIONS
+                   if not callable(getattr(module, name, None))]
+        raise TypeError(f"trainer module {getattr(module, '__name__', module)!r} does not define "
+                        f"{', '.join(missing)} (see cpgmlp.trainers.base.TrainerImplementation)")
+    return module
+
+
 @dataclass(frozen=True)
 class Trainer:
     """What the rest of the package knows of a trainer, without importing its libraries.
 
     :data:`cpgmlp.trainers.TRAINERS` lists one per trainer; the work is done by the functions
-    of its ``module``, imported on first use: ``train(spec, workdir, progress)`` (resuming
-    ``workdir``'s checkpoint), ``save_champion(champion,
-    path)``, ``load_policy(path, arch)`` (the saved champion as :func:`cpgmlp.rollout.rollout`
-    takes it) and ``replay(path, arch, model)`` (its episode on the trainer's own engine).
+    of its ``module``, imported on first use and checked against
+    :class:`TrainerImplementation`.
 
     Attributes:
         name: the trainer's name in conditions and run folders (``cma``, ``ppo``).
@@ -125,7 +156,7 @@ class Trainer:
         memory_mb: a generous estimate of a training job's memory.
         threaded: whether more threads make one run faster.
         options: the :class:`RunSpec` fields beyond the common ones that it reads.
-        module: the module holding its functions.
+        module: the module holding its :class:`TrainerImplementation` functions.
     """
 
     name: str
@@ -145,9 +176,10 @@ class Trainer:
     module: str
 
     @property
-    def implementation(self) -> ModuleType:
-        """The trainer's module (imported on first use)."""
-        return importlib.import_module(self.module)
+    def implementation(self) -> TrainerImplementation:
+        """The trainer's module (imported on first use); ``TypeError`` if it lacks a function of
+        :class:`TrainerImplementation`."""
+        return check_implementation(importlib.import_module(self.module))
 
     def train(self, spec: RunSpec, workdir: Path, progress: bool = False) -> TrainingResult:
         """Train ``spec`` in ``workdir`` (resuming its checkpoint), after checking its budget,

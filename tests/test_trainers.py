@@ -1,0 +1,45 @@
+"""The trainer registry and the interface its modules implement."""
+
+import dataclasses
+import sys
+import types
+
+import pytest
+
+from cpgmlp import trainers
+from cpgmlp.trainers.base import (
+    IMPLEMENTATION_FUNCTIONS,
+    TrainerImplementation,
+    check_implementation,
+)
+
+
+def test_the_interface_declares_the_four_functions():
+    assert IMPLEMENTATION_FUNCTIONS == ("train", "save_champion", "load_policy", "replay")
+
+
+@pytest.mark.parametrize("name", trainers.TRAINERS)
+def test_every_registered_module_implements_the_interface(name):
+    implementation = trainers.get(name).implementation
+    assert isinstance(implementation, TrainerImplementation)
+    assert implementation.__name__ == trainers.get(name).module
+
+
+def test_a_module_missing_functions_is_refused_naming_them(monkeypatch, tmp_path):
+    module = types.ModuleType("cpgmlp_half_a_trainer")
+    module.train = lambda spec, workdir, progress=False: None
+    module.save_champion = lambda champion, path: None
+    monkeypatch.setitem(sys.modules, module.__name__, module)
+    trainer = dataclasses.replace(trainers.CMA, module=module.__name__)
+    with pytest.raises(TypeError, match=r"'cpgmlp_half_a_trainer' does not define "
+                                        r"load_policy, replay \("):
+        trainer.champion_policy(tmp_path, "cpg-4")
+
+
+def test_a_non_callable_attribute_is_not_a_function():
+    module = types.ModuleType("cpgmlp_not_callable")
+    for name in IMPLEMENTATION_FUNCTIONS:
+        setattr(module, name, print)
+    module.replay = None
+    with pytest.raises(TypeError, match=r"does not define replay \("):
+        check_implementation(module)
