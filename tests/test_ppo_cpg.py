@@ -145,7 +145,7 @@ def test_one_update_changes_the_genome(run_folder):
 
 def test_a_killed_and_resumed_run_is_identical_to_an_uninterrupted_one(run_folder, tmp_path,
                                                                        interrupt):
-    interrupt.after_first_checkpoint(ppo_cpg._CurveCheckpoint)
+    interrupt.after_first_checkpoint(ppo._CurveCheckpoint)
     with pytest.raises(KeyboardInterrupt):
         ppo_cpg.train(make_spec(), tmp_path)
     interrupt.off()

@@ -112,6 +112,15 @@ def deterministic_policy(model: PPO, arch: str) -> Controller:
     return _mlp(arch).policy(actor_genome(model, arch))
 
 
+Play = Callable[[PPO, str, SpiderSim], EpisodeRecord]
+"""Plays the evaluation episode of a model of an architecture on a simulation."""
+
+
+def deterministic_episode(model: PPO, arch: str, sim: SpiderSim) -> EpisodeRecord:
+    """The episode of ``model``'s :func:`deterministic_policy` on ``sim``."""
+    return rollout(deterministic_policy(model, arch), sim)
+
+
 def load_champion(path: Path | str) -> PPO:
     """The PPO model saved at ``path`` (a ``model.zip``), on the CPU, without environments."""
     path = Path(path)
@@ -149,11 +158,13 @@ def _identity(spec: RunSpec) -> dict[str, Any]:
 
 
 class _CurveCheckpoint(BaseCallback):
-    """Evaluates, records and checkpoints at each pending tenth of the budget."""
+    """Evaluates (with ``play``), records and checkpoints at each pending tenth of the budget."""
 
-    def __init__(self, spec: RunSpec, workdir: Path, curve: list[dict[str, float]]) -> None:
+    def __init__(self, spec: RunSpec, workdir: Path, curve: list[dict[str, float]],
+                 play: Play) -> None:
         super().__init__()
         self.spec = spec
+        self.play = play
         self.workdir = workdir
         self.curve = curve
         self.sim = SpiderSim(servo=spec.servo)
@@ -164,8 +175,8 @@ class _CurveCheckpoint(BaseCallback):
         return True
 
     def episode(self) -> EpisodeRecord:
-        """The episode of the current policy's deterministic controller on ``self.sim``."""
-        return rollout(deterministic_policy(self.model, self.spec.arch), self.sim)
+        """The evaluation episode of the current policy on ``self.sim``."""
+        return self.play(self.model, self.spec.arch, self.sim)
 
     def _on_rollout_start(self) -> None:
         self._record_if_due()
@@ -255,11 +266,11 @@ def _resume(spec: RunSpec, workdir: Path) -> tuple[PPO, list[dict[str, float]]] 
 
 def train(spec: RunSpec, workdir: Path, progress: bool = False, *,
           make: Callable[[RunSpec], PPO] = make_model,
-          recorder_class: type[_CurveCheckpoint] = _CurveCheckpoint) -> TrainingResult:
+          play: Play = deterministic_episode) -> TrainingResult:
     """Train PPO for ``spec.budget`` timesteps, resuming ``workdir``'s checkpoint of ``spec``.
 
-    ``make`` builds a fresh model and ``recorder_class`` evaluates its curve and final episode
-    (another policy's trainer, :mod:`cpgmlp.trainers.ppo_cpg`, passes its own).
+    ``make`` builds a fresh model; ``play`` plays its evaluation episode, at each curve point
+    and at the end (:mod:`cpgmlp.trainers.ppo_cpg` passes its own, the open-loop CPG of θ).
 
     The champion is the final model; ``used`` is its timesteps, the budget rounded up to whole
     rollouts (8 x 256 = 2048 timesteps). Torch runs on one thread: the networks are tiny
@@ -272,7 +283,7 @@ def train(spec: RunSpec, workdir: Path, progress: bool = False, *,
     resumed = _resume(spec, workdir)
     model, curve = resumed if resumed is not None else (make(spec), [])
     start = model.num_timesteps
-    recorder = recorder_class(spec, workdir, curve)
+    recorder = _CurveCheckpoint(spec, workdir, curve, play)
     callbacks: list[BaseCallback] = [recorder]
     if progress:
         callbacks.append(_ProgressBar(evaluation_points(spec.budget)[-1]))

@@ -5,8 +5,9 @@ The actor is the CPG of the genome θ with a Gaussian head (:mod:`cpgmlp.trainer
 everything else is the PPO trainer of :mod:`cpgmlp.trainers.ppo`: its hyperparameters, 8
 environments (each ``SpiderEnv`` in :class:`StepObservation` in SB3's ``Monitor``), learning-curve
 points, checkpoints and bit-identical resume. The deterministic policy is the open-loop CPG of θ,
-so the curve, the final episode and :func:`replay` run θ through ``controllers.CPG`` on the CMA-ES
-batch engine, and the champion ``champion.npy`` replays exactly as a CMA/CPG one.
+so the curve, the final episode (:func:`genome_episode`) and :func:`replay` run θ through
+``controllers.CPG`` on the CMA-ES batch engine, and the champion ``champion.npy`` replays exactly
+as a CMA/CPG one.
 """
 
 from __future__ import annotations
@@ -23,14 +24,15 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 from cpgmlp.controllers import architecture
 from cpgmlp.env import SpiderEnv
 from cpgmlp.episode import EpisodeRecord
+from cpgmlp.physics import SpiderSim
 from cpgmlp.trainers import cma, ppo
 from cpgmlp.trainers.base import RunSpec, TrainingResult
 from cpgmlp.trainers.cma import load_policy, replay, save_champion
 from cpgmlp.trainers.ppo_cpg_policy import CPGPolicy, StepObservation, policy_kwargs
 from cpgmlp.trainers.ppo_policy import HYPERPARAMETERS
 
-__all__ = ["champion_genome", "load_policy", "make_env", "make_model", "replay", "save_champion",
-           "train"]
+__all__ = ["champion_genome", "genome_episode", "load_policy", "make_env", "make_model", "replay",
+           "save_champion", "train"]
 
 
 def make_env(spec: RunSpec) -> DummyVecEnv:
@@ -62,17 +64,14 @@ def champion_genome(model: PPO) -> np.ndarray:
     return model.policy.genome()
 
 
-class _CurveCheckpoint(ppo._CurveCheckpoint):
-    """PPO's curve and checkpoints, evaluating θ as CMA-ES evaluates a CPG genome."""
-
-    def episode(self) -> EpisodeRecord:
-        """The episode of the open-loop CPG of the current θ, on the batch engine."""
-        genome = champion_genome(self.model)
-        return cma.evaluate_genomes(architecture(self.spec.arch), genome, self.sim.model)[0]
+def genome_episode(model: PPO, arch: str, sim: SpiderSim) -> EpisodeRecord:
+    """The episode of the open-loop CPG of ``model``'s θ, on the batch engine CMA-ES evaluates
+    a CPG genome with (``sim``'s model)."""
+    return cma.evaluate_genomes(architecture(arch), champion_genome(model), sim.model)[0]
 
 
 def train(spec: RunSpec, workdir: Path, progress: bool = False) -> TrainingResult:
     """Train the PPO/CPG policy of ``spec`` as :func:`cpgmlp.trainers.ppo.train` trains PPO,
     resuming ``workdir``'s checkpoint; the champion is the final genome θ."""
-    result = ppo.train(spec, workdir, progress, make=make_model, recorder_class=_CurveCheckpoint)
+    result = ppo.train(spec, workdir, progress, make=make_model, play=genome_episode)
     return dataclasses.replace(result, champion=champion_genome(result.champion))
