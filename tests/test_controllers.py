@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 
@@ -308,6 +309,47 @@ def test_mlp_policy_and_layers_give_the_same_action() -> None:
     expected = mlp.act(genome, obs)
     np.testing.assert_array_equal(mlp.policy(genome)(obs), expected)
     np.testing.assert_array_equal(mlp.act(mlp.layers(genome), obs), expected)
+
+
+def test_each_controller_runs_as_rollout_takes_it() -> None:
+    cpg, mlp = CPG(2), MLP(1, 3)
+    rng = np.random.default_rng(3)
+    cpg_genomes = rng.normal(size=(4, cpg.num_params))
+    mlp_genomes = rng.normal(size=(4, mlp.num_params))
+    obs = rng.uniform(-1, 1, size=(4, 8))
+    np.testing.assert_array_equal(cpg.policy(cpg_genomes[0]), cpg.actions(cpg_genomes[0]))
+    np.testing.assert_array_equal(cpg.population_policy(cpg_genomes),
+                                  cpg.actions_batch(cpg_genomes))
+    np.testing.assert_array_equal(mlp.population_policy(mlp_genomes)(obs),
+                                  mlp.act_batch(mlp.layers_batch(mlp_genomes), obs))
+
+
+# ------------------------------------------------------------------------------------ descriptions
+
+
+@pytest.mark.parametrize(("arch", "kind", "neighbourhood", "depth", "width", "label"), [
+    ("cpg-4", "cpg", 4, None, None, "c4"),
+    ("mlp-0-0", "mlp", None, 0, 0, "m0_0"),
+    ("mlp-2-8", "mlp", None, 2, 8, "m2_8"),
+])
+def test_both_controllers_describe_themselves_with_the_same_attributes(
+        arch: str, kind: str, neighbourhood: int | None, depth: int | None, width: int | None,
+        label: str) -> None:
+    controller = architecture(arch)
+    assert (controller.kind, controller.neighbourhood, controller.depth, controller.width,
+            controller.label) == (kind, neighbourhood, depth, width, label)
+
+
+def test_the_descriptions_are_not_fields() -> None:
+    assert [field.name for field in dataclasses.fields(CPG(0))] == ["neighbourhood"]
+    assert [field.name for field in dataclasses.fields(MLP(1, 2))] == ["depth", "width"]
+    assert repr(CPG(0)) == "CPG(neighbourhood=0)" and MLP(1, 2) == MLP(1, 2)
+
+
+def test_sort_key_puts_cpgs_first_then_mlps_by_depth_and_width() -> None:
+    archs = ["mlp-2-1", "mlp-1-16", "cpg-6", "mlp-0-0", "mlp-1-2", "cpg-0"]
+    ordered = sorted(archs, key=lambda arch: architecture(arch).sort_key)
+    assert ordered == ["cpg-0", "cpg-6", "mlp-0-0", "mlp-1-2", "mlp-1-16", "mlp-2-1"]
 
 
 # ------------------------------------------------------------------------------------------- PPO

@@ -4,7 +4,9 @@ in ``cpgmlp.trainers.ppo_policy``).
 A controller maps a flat float64 genome (what CMA-ES optimises) to behaviour. :class:`CPG` is open
 loop: a genome gives a fixed ``(steps, 8)`` action sequence. :class:`MLP` is closed loop: a genome
 gives a policy from observation to action. Both have batched forms over a population that equal the
-per-genome results bit for bit. :func:`architecture` parses names such as ``cpg-4`` and ``mlp-2-8``.
+per-genome results bit for bit, and the same descriptive attributes (``kind``, ``neighbourhood``,
+``depth``, ``width``, None where they do not apply; ``label``, ``sort_key``), so that callers need
+not ask which one they hold. :func:`architecture` parses names such as ``cpg-4`` and ``mlp-2-8``.
 """
 
 from __future__ import annotations
@@ -15,7 +17,7 @@ import math
 import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -29,6 +31,8 @@ DEPTHS = (0, 1, 2)
 Layers = list[tuple[np.ndarray, np.ndarray]]
 """An MLP's ``(W, b)`` per layer, ``W`` of shape ``(out, in)`` (with a leading population axis
 when stacked)."""
+Policy = Callable[[np.ndarray], np.ndarray]
+"""A closed-loop controller: observation(s) to action(s), as :mod:`cpgmlp.rollout` calls it."""
 
 _CPG_START = (math.sqrt(2) / 2, -math.sqrt(2) / 2)
 _ARCH_FORMS = "cpg-<k> with k in 0, 2, 4, 6; mlp-0-0; mlp-<d>-<w> with d in 1, 2 and w >= 1"
@@ -70,6 +74,12 @@ class CPG:
     """
 
     neighbourhood: int
+    kind: ClassVar[str] = "cpg"
+    """The controller family, as :attr:`cpgmlp.trainers.base.Trainer.kinds` names it."""
+    depth: ClassVar[None] = None
+    """Not applicable: a CPG has no layers."""
+    width: ClassVar[None] = None
+    """Not applicable: a CPG has no layers."""
 
     def __post_init__(self) -> None:
         if not _is_int(self.neighbourhood) or self.neighbourhood not in NEIGHBOURHOODS:
@@ -82,6 +92,16 @@ class CPG:
     def name(self) -> str:
         """Architecture name, e.g. ``cpg-4``."""
         return f"cpg-{self.neighbourhood}"
+
+    @property
+    def label(self) -> str:
+        """The paper's label, e.g. ``c4``."""
+        return f"c{self.neighbourhood}"
+
+    @property
+    def sort_key(self) -> tuple[int, int, int]:
+        """Table 1's order: CPGs first, by neighbourhood."""
+        return (0, self.neighbourhood, 0)
 
     @property
     def pairs(self) -> list[tuple[int, int]]:
@@ -116,6 +136,15 @@ class CPG:
     ) -> np.ndarray:
         """The open-loop action sequence ``(steps, 8)`` of ``genome``."""
         return self.actions_batch(_as_genome(genome, self.num_params)[None], steps)[0]
+
+    def policy(self, genome: np.ndarray | Sequence[float]) -> np.ndarray:
+        """What :func:`cpgmlp.rollout.rollout` runs for ``genome``: its :meth:`actions`."""
+        return self.actions(genome)
+
+    def population_policy(self, genomes: np.ndarray) -> np.ndarray:
+        """What :func:`cpgmlp.rollout.rollout_many` runs for ``genomes``: their
+        :meth:`actions_batch`."""
+        return self.actions_batch(genomes)
 
     def actions_batch(self, genomes: np.ndarray, steps: int = EPISODE_STEPS) -> np.ndarray:
         """Action sequences ``(P, steps, 8)`` of a population of genomes ``(P, num_params)``.
@@ -191,6 +220,10 @@ class MLP:
 
     depth: int
     width: int
+    kind: ClassVar[str] = "mlp"
+    """The controller family, as :attr:`cpgmlp.trainers.base.Trainer.kinds` names it."""
+    neighbourhood: ClassVar[None] = None
+    """Not applicable: an MLP has no neighbourhood range."""
 
     def __post_init__(self) -> None:
         check_mlp_shape(self.depth, self.width)
@@ -199,6 +232,16 @@ class MLP:
     def name(self) -> str:
         """Architecture name, e.g. ``mlp-2-8`` (``mlp-0-0`` for the perceptron)."""
         return f"mlp-{self.depth}-{self.width}"
+
+    @property
+    def label(self) -> str:
+        """The paper's label, e.g. ``m2_8`` (``m0_0`` for the perceptron)."""
+        return f"m{self.depth}_{self.width}"
+
+    @property
+    def sort_key(self) -> tuple[int, int, int]:
+        """Table 1's order: MLPs after the CPGs, by depth, then width."""
+        return (1, self.depth, self.width)
 
     @property
     def sizes(self) -> tuple[int, ...]:
@@ -260,10 +303,15 @@ class MLP:
                 signal = np.tanh(signal)
         return np.clip(signal, -1.0, 1.0)
 
-    def policy(self, genome: np.ndarray | Sequence[float]) -> Callable[[np.ndarray], np.ndarray]:
+    def policy(self, genome: np.ndarray | Sequence[float]) -> Policy:
         """A controller ``obs -> action`` for :func:`cpgmlp.rollout.rollout` (unpacked once)."""
         layers = self.layers(genome)
         return functools.partial(self.act, layers)
+
+    def population_policy(self, genomes: np.ndarray) -> Policy:
+        """A population controller ``obs (P, 8) -> actions (P, 8)`` of ``genomes`` for
+        :func:`cpgmlp.rollout.rollout_many` (unpacked once)."""
+        return functools.partial(self.act_batch, self.layers_batch(genomes))
 
 
 def _is_int(value: Any) -> bool:

@@ -47,11 +47,7 @@ def evaluate_genomes(
 ) -> list[EpisodeRecord]:
     """One episode per genome (rows of ``genomes``), stepped as one batch."""
     genomes = np.atleast_2d(np.asarray(genomes, dtype=float))
-    if isinstance(controller, CPG):
-        return rollout_many(controller.actions_batch(genomes), model=model, workers=workers,
-                            contact=contact)
-    layers = controller.layers_batch(genomes)
-    return rollout_many(lambda obs: controller.act_batch(layers, obs), len(genomes), model=model,
+    return rollout_many(controller.population_policy(genomes), len(genomes), model=model,
                         workers=workers, contact=contact)
 
 
@@ -158,10 +154,7 @@ def train(spec: RunSpec, workdir: Path, progress: bool = False,
 def genome_policy(arch: str, genome: np.ndarray) -> np.ndarray | Controller:
     """One genome as :func:`cpgmlp.rollout.rollout` runs it: a CPG's open-loop action sequence,
     an MLP's closed-loop controller."""
-    controller = architecture(arch)
-    if isinstance(controller, CPG):
-        return controller.actions(genome)
-    return controller.policy(genome)
+    return architecture(arch).policy(genome)
 
 
 def save_champion(genome: np.ndarray, path: Path) -> None:
