@@ -43,3 +43,18 @@ def test_a_non_callable_attribute_is_not_a_function():
     module.replay = None
     with pytest.raises(TypeError, match=r"does not define replay \("):
         check_implementation(module)
+
+
+@pytest.mark.parametrize(("trainer", "arch", "message"), [
+    (trainers.PPO, "cpg-4", "PPO trains MLPs only, not the architecture 'cpg-4'"),
+    (trainers.PPOCPG, "mlp-0-0", "PPO trains CPGs only, not the architecture 'mlp-0-0'"),
+])
+def test_a_trainer_refuses_a_controller_of_another_kind(trainer, arch, message):
+    with pytest.raises(ValueError, match=message):
+        trainer.controller(arch)
+
+
+def test_a_trainer_gives_the_controllers_it_trains():
+    assert trainers.CMA.controller("cpg-4").kind == "cpg"
+    assert trainers.CMA.controller("mlp-2-8").kind == "mlp"
+    assert trainers.CMA.trains == "CPGs and MLPs"

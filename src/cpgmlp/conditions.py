@@ -31,10 +31,7 @@ _CONDITION_FORMS = "cma-cpg-<k>, cma-mlp-<d>-<w>, ppo-mlp-<d>-<w>, ppocpg-cpg-<k
 
 def paper_label(arch: str) -> str:
     """The paper's label of an architecture: ``c4``, ``m0_0``, ``m1_8``, ``m2_16``."""
-    controller = architecture(arch)
-    if isinstance(controller, CPG):
-        return f"c{controller.neighbourhood}"
-    return f"m{controller.depth}_{controller.width}"
+    return architecture(arch).label
 
 
 @dataclass(frozen=True)
@@ -55,12 +52,11 @@ class Condition:
             controller = architecture(self.arch)
         except ValueError as error:
             raise ValueError(f"condition {name!r}: {error}") from None
-        kind = "cpg" if isinstance(controller, CPG) else "mlp"
         trainer = trainers.get(self.trainer)
-        if kind not in trainer.kinds:
+        if controller.kind not in trainer.kinds:
             raise ValueError(
-                f"{trainer.label} trains {' and '.join(k.upper() + 's' for k in trainer.kinds)} "
-                f"only, so {name!r} is not a condition; valid forms: {_CONDITION_FORMS}"
+                f"{trainer.label} trains {trainer.trains} only, so {name!r} is not a condition; "
+                f"valid forms: {_CONDITION_FORMS}"
             )
 
     @property
@@ -76,25 +72,22 @@ class Condition:
     @property
     def kind(self) -> str:
         """``cpg`` or ``mlp``."""
-        return "cpg" if isinstance(self.controller, CPG) else "mlp"
+        return self.controller.kind
 
     @property
     def depth(self) -> int | None:
         """MLP depth (0 for the perceptron), None for a CPG."""
-        controller = self.controller
-        return controller.depth if isinstance(controller, MLP) else None
+        return self.controller.depth
 
     @property
     def width(self) -> int | None:
         """MLP width (0 for the perceptron), None for a CPG."""
-        controller = self.controller
-        return controller.width if isinstance(controller, MLP) else None
+        return self.controller.width
 
     @property
     def neighbourhood(self) -> int | None:
         """CPG neighbourhood range k, None for an MLP."""
-        controller = self.controller
-        return controller.neighbourhood if isinstance(controller, CPG) else None
+        return self.controller.neighbourhood
 
     @property
     def group(self) -> str:
@@ -216,29 +209,21 @@ def _table1_rows(beyond: bool = False) -> list[dict[str, Any]]:
     archs = dict.fromkeys(c.arch for c in conditions)
     extra = dict.fromkeys(c.trainer for c in BEYOND_PAPER) if beyond else {}
     rows = []
-    for arch in sorted(archs, key=_table1_order):
+    for arch in sorted(archs, key=lambda name: architecture(name).sort_key):
         controller = architecture(arch)
-        is_cpg = isinstance(controller, CPG)
         rows.append(
             {
-                "name": paper_label(arch),
-                "family": "CPG" if is_cpg else "MLP",
-                "N": controller.neighbourhood if is_cpg else None,
-                "d": None if is_cpg else controller.depth,
-                "w": None if is_cpg or controller.depth == 0 else controller.width,
+                "name": controller.label,
+                "family": controller.kind.upper(),
+                "N": controller.neighbourhood,
+                "d": controller.depth,
+                "w": controller.width or None,  # None for a CPG and for the perceptron (0)
                 "CMA-ES": trained.get(("cma", arch)),
                 "PPO": trained.get(("ppo", arch)),
                 **{beyond_column(name): trained.get((name, arch)) for name in extra},
             }
         )
     return rows
-
-
-def _table1_order(arch: str) -> tuple[int, int, int]:
-    controller = architecture(arch)
-    if isinstance(controller, CPG):
-        return (0, controller.neighbourhood, 0)
-    return (1, controller.depth, controller.width)
 
 
 def table1(beyond: bool = False) -> pandas.DataFrame:

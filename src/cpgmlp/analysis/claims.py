@@ -37,6 +37,7 @@ from cpgmlp.analysis.labels import GROUPS, arch_key, paper_label
 from cpgmlp.analysis.paper import paper_numbers
 from cpgmlp.analysis.significance import group_tests
 from cpgmlp.analysis.uncertainty import interval, probability_of_improvement
+from cpgmlp.controllers import architecture
 
 ALPHA = 0.05
 """Level of every claim that states none."""
@@ -562,7 +563,7 @@ def pca_area(ev: Evidence) -> Finding:
 
 
 def _is_cpg(sizes: set[int]) -> Callable[[str], bool]:
-    return lambda arch: arch_key(arch)[0] == 0 and arch_key(arch)[1] in sizes
+    return lambda arch: architecture(arch).neighbourhood in sizes
 
 
 CLAIMS: tuple[Claim, ...] = (

@@ -33,6 +33,7 @@ from cpgmlp.analysis.labels import (
     arch_key,
     paper_label,
 )
+from cpgmlp.controllers import architecture
 from cpgmlp.rewards import REWARDS
 from cpgmlp.trainers import get as get_trainer
 
@@ -86,7 +87,7 @@ def _title(group: str) -> str:
 
 def _depth(arch: str) -> int | None:
     """An MLP's number of hidden layers, None for a CPG."""
-    return None if arch.startswith("cpg") else arch_key(arch)[1]
+    return architecture(arch).depth
 
 
 def series_label(group: str, arch: str) -> str:
@@ -100,9 +101,10 @@ def series_label(group: str, arch: str) -> str:
 def _series_colour(group: str, arch: str) -> tuple[float, float, float]:
     """The group's colour, darker for perceptrons and lighter for two hidden layers."""
     base = to_rgb(GROUP_COLOURS[group])
-    if arch.startswith("cpg"):
+    depth = _depth(arch)
+    if depth is None:
         return base
-    shade = {0: -0.35, 1: 0.0, 2: 0.35}[_depth(arch)]
+    shade = {0: -0.35, 1: 0.0, 2: 0.35}[depth]
     target = (0.0, 0.0, 0.0) if shade < 0 else (1.0, 1.0, 1.0)
     return tuple(c + abs(shade) * (t - c) for c, t in zip(base, target, strict=True))
 

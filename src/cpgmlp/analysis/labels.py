@@ -12,7 +12,7 @@ import re
 import pandas as pd
 
 from cpgmlp.conditions import BEYOND_PAPER, paper_label
-from cpgmlp.controllers import CPG, architecture
+from cpgmlp.controllers import architecture
 
 GROUPS = ("CMA/CPG", "CMA/MLP", "PPO/MLP")
 """The three trainer/controller groups, in the paper's order."""
@@ -36,10 +36,7 @@ REWARD_SUFFIX = {"speed": "s", "gym": "g", "kernels": "k"}
 
 def arch_key(arch: str) -> tuple[int, int, int]:
     """Sort key of an architecture: CPGs by neighbourhood, then MLPs by depth and width."""
-    controller = architecture(arch)
-    if isinstance(controller, CPG):
-        return (0, controller.neighbourhood, 0)
-    return (1, controller.depth, controller.width)
+    return architecture(arch).sort_key
 
 
 def latex_label(arch: str) -> str:

@@ -13,6 +13,7 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
+from cpgmlp.controllers import CPG, MLP, architecture
 from cpgmlp.episode import EpisodeRecord
 from cpgmlp.quirks import QuirkSet
 from cpgmlp.robot import servo_set
@@ -191,6 +192,19 @@ class Trainer:
         implementation = self.implementation
         seed_everything(spec.seed)
         return implementation.train(spec, workdir, progress=progress)
+
+    @property
+    def trains(self) -> str:
+        """Its controller kinds as a message names them: ``CPGs and MLPs``."""
+        return " and ".join(f"{kind.upper()}s" for kind in self.kinds)
+
+    def controller(self, arch: str) -> CPG | MLP:
+        """The controller of ``arch``; ``ValueError`` unless its kind is one of :attr:`kinds`."""
+        controller = architecture(arch)
+        if controller.kind not in self.kinds:
+            raise ValueError(f"{self.label} trains {self.trains} only, not the architecture "
+                             f"{arch!r}")
+        return controller
 
     def check_budget(self, budget: Any, arch: str) -> int:
         """``budget`` if it is at least the minimum for ``arch``, else a ``ValueError``."""

@@ -28,7 +28,7 @@ import random
 from collections.abc import Callable
 from dataclasses import asdict
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 import torch
@@ -38,8 +38,9 @@ from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv
 from tqdm import tqdm
 
+from cpgmlp import trainers
 from cpgmlp.atomic import write_atomic, write_bytes_atomic
-from cpgmlp.controllers import MLP, architecture
+from cpgmlp.controllers import MLP
 from cpgmlp.env import SpiderEnv
 from cpgmlp.episode import EpisodeRecord
 from cpgmlp.physics import SpiderSim
@@ -98,10 +99,8 @@ def actor_genome(model: PPO, arch: str) -> np.ndarray:
 
 
 def _mlp(arch: str) -> MLP:
-    controller = architecture(arch)
-    if not isinstance(controller, MLP):
-        raise ValueError(f"PPO trains MLP policies, not the architecture {arch!r}")
-    return controller
+    """The MLP ``arch``; ``ValueError`` if it is another kind (PPO's ``kinds`` are MLPs only)."""
+    return cast(MLP, trainers.PPO.controller(arch))
 
 
 def deterministic_policy(model: PPO, arch: str) -> Controller:

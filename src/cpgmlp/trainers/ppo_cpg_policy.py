@@ -18,7 +18,8 @@ import numpy as np
 import torch
 from stable_baselines3.common.policies import ActorCriticPolicy
 
-from cpgmlp.controllers import CPG, architecture
+from cpgmlp import trainers
+from cpgmlp.controllers import CPG
 from cpgmlp.episode import CONTROL_PERIOD, EPISODE_STEPS, NUM_HINGES
 
 X0 = 0.5
@@ -149,11 +150,8 @@ class CPGPolicy(ActorCriticPolicy):
 def policy_kwargs(arch: str) -> dict[str, Any]:
     """``policy_kwargs`` of :class:`CPGPolicy` for ``cpg-<k>``: tanh, orthogonal init (the
     critic), log-std 0, as the paper's PPO (docs/methods.md §4.3)."""
-    controller = architecture(arch)
-    if not isinstance(controller, CPG):
-        raise ValueError(f"PPO/CPG trains CPG policies, not the architecture {arch!r}")
     return {
-        "neighbourhood": controller.neighbourhood,
+        "neighbourhood": trainers.PPOCPG.controller(arch).neighbourhood,
         "net_arch": {"pi": [], "vf": []},
         "activation_fn": torch.nn.Tanh,
         "ortho_init": True,
