@@ -19,6 +19,7 @@ from cpgmlp.rewards import (
     check_reward,
     episodic,
     episodic_all,
+    needs_contact,
     rest_reward,
     step_rewards,
     step_terms,
@@ -439,6 +440,10 @@ def test_check_reward():
         check_reward("walk")
 
 
+def test_only_the_gym_reward_needs_the_contact_term():
+    assert [reward for reward in REWARDS if needs_contact(reward)] == ["gym"]
+
+
 def test_check_quirks():
     assert check_quirks(iter(["reward-lag"])) == ("reward-lag",)
     assert check_quirks(QUIRKS) == QUIRKS
@@ -455,6 +460,7 @@ def test_check_quirks():
         lambda: step_rewards("Speed", make_record(2)),
         lambda: episodic("Speed", make_record(2)),
         lambda: rest_reward("Speed", np.zeros(3)),
+        lambda: needs_contact("Speed"),
         lambda: StepRewardQuirks("Speed"),
     ],
 )

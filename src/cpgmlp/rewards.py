@@ -73,6 +73,11 @@ def check_reward(name: str) -> str:
     return name
 
 
+def needs_contact(reward: str) -> bool:
+    """Whether ``reward`` reads the episode's contact term F (only R_g does)."""
+    return check_reward(reward) == "gym"
+
+
 def _velocities(record: EpisodeRecord) -> np.ndarray:
     """``(n, 3)`` core velocities of steps 1..n."""
     pos = np.asarray(record.core_pos, dtype=np.float64)

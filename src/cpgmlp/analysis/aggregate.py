@@ -85,7 +85,7 @@ def run_row(out: Path, expected: Mapping[str, Any] | None = None,
             "condition": condition.name, "group": condition.group,
             "subgroup": condition.subgroup, "seed": int(record["seed"]),
             "params": int(record["params"]), **{k: float(record["metrics"][k])
-                                                 for k in ("speed", "gym", "kernels")},
+                                                 for k in REWARDS},
             "wall_time_s": float(record["wall_time_s"]), "quirk_set": record["quirk_set"],
             "servo": recorded_servo(record).name, "flags": physics_flags(record),
             "fitted": is_within(out, identification_root), "run": str(out),

@@ -38,6 +38,7 @@ from cpgmlp.analysis.paper import paper_numbers
 from cpgmlp.analysis.significance import group_tests
 from cpgmlp.analysis.uncertainty import interval, probability_of_improvement
 from cpgmlp.controllers import architecture
+from cpgmlp.rewards import REWARDS
 
 ALPHA = 0.05
 """Level of every claim that states none."""
@@ -583,7 +584,7 @@ CLAIMS: tuple[Claim, ...] = (
           "CMA/MLP, p < 0.05", ordered("I_k", [(PPO_MLP, CPG, 0.001), (PPO_MLP, CMA_MLP, 0.05)])),
     *(Claim(f"cpg-bigger-better-{reward}", "§4.1, Figure 4", "CPGs generally benefit from "
             f"having more parameters ({reward}; Spearman over runs of neighbourhood)",
-            trend(CPG, reward, "neighbourhood", +1)) for reward in ("speed", "gym", "kernels")),
+            trend(CPG, reward, "neighbourhood", +1)) for reward in REWARDS),
     Claim("cpg-fully-connected", "§4.1", "CPGs, with the exception of R_g, should be used in a "
           "fully connected setting (c6 champion of R_s and R_k)",
           champion_in(["R_s", "R_k"], [CPG], _is_cpg({6}), ["cpg-6"], "c6")),

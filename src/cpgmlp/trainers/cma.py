@@ -24,7 +24,7 @@ from tqdm.auto import tqdm
 from cpgmlp.atomic import write_bytes_atomic
 from cpgmlp.controllers import CPG, MLP, architecture
 from cpgmlp.episode import EpisodeRecord
-from cpgmlp.rewards import episodic
+from cpgmlp.rewards import episodic, needs_contact
 from cpgmlp.robot import build_model
 from cpgmlp.rollout import Controller, rollout_many
 from cpgmlp.trainers.base import RunSpec, TrainingResult
@@ -118,7 +118,7 @@ def train(spec: RunSpec, workdir: Path, progress: bool = False,
     while es.countevals < spec.budget and not es.stop():
         genomes = np.array(es.ask())
         records = evaluate_genomes(controller, genomes, model, spec.workers,
-                                   contact=spec.reward == "gym")
+                                   contact=needs_contact(spec.reward))
         fitness = np.array([episodic(spec.reward, record) for record in records])
         es.tell(list(genomes), list(-fitness))
         best = int(np.argmax(fitness))
