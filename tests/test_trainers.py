@@ -40,7 +40,7 @@ def test_a_non_callable_attribute_is_not_a_function():
     module = types.ModuleType("cpgmlp_not_callable")
     for name in IMPLEMENTATION_FUNCTIONS:
         setattr(module, name, print)
-    module.replay = None
+    module.replay = "not a function"
     with pytest.raises(TypeError, match=r"does not define replay \("):
         check_implementation(module)
 

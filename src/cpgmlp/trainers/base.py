@@ -125,9 +125,9 @@ IMPLEMENTATION_FUNCTIONS = tuple(name for name, value in vars(TrainerImplementat
 def check_implementation(module: Any) -> TrainerImplementation:
     """``module`` if it defines every function of :class:`TrainerImplementation`, else a
     ``TypeError`` naming it and the missing ones."""
-    if not isinstance(module, TrainerImplementation):
-        missing = [name for name in IMPLEMENTATION_FUNCTIONS
-                   if not callable(getattr(module, name, None))]
+    missing = [name for name in IMPLEMENTATION_FUNCTIONS
+               if not callable(getattr(module, name, None))]
+    if missing:
         raise TypeError(f"trainer module {getattr(module, '__name__', module)!r} does not define "
                         f"{', '.join(missing)} (see cpgmlp.trainers.base.TrainerImplementation)")
     return module
