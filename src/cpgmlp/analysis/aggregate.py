@@ -120,9 +120,9 @@ UNCHECKED = "unchecked"
 """The ``flags`` of a run whose summary has no physics checks."""
 
 
-def physics_flags(record: dict[str, Any]) -> str:
+def physics_flags(summary: dict[str, Any]) -> str:
     """The physics flags of a run's summary, joined by ``;`` ("" if none)."""
-    checks = record.get("physics_checks")
+    checks = summary.get("physics_checks")
     return UNCHECKED if checks is None else ";".join(checks["flags"])
 
 
