@@ -1,8 +1,14 @@
 """cpgmlp: CPG and MLP controllers for the spider45 modular robot, trained with CMA-ES and PPO."""
 
-import gymnasium
+from cpgmlp.dispatch import pin
 
-from cpgmlp.gl import select_backend
+# Before numpy's first import (gymnasium loads it): the same numpy and OpenBLAS kernels on every
+# x86-64 CPU with AVX2, for this process and its children (docs/methods.md §12).
+pin()
+
+import gymnasium  # noqa: E402
+
+from cpgmlp.gl import select_backend  # noqa: E402
 
 __version__ = "0.1.0"
 
