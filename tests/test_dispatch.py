@@ -64,7 +64,7 @@ def _train(tmp_path, name: str, **variables: str) -> dict:
 
 @pytest.fixture(scope="module")
 def pinned(tmp_path_factory):
-    if not AVX2_FMA <= dispatch.cpu_flags():
+    if not dispatch.cpu_flags() >= AVX2_FMA:
         pytest.skip("the OpenBLAS pin needs a CPU with AVX2 and FMA")
     return _train(tmp_path_factory.mktemp("pinned"), "run")
 

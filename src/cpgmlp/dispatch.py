@@ -41,7 +41,7 @@ def cpu_flags(cpuinfo: Path = Path("/proc/cpuinfo")) -> frozenset[str]:
 def pinned_variables(flags: frozenset[str]) -> dict[str, str]:
     """The variables the pin sets on a CPU with ``flags``."""
     variables = {NUMPY_FEATURES: NUMPY_DISABLED}
-    if _OPENBLAS_NEEDS <= flags:
+    if flags >= _OPENBLAS_NEEDS:
         variables[OPENBLAS_CORE] = OPENBLAS_PINNED
     return variables
 
