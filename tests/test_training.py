@@ -89,7 +89,7 @@ def test_finished_run_folder(finished_run):
     summary = json.loads((finished_run / run_folder.SUMMARY).read_text())
     for key in ("reward", "trainer", "arch", "depth", "width", "neighbourhood", "seed", "params",
                 "budget", "used", "stop_reason", "quirk_set", "quirks", "metrics",
-                "wall_time_s", "versions", "git_commit", "host", "command"):
+                "wall_time_s", "versions", "git_commit", "host", "dispatch", "command"):
         assert key in summary, key
     assert summary["versions"]["mujoco"] == "4.0.1"
     assert summary["used"] == 10 and summary["params"] == 8
@@ -260,3 +260,34 @@ def test_a_run_records_the_trainers_resolved_options(finished_run):
     assert options["popsize"] == summary["popsize"] and options["seed"] == summary["seed"]
     assert summary["used"] == run_folder.used(summary)
     assert run_folder.used({"budget_unit": "timesteps", "timesteps": 2048}) == 2048  # older records
+
+
+def test_one_training_per_run_folder_and_a_killed_holders_claim_is_taken_over(tmp_path):
+    import signal
+    import subprocess
+    import sys
+
+    out = tmp_path / "run"
+    train = [sys.executable, "-m", "cpgmlp.cli", "train", "--reward", "speed", "--trainer", "cma",
+             "--arch", "cpg-0", "--seed", "3", "--budget", "200", "--checkpoint-every", "2",
+             "--out", str(out)]
+    first = subprocess.Popen(train, start_new_session=True, stderr=subprocess.DEVNULL)
+    claim = run_folder.claim_file(out)
+    try:
+        deadline = time.monotonic() + 120
+        while not (claim.is_file() and claim.read_text().strip()
+                   and (run_folder.partial_dir(out) / "checkpoint.pkl").is_file()):
+            assert time.monotonic() < deadline and first.poll() is None, "no training under way"
+            time.sleep(0.1)
+        spec = training.make_spec("speed", "cma", "cpg-0", seed=3, budget=200,
+                                  checkpoint_every=2)
+        with pytest.raises(run_folder.RunClaimedError,
+                           match=rf"is being trained by process {first.pid} on "):
+            training.train_run(spec, out)
+        assert not out.exists() and run_folder.partial_dir(out).is_dir()
+    finally:
+        os.killpg(first.pid, signal.SIGKILL)
+        first.wait()
+    assert claim.is_file()  # a killed holder cannot remove it, but the kernel released it
+    finished = training.train_run(spec, out)
+    assert run_folder.read_summary(finished)["used"] == 200 and not claim.exists()

@@ -11,6 +11,8 @@ from typing import Any
 
 import numpy as np
 
+from cpgmlp import dispatch
+
 PACKAGES = ("cpgmlp", "numpy", "scipy", "mujoco", "gymnasium", "cma", "stable-baselines3", "torch")
 
 
@@ -77,5 +79,6 @@ def current(wall_time: float, attempts: int = 1, command: str | None = None) -> 
         "host": platform.node(),
         "cpu": cpu_model(),
         "blas": blas(),
+        "dispatch": dispatch.active(),
         "command": command or " ".join([Path(sys.argv[0]).name, *sys.argv[1:]]),
     }
