@@ -14,8 +14,16 @@ from cpgmlp import workflow as wf
 from cpgmlp.conditions import parse_condition
 from cpgmlp.controllers import ARCH_PATTERN
 from cpgmlp.trainers import TRAINERS
+from cpgmlp.workdir import recover_stale_locks, recovery_message
 
 min_version("9.0")
+
+# A workflow killed hard leaves Snakemake's locks behind: they are removed when no other workflow
+# runs in this directory (cpgmlp.workdir), so that the same command simply goes on. Only in a
+# main process (a cluster job's own snakemake takes no part).
+if workflow.is_main_process:
+    if stale := recover_stale_locks():
+        print(recovery_message(stale), file=sys.stderr)
 
 # A typo'd key, a bad reward, quirk set or servo set, or a seed < 1 fails here, naming it.
 # Once, in the main process: a job's own snakemake (a cluster job) gets the checked config,

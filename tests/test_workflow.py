@@ -504,3 +504,38 @@ def test_the_files_section_links_every_table_and_figure_file():
         assert f'href="tables/{name}.csv"' in files and f'href="tables/{name}.tex"' in files
     for name in artefacts.names("figure"):
         assert f'href="figures/{name}.png"' in files and f'href="figures/{name}.pdf"' in files
+
+
+def test_a_workflow_killed_hard_goes_on_with_the_same_command(tmp_path):
+    """SIGKILL of snakemake's whole process group while a run trains leaves Snakemake's locks;
+    the same command removes them in one line (no other workflow runs there) and finishes
+    every run with the metrics of an uninterrupted workflow's."""
+    killed, clean = tmp_path / "killed", tmp_path / "clean"
+    commands = {}
+    for folder in (killed, clean):
+        folder.mkdir()
+        config = tiny_config(folder, budgets={"cma": 200, "ppo": 2048})
+        commands[folder] = [SNAKEMAKE, "-s", str(ROOT / "Snakefile"), "--configfile",
+                            str(config), "--cores", "1", "runs"]
+    runs = killed / "data" / "runs" / "speed" / "cma-cpg-0"
+    with open(killed / "first.log", "w") as log:
+        process = subprocess.Popen(commands[killed], cwd=killed, stdout=log,
+                                   stderr=subprocess.STDOUT, start_new_session=True)
+        try:
+            wait_for(lambda: list(runs.glob("seed-?.partial/checkpoint.pkl")), 120,
+                     "a run in training with a checkpoint")
+        finally:
+            os.killpg(process.pid, signal.SIGKILL)
+            process.wait(60)
+    assert list((killed / ".snakemake" / "locks").glob("*.lock")), "the kill left no lock"
+    result = subprocess.run(commands[killed], cwd=killed, capture_output=True, text=True,
+                            check=False, timeout=300)
+    assert result.returncode == 0, result.stderr[-3000:]
+    (line,) = [line for line in result.stderr.splitlines() if line.startswith("cpgmlp: removed")]
+    assert "killed" in line and str(killed) in line
+    subprocess.run(commands[clean], cwd=clean, capture_output=True, check=True, timeout=300)
+    for seed in (1, 2):
+        summaries = [json.loads((folder / "data" / "runs" / "speed" / "cma-cpg-0" /
+                                 f"seed-{seed}" / "summary.json").read_text())
+                     for folder in (killed, clean)]
+        assert summaries[0]["metrics"] == summaries[1]["metrics"], seed

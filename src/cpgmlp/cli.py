@@ -216,6 +216,7 @@ def _calibration(args: argparse.Namespace) -> None:
 
 
 def _train(args: argparse.Namespace) -> None:
+    from cpgmlp.run_folder import RunClaimedError
     from cpgmlp.training import prepare_run, train_run
 
     with _bad_input():
@@ -223,7 +224,10 @@ def _train(args: argparse.Namespace) -> None:
                                 args.quirk_set, args.servo, args.out, workers=args.workers,
                                 checkpoint_every=args.checkpoint_every)
     progress = sys.stderr.isatty() if args.progress is None else args.progress
-    out = train_run(spec, out, progress=progress)
+    try:
+        out = train_run(spec, out, progress=progress)
+    except RunClaimedError as error:
+        raise UsageError(str(error)) from None
     print(f"finished {out}")
 
 

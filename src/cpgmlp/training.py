@@ -29,6 +29,7 @@ from cpgmlp.run_folder import (
     FINAL_EPISODE,
     SUMMARY,
     as_json,
+    claimed,
     ensure_not_finished,
     finish,
     is_json,
@@ -167,21 +168,25 @@ def train_run(spec: RunSpec, out: Path, progress: bool = False,
     ``command`` is what made the run, for its summary (default: this process's command line).
     The summary's wall time sums every attempt. A failure to write (read-only folder, full
     disk) raises ``OSError`` naming the folder; the run is then not published, and its
-    checkpoints stay for a later attempt.
+    checkpoints stay for a later attempt. One process trains a folder at a time
+    (:func:`~cpgmlp.run_folder.claimed`): a second one raises
+    :class:`~cpgmlp.run_folder.RunClaimedError` naming the first, and touches nothing.
     """
     out = Path(out)
     ensure_not_finished(out)
     trainer = trainers.get(spec.trainer)
     partial = partial_dir(out)
-    try:
-        partial.mkdir(parents=True, exist_ok=True)
-        with _timed_attempt(partial) as seconds:
-            result = trainer.train(spec, partial, progress=progress)
-        _write_results(spec, result, partial, seconds, command)
-    except OSError as error:
-        raise OSError(error.errno, f"cannot write the run folder {partial}: "
-                                   f"{error.strerror or error}") from error
-    return finish(partial, out)
+    with claimed(out):
+        ensure_not_finished(out)  # finished by the claim's previous holder
+        try:
+            partial.mkdir(parents=True, exist_ok=True)
+            with _timed_attempt(partial) as seconds:
+                result = trainer.train(spec, partial, progress=progress)
+            _write_results(spec, result, partial, seconds, command)
+        except OSError as error:
+            raise OSError(error.errno, f"cannot write the run folder {partial}: "
+                                       f"{error.strerror or error}") from error
+        return finish(partial, out)
 
 
 def _write_results(spec: RunSpec, result: TrainingResult, partial: Path, seconds: list[float],
