@@ -87,8 +87,6 @@ def check_report(report_root: str | Path) -> list[str]:
     return problems
 
 
-
-
 ERRATA = (
     "The z kernel's c is 2000, not .002 (with .002 it would be a constant).",
     "The gym control term penalises the change of action, not its magnitude, and both penalties "
@@ -120,8 +118,6 @@ def report_title(config: Mapping[str, Any]) -> str:
     if len(config["seeds"]) < len(PAPER_SEEDS):
         title += f", {len(config['seeds'])} of the paper's {len(PAPER_SEEDS)} seeds"
     return title
-
-
 
 
 FLAG_MARK = "†"

@@ -13,7 +13,6 @@ from cpgmlp.run_folder import CURVE
 CURVE_COLUMNS = ("reward", "trainer", "group", "condition", "seed", "spent", "value")
 
 
-
 def _trained_value(curve: pd.DataFrame, reward: str) -> pd.Series:
     """The trained reward's value in each curve row: the best so far where the trainer records
     a ``champion`` (CMA-ES and its variants), else the evaluation of the current policy (PPO)."""
