@@ -7,7 +7,7 @@ smoke: false
 quirk_set: paper
 # The servo setting of every group: the study's one robot, the servo identification's outcome
 # (docs/methods.md §11.4; `cpgmlp calibration` prints it).
-servo: kp5-kv0.5-arm0.1
+servo: kp5-kv0.5-arm0.002
 rewards: [speed, gym, kernels]
 # docs/methods.md §6: 35 conditions per reward.
 conditions:

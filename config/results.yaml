@@ -1,12 +1,12 @@
 # results: the report on the committed runs at the paper's budget (results/), training nothing.
 # Validated by config/schema.yaml (every key required but train and calibration_root).
 name: results
-description: "The committed runs at the paper's budget (results/): the paper's champion cells of Table 2 on the study's one robot (servo setting kp5-kv0.5-arm0.1, the servo identification's outcome), seeds 1-10 (seed 1 of the CMA-ES cells is the identification's, the rest fresh), and PPO/CPG on c6 beyond the paper; runs not yet trained are marked not run."
+description: "The committed runs at the paper's budget (results/): the paper's champion cells of Table 2 on the study's one robot (servo setting kp5-kv0.5-arm0.002, the servo identification's outcome), seeds 1-10 (seed 1 of the CMA-ES cells is the identification's, the rest fresh), and PPO/CPG on c6 beyond the paper; runs not yet trained are marked not run."
 smoke: false
 quirk_set: paper
 # The servo setting of every group: the study's one robot, the servo identification's outcome
 # (docs/methods.md §11.4; `cpgmlp calibration` prints it).
-servo: kp5-kv0.5-arm0.1
+servo: kp5-kv0.5-arm0.002
 rewards: [speed, gym, kernels]
 conditions:
   # the paper's champion cells; beyond the paper: ppocpg-cpg-6

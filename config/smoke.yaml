@@ -6,7 +6,7 @@ smoke: true
 quirk_set: paper
 # The servo setting of every group: the study's one robot, the servo identification's outcome
 # (docs/methods.md §11.4; `cpgmlp calibration` prints it).
-servo: kp5-kv0.5-arm0.1
+servo: kp5-kv0.5-arm0.002
 rewards: [speed, gym, kernels]
 conditions:
   # The paper's groups on every reward: 8 conditions covering each group and sub-group.
