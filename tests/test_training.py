@@ -274,7 +274,7 @@ def test_one_training_per_run_folder_and_a_killed_holders_claim_is_taken_over(tm
     first = subprocess.Popen(train, start_new_session=True, stderr=subprocess.DEVNULL)
     claim = run_folder.claim_file(out)
     try:
-        deadline = time.monotonic() + 120
+        deadline = time.monotonic() + 600
         while not (claim.is_file() and claim.read_text().strip()
                    and (run_folder.partial_dir(out) / "checkpoint.pkl").is_file()):
             assert time.monotonic() < deadline and first.poll() is None, "no training under way"

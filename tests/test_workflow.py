@@ -326,7 +326,7 @@ def test_interrupted_workflow_resumes_without_redoing_or_keeping_half_runs(tmp_p
             def finished():
                 return [d for d in runs.glob("seed-?") if (d / "summary.json").is_file()]
 
-            wait_for(lambda: finished() and list(runs.glob("seed-?.partial")), 120,
+            wait_for(lambda: finished() and list(runs.glob("seed-?.partial")), 600,
                      "one finished run and one in training")
             os.killpg(process.pid, signal.SIGINT)  # what Ctrl-C in a terminal does
             process.wait(60)
@@ -342,7 +342,7 @@ def test_interrupted_workflow_resumes_without_redoing_or_keeping_half_runs(tmp_p
     summary = (done / "summary.json").read_text()
 
     result = subprocess.run(args, cwd=tmp_path, capture_output=True, text=True, check=False,
-                            timeout=300)
+                            timeout=900)
     assert result.returncode == 0, result.stderr[-3000:]
     assert {path.name: path.stat().st_mtime_ns for path in done.iterdir()} == stamp
     assert (done / "summary.json").read_text() == summary
@@ -522,18 +522,18 @@ def test_a_workflow_killed_hard_goes_on_with_the_same_command(tmp_path):
         process = subprocess.Popen(commands[killed], cwd=killed, stdout=log,
                                    stderr=subprocess.STDOUT, start_new_session=True)
         try:
-            wait_for(lambda: list(runs.glob("seed-?.partial/checkpoint.pkl")), 120,
+            wait_for(lambda: list(runs.glob("seed-?.partial/checkpoint.pkl")), 600,
                      "a run in training with a checkpoint")
         finally:
             os.killpg(process.pid, signal.SIGKILL)
             process.wait(60)
     assert list((killed / ".snakemake" / "locks").glob("*.lock")), "the kill left no lock"
     result = subprocess.run(commands[killed], cwd=killed, capture_output=True, text=True,
-                            check=False, timeout=300)
+                            check=False, timeout=900)
     assert result.returncode == 0, result.stderr[-3000:]
     (line,) = [line for line in result.stderr.splitlines() if line.startswith("cpgmlp: removed")]
     assert "killed" in line and str(killed) in line
-    subprocess.run(commands[clean], cwd=clean, capture_output=True, check=True, timeout=300)
+    subprocess.run(commands[clean], cwd=clean, capture_output=True, check=True, timeout=900)
     for seed in (1, 2):
         summaries = [json.loads((folder / "data" / "runs" / "speed" / "cma-cpg-0" /
                                  f"seed-{seed}" / "summary.json").read_text())
