@@ -77,7 +77,7 @@ def test_train_cma_then_evaluate_the_run_folder(tmp_path, capsys):
     summary = json.loads((out / "summary.json").read_text())
     assert summary["used"] == 24 and summary["budget"] == 13  # 2 generations of 12
     assert summary["params"] == 18 and summary["neighbourhood"] == 2
-    assert summary["quirk_set"] == "paper" and summary["servo"] == "legacy"
+    assert summary["quirk_set"] == "paper" and summary["servo"] == "kp5-kv0.5-arm0.002"
     for name in ("curve.csv", "final_episode.csv", "champion.npy"):
         assert (out / name).is_file()
     assert not (tmp_path / "run.partial").exists()
@@ -164,8 +164,9 @@ def test_evaluate_on_another_servo_set_warns_that_it_changes_the_physics(tmp_pat
     capsys.readouterr()
     assert main(["evaluate", str(out), "--servo", "early", "--json"]) == 0
     captured = capsys.readouterr()
-    assert "--servo early changes the physics" in captured.err and "'legacy'" in captured.err
-    assert main(["evaluate", str(out), "--servo", "legacy", "--json"]) == 0
+    assert "--servo early changes the physics" in captured.err
+    assert "'kp5-kv0.5-arm0.002'" in captured.err
+    assert main(["evaluate", str(out), "--servo", "kp5-kv0.5-arm0.002", "--json"]) == 0
     assert capsys.readouterr().err == ""
 
 

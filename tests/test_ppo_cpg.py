@@ -132,7 +132,7 @@ def test_run_folder_is_complete_and_replays_bit_for_bit(run_folder):
     np.testing.assert_array_equal(replayed.action, recorded.action)
     np.testing.assert_array_equal(replayed.core_pos, recorded.core_pos)
     # the champion is a CPG genome that CMA-ES's replay plays identically
-    as_cma = cma.replay(run_folder / "champion.npy", "cpg-4", build_model("legacy"))
+    as_cma = cma.replay(run_folder / "champion.npy", "cpg-4", build_model())
     np.testing.assert_array_equal(as_cma.core_pos, replayed.core_pos)
 
 

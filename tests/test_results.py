@@ -64,11 +64,13 @@ def test_every_study_runs_all_its_groups_on_the_identifications_one_robot(name):
     import yaml
 
     from cpgmlp.analysis.calibration import identification, load_calibration_runs
+    from cpgmlp.robot import DEFAULT_SERVO
 
     outcome = identification(load_calibration_runs(ROOT / "results" / "calibration"))[2]
     config = yaml.safe_load((ROOT / "config" / f"{name}.yaml").read_text())
     assert isinstance(config["servo"], str), f"{name}: a servo setting per group"
     assert config["servo"] == outcome.study_servo, (name, outcome)
+    assert outcome.study_servo == DEFAULT_SERVO  # what a reviewer's `cpgmlp train` uses
 
 
 def test_the_results_data_root_links_every_identification_run_and_trains_the_others_beside():

@@ -14,6 +14,7 @@ from cpgmlp.analysis import RUN_COLUMNS, UNCHECKED, collect_runs
 from cpgmlp.atomic import write_json_atomic
 from cpgmlp.physics import SpiderSim
 from cpgmlp.rewards import episodic_all
+from cpgmlp.robot import DEFAULT_SERVO
 from cpgmlp.rollout import rollout
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -30,7 +31,8 @@ def finished_run(tmp_path_factory):
 
 def test_make_spec_defaults_are_the_papers():
     cma = training.make_spec("speed", "cma", "cpg-4", 1)
-    assert cma.budget == 10_000 and cma.quirk_set.name == "paper" and cma.servo == "legacy"
+    assert cma.budget == 10_000 and cma.quirk_set.name == "paper"
+    assert cma.servo == DEFAULT_SERVO == "kp5-kv0.5-arm0.002"  # the study's robot
     assert set(cma.quirk_set.quirks) == {"gym-reward-stall", "timeout-as-terminal", "reward-lag"}
     ppo = training.make_spec("speed", "ppo", "mlp-1-8", 1, quirk_set="corrected", servo="optuna")
     assert ppo.budget == 2_000_000 and ppo.quirk_set.quirks == () and ppo.servo == "optuna"
@@ -40,9 +42,9 @@ def test_the_cli_and_the_train_notebook_share_one_entry_point_and_its_defaults()
     import ast
 
     spec, out = training.prepare_run("speed", "cma", "cpg-4", 1)
-    assert (spec.budget, spec.quirk_set.name, spec.servo) == (10_000, "paper", "legacy")
+    assert (spec.budget, spec.quirk_set.name, spec.servo) == (10_000, "paper", DEFAULT_SERVO)
     assert (spec.workers, spec.checkpoint_every) == (1, 10)
-    assert out == Path("data/reviewer/paper-legacy-10000/speed/cma-cpg-4/seed-1")
+    assert out == Path("data/reviewer/paper-kp5-kv0.5-arm0.002-10000/speed/cma-cpg-4/seed-1")
     notebook = json.loads((ROOT / "notebooks" / "train.ipynb").read_text())
     code = "".join(notebook["cells"][0]["source"])
     defaults = {node.targets[0].id: ast.literal_eval(node.value)
@@ -175,7 +177,7 @@ def test_a_reevaluation_rewrites_the_final_episode_and_metrics_and_keeps_the_old
 
 def test_collect_runs_names_a_run_made_otherwise_than_expected(finished_run):
     expected = {"reward": "gym", "trainer": "cma", "arch": "cpg-0", "seed": 2,
-                "quirk_set": "paper", "servo": "legacy", "budget": 10}
+                "quirk_set": "paper", "servo": DEFAULT_SERVO, "budget": 10}
     assert len(collect_runs([finished_run], [expected])) == 1
     for key, value in (("servo", "early"), ("budget", 10_000), ("seed", 3), ("arch", "cpg-2")):
         with pytest.raises(ValueError, match=f"has {key} .* instead of {value!r}"):

@@ -68,7 +68,9 @@ SERVO_SETS: dict[str, ServoSet] = {
     "early": ServoSet(kp=5.0, kv=0.05, armature=0.002),
 }
 """The documented combinations of servo constants, by name (docs/methods.md §1.5)."""
-DEFAULT_SERVO = "legacy"
+DEFAULT_SERVO = "kp5-kv0.5-arm0.002"
+"""The study's one robot, the servo identification's outcome (docs/methods.md §1.5): what
+``cpgmlp train``, the train notebook and every model builder use unless told otherwise."""
 
 ServoLike = str | ServoSet
 """A servo setting as a name (:func:`servo_set`) or as its constants."""
