@@ -143,14 +143,22 @@ def as_yaml(parameters):
 
 # ------------------------------------------------------------------ shell commands and params
 
+# Each attempt writes its executed notebook and its log under names of its own
+# (<run>.train.<pid>.ipynb, <log>.<pid>): a second job of the same run, which the first one's
+# claim on the run folder refuses (cpgmlp.run_folder.claimed), then touches none of the holder's
+# files. Snakemake deletes {log} before every job, so an attempt's log takes that name only when
+# the attempt ends; the finished one also clears what killed attempts left.
 TRAIN_SHELL = (
-    "rm -f {params.pending:q} && "
-    "OMP_NUM_THREADS={threads} MKL_NUM_THREADS={threads} OPENBLAS_NUM_THREADS={threads} "
-    "{params.python} {params.papermill} {params.notebook:q} {params.pending:q} "
+    "notebook={params.pending:q}.$$.ipynb; attempt_log={log:q}.$$; "
+    "if OMP_NUM_THREADS={threads} MKL_NUM_THREADS={threads} OPENBLAS_NUM_THREADS={threads} "
+    "{params.python} {params.papermill} {params.notebook:q} \"$notebook\" "
     "-p reward {wildcards.reward} -p trainer {params.trainer} -p arch {wildcards.arch} "
     "-p seed {wildcards.seed} -p budget {params.budget} -p quirk_set {params.quirk_set} "
-    "-p servo {params.servo} {params.options} -p out {output.run:q} > {log:q} 2>&1 && "
-    "mv {params.pending:q} {output.run:q}/train.ipynb && cp {log:q} {output.run:q}/train.log"
+    "-p servo {params.servo} {params.options} -p out {output.run:q} > \"$attempt_log\" 2>&1; "
+    "then mv \"$notebook\" {output.run:q}/train.ipynb && "
+    "cp \"$attempt_log\" {output.run:q}/train.log && mv \"$attempt_log\" {log:q} && "
+    "rm -f {params.pending:q}.*.ipynb {log:q}.*; "
+    "else status=$?; mv \"$attempt_log\" {log:q}; rm -f \"$notebook\"; exit $status; fi"
 )
 
 
@@ -180,7 +188,7 @@ def train_params(trainer):
         # The config's servo set, or its group's (a per-group servo setting).
         "servo": lambda wildcards: wf.servo_of(config["servo"],
                                                parse_condition(f"{trainer}-{wildcards.arch}")),
-        "pending": lambda wildcards, output: str(wf.pending_notebook(output.run)),
+        "pending": lambda wildcards, output: str(wf.pending_notebook_stem(output.run)),
         "options": lambda wildcards, threads: wf.trainer_parameters(trainer, threads),
     }
 

@@ -8,6 +8,7 @@ afterwards (unless it was already running). Otherwise they are skipped. About 1.
     CPGMLP_SLURM=1 .venv/bin/pytest tests/test_slurm.py
 """
 
+import json
 import os
 import shutil
 import signal
@@ -18,6 +19,7 @@ import time
 from pathlib import Path
 
 import pytest
+import yaml
 
 REPO = Path(__file__).resolve().parents[1]
 SCRIPT = REPO / "scripts" / "local-slurm.sh"
@@ -240,3 +242,124 @@ def test_local_slurm_start_is_idempotent(slurm_env):
     status = subprocess.run(["bash", str(SCRIPT), "status"], capture_output=True, text=True,
                             check=False, timeout=60)
     assert status.returncode == 0 and "idle" in status.stdout, status.stdout
+
+
+def tiny_study(folder: Path, budget: int) -> Path:
+    """A config of one CMA-ES run of ``budget`` evaluations writing into ``folder``."""
+    smoke = yaml.safe_load((REPO / "config" / "smoke.yaml").read_text())
+    config = {**smoke, "name": "tiny", "rewards": ["speed"], "conditions": ["cma-cpg-0"],
+              "seeds": [1], "budgets": {**smoke["budgets"], "cma": budget},
+              "data_root": str(folder / "data"), "report_root": str(folder / "report")}
+    path = folder / "tiny.yaml"
+    path.write_text(yaml.safe_dump(config))
+    return path
+
+
+def study_command(folder: Path, config: Path) -> list[str]:
+    return [sys.executable, "-m", "snakemake", "--profile", str(PROFILE), "--directory",
+            str(folder), "--snakefile", str(REPO / "Snakefile"), "--configfile", str(config),
+            "--jobs", "2", *FAST_POLLING, "runs"]
+
+
+def wait_until(condition, timeout: float, what: str) -> None:
+    deadline = time.monotonic() + timeout
+    while not condition():
+        if time.monotonic() > deadline:
+            pytest.fail(f"timed out after {timeout} s waiting for {what}")
+        time.sleep(0.5)
+
+
+def _read(path: Path) -> str:
+    return path.read_text() if path.is_file() else ""
+
+
+def squeue_names(env) -> list[str]:
+    done = subprocess.run(["squeue", "-h", "-o", "%j"], env=env, capture_output=True,
+                          text=True, timeout=30, check=False)
+    return done.stdout.split()
+
+
+# Evaluations of the run trained through SLURM: about 2 minutes of training on one core, so that
+# it is still training when the restarted workflow's job of the same run starts.
+BUDGET = 600
+
+
+@pytest.mark.slow  # ~3 minutes: one run trained through SLURM, a reference run, three starts
+def test_a_killed_workflow_neither_duplicates_nor_loses_its_running_job(slurm_env, tmp_path):
+    """SIGKILL of the main snakemake while its SLURM job trains: the job goes on; the restarted
+    workflow's job of the same run is refused by the holder's claim (a failed job, one line
+    naming the holder) and touches none of its files; the holder finishes the run with an
+    uninterrupted run's metrics, its own log and notebook; the next start has nothing to do."""
+    config = tiny_study(tmp_path, budget=BUDGET)
+    command = study_command(tmp_path, config)
+    run = tmp_path / "data" / "runs" / "speed" / "cma-cpg-0" / "seed-1"
+    claim = run.with_name("seed-1.claim")
+    with open(tmp_path / "first.log", "w") as log:
+        main = subprocess.Popen(command, env=slurm_env, stdout=log, stderr=subprocess.STDOUT,
+                                start_new_session=True)
+        try:
+            wait_until(lambda: (run.with_name("seed-1.partial") / "checkpoint.pkl").is_file()
+                       and "SLURM job" in _read(claim),
+                       300, "the run in training in a SLURM job")
+        finally:
+            os.killpg(main.pid, signal.SIGKILL)
+            main.wait(60)
+    holder = claim.read_text().strip()
+    reference = tmp_path / "reference"
+    uninterrupted = subprocess.Popen(
+        [str(Path(sys.executable).with_name("cpgmlp")), "train", "--reward", "speed",
+         "--trainer", "cma", "--arch", "cpg-0", "--seed", "1", "--budget", str(BUDGET),
+         "--servo", yaml.safe_load(config.read_text())["servo"], "--out", str(reference)],
+        env=slurm_env, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
+
+    assert not run.exists(), "the holder finished before the restart: raise BUDGET"
+    second = subprocess.run(command, env=slurm_env, capture_output=True, text=True,
+                            check=False, timeout=600)
+    assert second.returncode != 0  # the refused job failed
+    assert f"is being trained by {holder}" in second.stdout + second.stderr
+    wait_until(lambda: (run / "summary.json").is_file() and (run / "train.ipynb").is_file(),
+               600, "the holder to finish the run")
+    wait_until(lambda: not squeue_names(slurm_env), 120, "an empty queue")
+
+    assert uninterrupted.wait(600) == 0
+    summary = json.loads((run / "summary.json").read_text())
+    expected = json.loads((reference / "summary.json").read_text())
+    assert summary["metrics"] == expected["metrics"]
+    assert "is being trained by" not in (run / "train.log").read_text()
+    assert "training cma-cpg-0 on speed" in (run / "train.log").read_text()
+    assert "is being trained by" not in (run / "train.ipynb").read_text()
+    assert not list(run.parent.glob("seed-1.train.*ipynb"))
+    stamp = {path.name: path.stat().st_mtime_ns for path in run.iterdir()}
+
+    third = subprocess.run(command, env=slurm_env, capture_output=True, text=True,
+                           check=False, timeout=600)
+    assert third.returncode == 0, third.stderr[-3000:]
+    assert {path.name: path.stat().st_mtime_ns for path in run.iterdir()} == stamp
+
+
+@pytest.mark.slow  # ~2 minutes: one run trained through SLURM, two starts
+def test_a_run_finished_while_the_workflow_was_dead_is_kept(slurm_env, tmp_path):
+    """SIGKILL of the main snakemake while its SLURM job trains, and the job finishes before
+    the workflow is started again: Snakemake's metadata still calls the run incomplete, but a
+    run folder is published only when finished, so the restart keeps it and trains nothing."""
+    config = tiny_study(tmp_path, budget=100)
+    command = study_command(tmp_path, config)
+    run = tmp_path / "data" / "runs" / "speed" / "cma-cpg-0" / "seed-1"
+    with open(tmp_path / "first.log", "w") as log:
+        main = subprocess.Popen(command, env=slurm_env, stdout=log, stderr=subprocess.STDOUT,
+                                start_new_session=True)
+        try:
+            wait_until(lambda: "SLURM job" in _read(run.with_name("seed-1.claim")), 300,
+                       "the run in training in a SLURM job")
+        finally:
+            os.killpg(main.pid, signal.SIGKILL)
+            main.wait(60)
+    wait_until(lambda: (run / "train.ipynb").is_file() and not squeue_names(slurm_env), 300,
+               "the job to finish the run")
+    stamp = {path.name: path.stat().st_mtime_ns for path in run.iterdir()}
+
+    again = subprocess.run(command, env=slurm_env, capture_output=True, text=True,
+                           check=False, timeout=600)
+    assert again.returncode == 0, again.stderr[-3000:]
+    assert {path.name: path.stat().st_mtime_ns for path in run.iterdir()} == stamp
+    assert "rule train_cma" not in again.stderr

@@ -347,7 +347,7 @@ def test_interrupted_workflow_resumes_without_redoing_or_keeping_half_runs(tmp_p
     assert {path.name: path.stat().st_mtime_ns for path in done.iterdir()} == stamp
     assert (done / "summary.json").read_text() == summary
     assert (other / "summary.json").is_file() and (other / "train.ipynb").is_file()
-    assert not list(runs.glob("*.partial")) and not list(runs.glob("*.train.ipynb"))
+    assert not list(runs.glob("*.partial")) and not list(runs.glob("*.train.*ipynb"))
     assert job_counts(result.stderr)["train_cma"] == 1  # only the interrupted run
     assert f"Missing output files: {other}" in result.stderr
     summary = json.loads((other / "summary.json").read_text())
@@ -363,8 +363,8 @@ def test_run_layout_and_patterns():
     assert run.benchmark("d") == Path("d/workflow/benchmarks/train/gym/cma-cpg-4/seed-3.tsv")
     assert str(wf.run_folder("d", "{reward}", "ppo", "{arch}", "{seed}")) == \
         "d/runs/{reward}/ppo-{arch}/seed-{seed}"
-    assert wf.pending_notebook(run.folder("d")) == \
-        Path("d/runs/gym/cma-cpg-4/seed-3.train.ipynb")
+    assert wf.pending_notebook_stem(run.folder("d")) == \
+        Path("d/runs/gym/cma-cpg-4/seed-3.train")
 
 
 def test_a_job_passes_workers_only_to_the_trainers_that_read_them():

@@ -195,11 +195,13 @@ def executed_notebook(data_root: str | Path, name: str) -> Path:
     return Path(data_root) / "workflow" / "notebooks" / f"{name}.ipynb"
 
 
-def pending_notebook(folder: str | Path) -> Path:
-    """The executed train notebook while papermill writes it: a sibling of the run folder, so
-    that nothing writes into ``<run>`` or ``<run>.partial`` while ``train_run`` works."""
+def pending_notebook_stem(folder: str | Path) -> Path:
+    """Where a training job's executed notebook is written while papermill runs, without the
+    attempt's ``.<pid>.ipynb``: a sibling of the run folder, so that nothing writes into
+    ``<run>`` or ``<run>.partial`` while ``train_run`` works, and one file per attempt, so that a
+    refused duplicate job never touches the holder's."""
     folder = Path(folder)
-    return folder.with_name(folder.name + ".train.ipynb")
+    return folder.with_name(folder.name + ".train")
 
 
 def notebook_command(notebook: str, **parameters: Any) -> str:
