@@ -1,8 +1,8 @@
-"""Fill the generated blocks of README.md and docs/results.md from the committed runs and their
-report: between ``<!-- cpgmlp calibration -->`` and ``<!-- end cpgmlp calibration -->``, what
-``cpgmlp calibration`` prints; between ``<!-- claims -->`` and ``<!-- end claims -->``, the
-verdicts of ``report/results/tables/claims.csv``. ``FILES`` names the blocks each file holds:
-README.md the claims, docs/results.md both.
+"""Fill the generated blocks of README.md, docs/results.md and results/README.md from the committed
+runs and their report: between ``<!-- cpgmlp calibration -->`` and ``<!-- end cpgmlp calibration
+-->``, what ``cpgmlp calibration`` prints; between ``<!-- claims -->`` and ``<!-- end claims -->``,
+the verdicts of ``report/results/tables/claims.csv``; between ``<!-- runs -->`` and ``<!-- end runs
+-->``, one row per committed ``summary.json``. ``FILES`` names the blocks each file holds.
 
     .venv/bin/python scripts/update-readme.py
 
@@ -19,6 +19,7 @@ import pandas as pd
 from cpgmlp.analysis.calibration import load_calibration_runs, markdown
 from cpgmlp.analysis.claims import min_p
 from cpgmlp.analysis.labels import GROUPS, REWARD_SUFFIX
+from cpgmlp.run_folder import SUMMARY, read_summary, used
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -52,10 +53,32 @@ def claims_block(root: Path = ROOT) -> str:
             f"is {smallest:.3g}.\n")
 
 
-BLOCKS = {"cpgmlp calibration": calibration_block, "claims": claims_block}
+def runs_block(root: Path = ROOT) -> str:
+    """One row per committed run: where it is, what it trained, its budget used, its metrics,
+    its training minutes, its physics flags and its commit."""
+    results = root / "results"
+    rows = []
+    for path in sorted(results.glob(f"**/{SUMMARY}")):
+        summary = read_summary(path.parent)
+        metrics = summary["metrics"]
+        rows.append({
+            "run": f"`{path.parent.relative_to(results)}`", "servo": summary["servo"],
+            "trained on": summary["reward"], "condition": summary["condition"],
+            "seed": summary["seed"],
+            "used": f'{used(summary):,} {summary["budget_unit"]}',
+            "stop": summary["stop_reason"], "R_s": f"{metrics['speed']:.3f}",
+            "R_g": f"{metrics['gym']:.2f}", "R_k": f"{metrics['kernels']:.2f}",
+            "minutes": round(summary["wall_time_s"] / 60),
+            "physics flags": ", ".join(summary["physics_checks"]["flags"]) or "–",
+            "commit": str(summary["git_commit"])[:7]})
+    return pd.DataFrame(rows).to_markdown(index=False) + "\n"
+
+
+BLOCKS = {"cpgmlp calibration": calibration_block, "claims": claims_block, "runs": runs_block}
 """Each generated block and what writes it."""
 
-FILES = {"README.md": ("claims",), "docs/results.md": ("cpgmlp calibration", "claims")}
+FILES = {"README.md": ("claims",), "docs/results.md": ("cpgmlp calibration", "claims"),
+         "results/README.md": ("runs",)}
 """Each file with generated blocks (relative to the repository) and the blocks it holds."""
 
 
