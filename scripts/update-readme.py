@@ -48,9 +48,14 @@ def claims_block(root: Path = ROOT) -> str:
     fewest, most = int(champions["n"].min()), int(champions["n"].max())
     smallest = min_p(fewest, fewest, "asymptotic", pairs=3)
     have = f"{fewest} seed(s) each" if fewest == most else f"{fewest} to {most} seeds"
-    return (f"{table.to_markdown(index=False)}\n\nIn all: {counts}. The paper's champion cells "
-            f"run so far have {have}; with {fewest} a cell, the smallest corrected p possible "
-            f"is {smallest:.3g}.\n")
+    present = set(zip(champions["group"], champions["column"], strict=True))
+    missing = [f"{group} {column}" for group in GROUPS for column in trained
+               if (group, column) not in present]
+    unrun = f"; not run yet: {', '.join(missing)}" if missing else ""
+    return (f"{table.to_markdown(index=False)}\n\nIn all: {counts}. Of the paper's "
+            f"{len(GROUPS) * len(trained)} champion cells, {len(present)} have runs, with {have}"
+            f"{unrun}; with {fewest} a cell, the smallest corrected p possible is "
+            f"{smallest:.3g}.\n")
 
 
 def runs_block(root: Path = ROOT) -> str:
