@@ -1,8 +1,9 @@
-"""Fill the generated blocks of README.md, docs/results.md and results/README.md from the committed
-runs and their report: between ``<!-- cpgmlp calibration -->`` and ``<!-- end cpgmlp calibration
--->``, what ``cpgmlp calibration`` prints; between ``<!-- claims -->`` and ``<!-- end claims -->``,
-the verdicts of ``report/results/tables/claims.csv``; between ``<!-- runs -->`` and ``<!-- end runs
--->``, one row per committed ``summary.json``. ``FILES`` names the blocks each file holds.
+"""Fill the generated blocks of README.md, docs/results.md and results/README.md from the
+committed runs and their report: ``<!-- cpgmlp calibration -->`` … ``<!-- end cpgmlp calibration
+-->`` holds what ``cpgmlp calibration`` prints, ``<!-- identification -->`` its per-setting table
+and outcome only, ``<!-- claims -->`` the verdicts of ``report/results/tables/claims.csv`` and
+``<!-- runs -->`` one row per committed ``summary.json``. ``FILES`` names the blocks each file
+holds.
 
     .venv/bin/python scripts/update-readme.py
 
@@ -32,6 +33,11 @@ def block(name: str) -> re.Pattern[str]:
 def calibration_block(root: Path = ROOT) -> str:
     """The identification on ``results/calibration``."""
     return markdown(load_calibration_runs(root / "results" / "calibration")) + "\n"
+
+
+def identification_block(root: Path = ROOT) -> str:
+    """The identification's per-setting table and outcome, without the per-cell tests."""
+    return markdown(load_calibration_runs(root / "results" / "calibration"), per_cell=False) + "\n"
 
 
 def claims_block(root: Path = ROOT) -> str:
@@ -79,11 +85,12 @@ def runs_block(root: Path = ROOT) -> str:
     return pd.DataFrame(rows).to_markdown(index=False) + "\n"
 
 
-BLOCKS = {"cpgmlp calibration": calibration_block, "claims": claims_block, "runs": runs_block}
+BLOCKS = {"cpgmlp calibration": calibration_block, "identification": identification_block,
+          "claims": claims_block, "runs": runs_block}
 """Each generated block and what writes it."""
 
-FILES = {"README.md": ("claims",), "docs/results.md": ("cpgmlp calibration", "claims"),
-         "results/README.md": ("runs",)}
+FILES = {"README.md": ("identification", "claims"),
+         "docs/results.md": ("cpgmlp calibration", "claims"), "results/README.md": ("runs",)}
 """Each file with generated blocks (relative to the repository) and the blocks it holds."""
 
 

@@ -265,15 +265,17 @@ def identification(runs: pd.DataFrame, screen: tuple[str, ...] = SCREEN,
     return tested, settings, identify(settings, tested)
 
 
-def markdown(runs: pd.DataFrame) -> str:
+def markdown(runs: pd.DataFrame, per_cell: bool = True) -> str:
     """The identification as ``cpgmlp calibration`` prints it and docs/results.md shows it: the
-    per-cell tests, the per-setting table and the outcome, in Markdown."""
+    per-cell tests (unless not ``per_cell``, as in the README), the per-setting table and the
+    outcome, in Markdown."""
     tested, settings, outcome = identification(runs)
-    shown = settings.drop(columns=["CMA/CPG cells run", "CMA/CPG plausible"])
-    return (f"{cell_report(tested).to_markdown(index=False, floatfmt='.3g')}\n\n"
-            f"{shown.to_markdown(index=False, floatfmt='.3g')}\n\n"
-            f"Outcome: **{outcome.status}**; the study's servo setting: "
-            f"**{outcome.study_servo}**. {outcome.reason[0].upper()}{outcome.reason[1:]}.")
+    tables = [cell_report(tested)] if per_cell else []
+    tables.append(settings.drop(columns=["CMA/CPG cells run", "CMA/CPG plausible"]))
+    outcome_line = (f"Outcome: **{outcome.status}**; the study's servo setting: "
+                    f"**{outcome.study_servo}**. {outcome.reason[0].upper()}{outcome.reason[1:]}.")
+    return "\n\n".join([*(table.to_markdown(index=False, floatfmt=".3g") for table in tables),
+                        outcome_line])
 
 
 def cell_report(tested: pd.DataFrame) -> pd.DataFrame:
