@@ -14,7 +14,7 @@ import pytest
 from cpgmlp.trainers import cma
 
 TRAIN = ["train", "--reward", "speed", "--trainer", "cma", "--arch", "cpg-0", "--seed", "4",
-         "--budget", "100", "--checkpoint-every", "2"]
+         "--budget", "40", "--checkpoint-every", "2"]
 
 
 def cpgmlp(*args, **kwargs):

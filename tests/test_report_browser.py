@@ -3,7 +3,9 @@ loads from the file system alone, every picture, video and link resolves, and ev
 its contents exists.
 
 The report is rendered by the workflow from a small smoke config (every group, one reward, two
-seeds) into a temporary folder. Without chromium the test skips, in CI it fails.
+seeds) into a temporary folder, or, where ``CPGMLP_BROWSER_REPORT`` names the ``index.html`` of a
+report already rendered by the workflow (CI: ``make smoke-slurm``'s ``report/smoke``), that one.
+Without chromium the test skips, in CI it fails.
 """
 
 import json
@@ -35,8 +37,13 @@ def _browser_or_skip():
 
 @pytest.fixture(scope="module")
 def rendered(tmp_path_factory) -> Path:
-    """``index.html`` of a report rendered by the workflow from a small smoke config."""
+    """``index.html`` of a report rendered by the workflow from a small smoke config, or the one
+    ``CPGMLP_BROWSER_REPORT`` names."""
     _browser_or_skip()
+    if given := os.environ.get("CPGMLP_BROWSER_REPORT"):
+        page = Path(given)
+        assert page.is_file(), f"CPGMLP_BROWSER_REPORT={given}: no such report page"
+        return page
     folder = tmp_path_factory.mktemp("report")
     smoke = yaml.safe_load((ROOT / "config" / "smoke.yaml").read_text())
     config = {**smoke, "name": "browser", "rewards": ["speed"],

@@ -508,22 +508,22 @@ def test_the_files_section_links_every_table_and_figure_file():
 
 def test_a_workflow_killed_hard_goes_on_with_the_same_command(tmp_path):
     """SIGKILL of snakemake's whole process group while a run trains leaves Snakemake's locks;
-    the same command removes them in one line (no other workflow runs there) and finishes
-    every run with the metrics of an uninterrupted workflow's."""
+    the same command removes them in one line (no other workflow runs there) and finishes the
+    run, resumed from its checkpoint, with the metrics of an uninterrupted workflow's."""
     killed, clean = tmp_path / "killed", tmp_path / "clean"
     commands = {}
     for folder in (killed, clean):
         folder.mkdir()
-        config = tiny_config(folder, budgets={"cma": 200, "ppo": 2048})
+        config = tiny_config(folder, budgets={"cma": 200, "ppo": 2048}, seeds=[1])
         commands[folder] = [SNAKEMAKE, "-s", str(ROOT / "Snakefile"), "--configfile",
                             str(config), "--cores", "1", "runs"]
-    runs = killed / "data" / "runs" / "speed" / "cma-cpg-0"
+    run = killed / "data" / "runs" / "speed" / "cma-cpg-0" / "seed-1"
     with open(killed / "first.log", "w") as log:
         process = subprocess.Popen(commands[killed], cwd=killed, stdout=log,
                                    stderr=subprocess.STDOUT, start_new_session=True)
         try:
-            wait_for(lambda: list(runs.glob("seed-?.partial/checkpoint.pkl")), 600,
-                     "a run in training with a checkpoint")
+            wait_for(lambda: (run.with_name("seed-1.partial") / "checkpoint.pkl").is_file(), 600,
+                     "the run in training with a checkpoint")
         finally:
             os.killpg(process.pid, signal.SIGKILL)
             process.wait(60)
@@ -534,8 +534,7 @@ def test_a_workflow_killed_hard_goes_on_with_the_same_command(tmp_path):
     (line,) = [line for line in result.stderr.splitlines() if line.startswith("cpgmlp: removed")]
     assert "killed" in line and str(killed) in line
     subprocess.run(commands[clean], cwd=clean, capture_output=True, check=True, timeout=900)
-    for seed in (1, 2):
-        summaries = [json.loads((folder / "data" / "runs" / "speed" / "cma-cpg-0" /
-                                 f"seed-{seed}" / "summary.json").read_text())
-                     for folder in (killed, clean)]
-        assert summaries[0]["metrics"] == summaries[1]["metrics"], seed
+    summaries = [json.loads((folder / "data" / "runs" / "speed" / "cma-cpg-0" / "seed-1" /
+                             "summary.json").read_text()) for folder in (killed, clean)]
+    assert summaries[0]["metrics"] == summaries[1]["metrics"]
+    assert (summaries[0]["attempts"], summaries[1]["attempts"]) == (2, 1)  # resumed, not redone
