@@ -25,7 +25,7 @@ def test_results_hold_runs():
 def test_every_committed_champion_replays_bit_for_bit(run):
     summary = read_summary(run)
     assert episodic_all(verified_replay(run)) == summary["metrics"]
-    assert "physics_checks" in summary
+    assert {"refined_timestep", "max_self_contact_pairs"} <= summary["physics_checks"].keys()
     assert not (run / "checkpoint.pkl").exists()
 
 
