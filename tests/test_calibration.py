@@ -124,3 +124,10 @@ def test_every_corner_of_the_screen_is_listed_and_an_unrun_one_keeps_the_outcome
     assert (unrun["cells"], unrun["verdict"]) == ("0 of 5", "incomplete")
     assert outcome.status == "not identified" and outcome.study_servo == "legacy"
     assert "legacy is consistent" in outcome.reason and "kp5-kv0.5-arm0.1" in outcome.reason
+
+
+def test_with_no_plausible_cpg_setting_the_study_falls_back_on_the_released_codes_set():
+    flagged = pd.DataFrame(runs("early", SPREAD, cells=only("CMA/CPG"), flags="timestep")
+                           + runs("kp5-kv0.5-arm0.002", SPREAD, cells=only("CMA/MLP")))
+    _, _, outcome = identification(flagged, screen=())
+    assert outcome.study_servo == "legacy"  # not the package's default, the outcome itself

@@ -43,7 +43,7 @@ from cpgmlp.analysis.aggregate import flagged as is_flagged
 from cpgmlp.analysis.columns import SUMMARY_COLUMNS
 from cpgmlp.analysis.labels import paper_label
 from cpgmlp.analysis.paper import paper_table2
-from cpgmlp.robot import DEFAULT_SERVO, SERVO_SETS, ServoSet, servo_set
+from cpgmlp.robot import SERVO_SETS, ServoSet, servo_set
 
 ALPHA = 0.05
 """The family-wise level of the identification, Bonferroni-corrected over its tests."""
@@ -245,14 +245,19 @@ def _mlp_needs(tested: pd.DataFrame | None) -> str:
             f"checks: {cells}")
 
 
+NO_CANDIDATE_SERVO = "legacy"
+"""The fallback when no setting has every CPG cell run with plausible champions: the released
+code's set. Not the package's default, which is the outcome itself."""
+
+
 def _fallback(settings: pd.DataFrame) -> str:
     """Among the settings with every CPG cell run and no flagged CPG champion, the most likely
-    on the CPG cells; the package's default setting if there is none."""
+    on the CPG cells; ``NO_CANDIDATE_SERVO`` if there is none."""
     expected = sum(group == "CMA/CPG" for group, _ in paper_cells())
     candidates = settings[(settings["CMA/CPG cells run"] == expected)
                           & settings["CMA/CPG plausible"]]
     if candidates.empty:
-        return DEFAULT_SERVO
+        return NO_CANDIDATE_SERVO
     return str(candidates.sort_values("loglik CMA/CPG", ascending=False)["servo"].iloc[0])
 
 
