@@ -313,8 +313,11 @@ def test_a_killed_workflow_neither_duplicates_nor_loses_its_running_job(slurm_en
         env=slurm_env, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
 
     assert not run.exists(), "the holder finished before the restart: raise BUDGET"
-    second = subprocess.run(command, env=slurm_env, capture_output=True, text=True,
-                            check=False, timeout=600)
+    # Without retries the refused job's failure is handled while the holder still trains. With
+    # them (the profile's), a failure handled after the holder has published its folder makes
+    # Snakemake remove that folder as the failed job's output (docs/operations.md, faults).
+    second = subprocess.run([*command, "--retries", "0"], env=slurm_env, capture_output=True,
+                            text=True, check=False, timeout=600)
     assert second.returncode != 0  # the refused job failed
     assert f"is being trained by {holder}" in second.stdout + second.stderr
     wait_until(lambda: (run / "summary.json").is_file() and (run / "train.ipynb").is_file(),
