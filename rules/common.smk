@@ -13,6 +13,7 @@ from cpgmlp import artefacts
 from cpgmlp import workflow as wf
 from cpgmlp.conditions import parse_condition
 from cpgmlp.controllers import ARCH_PATTERN
+from cpgmlp.run_folder import SUMMARY
 from cpgmlp.trainers import TRAINERS
 from cpgmlp.workdir import recover_stale_locks, recovery_message
 
@@ -143,12 +144,17 @@ def as_yaml(parameters):
 
 # ------------------------------------------------------------------ shell commands and params
 
-# Each attempt writes its executed notebook and its log under names of its own
-# (<run>.train.<pid>.ipynb, <log>.<pid>): a second job of the same run, which the first one's
-# claim on the run folder refuses (cpgmlp.run_folder.claimed), then touches none of the holder's
+# A job of a run that another process trains (a workflow restarted while its killed
+# predecessor's cluster jobs go on) first waits for that holder (cpgmlp.claim): a failed job
+# would have Snakemake remove its output, the folder the holder publishes. The job then has
+# nothing to do if the holder finished the run, and resumes it otherwise. Each attempt writes its
+# executed notebook and its log under names of its own (<run>.train.<pid>.ipynb, <log>.<pid>),
+# so that a second training, which the holder's claim refuses, touches none of the holder's
 # files. Snakemake deletes {log} before every job, so an attempt's log takes that name only when
 # the attempt ends; the finished one also clears what killed attempts left.
 TRAIN_SHELL = (
+    "{params.python} -m cpgmlp.claim {output.run:q} || exit $?; "
+    "if [ -f {params.finished:q} ]; then exit 0; fi; "
     "notebook={params.pending:q}.$$.ipynb; attempt_log={log:q}.$$; "
     "if OMP_NUM_THREADS={threads} MKL_NUM_THREADS={threads} OPENBLAS_NUM_THREADS={threads} "
     "{params.python} {params.papermill} {params.notebook:q} \"$notebook\" "
@@ -189,6 +195,7 @@ def train_params(trainer):
         "servo": lambda wildcards: wf.servo_of(config["servo"],
                                                parse_condition(f"{trainer}-{wildcards.arch}")),
         "pending": lambda wildcards, output: str(wf.pending_notebook_stem(output.run)),
+        "finished": lambda wildcards, output: str(Path(output.run) / SUMMARY),
         "options": lambda wildcards, threads: wf.trainer_parameters(trainer, threads),
     }
 

@@ -13,6 +13,7 @@ holds.
 from __future__ import annotations
 
 import re
+from functools import cache
 from pathlib import Path
 
 import pandas as pd
@@ -30,14 +31,20 @@ def block(name: str) -> re.Pattern[str]:
     return re.compile(rf"(<!-- {name} -->\n).*?(<!-- end {name} -->)", re.S)
 
 
+@cache
+def calibration_runs(root: Path) -> pd.DataFrame:
+    """The identification's runs in ``results/calibration``, loaded once for both its blocks."""
+    return load_calibration_runs(root / "results" / "calibration")
+
+
 def calibration_block(root: Path = ROOT) -> str:
     """The identification on ``results/calibration``."""
-    return markdown(load_calibration_runs(root / "results" / "calibration")) + "\n"
+    return markdown(calibration_runs(root)) + "\n"
 
 
 def identification_block(root: Path = ROOT) -> str:
     """The identification's per-setting table and outcome, without the per-cell tests."""
-    return markdown(load_calibration_runs(root / "results" / "calibration"), per_cell=False) + "\n"
+    return markdown(calibration_runs(root), per_cell=False) + "\n"
 
 
 def claims_block(root: Path = ROOT) -> str:

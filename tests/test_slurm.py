@@ -287,9 +287,9 @@ BUDGET = 600
 @pytest.mark.slow  # ~3 minutes: one run trained through SLURM, a reference run, three starts
 def test_a_killed_workflow_neither_duplicates_nor_loses_its_running_job(slurm_env, tmp_path):
     """SIGKILL of the main snakemake while its SLURM job trains: the job goes on; the restarted
-    workflow's job of the same run is refused by the holder's claim (a failed job, one line
-    naming the holder) and touches none of its files; the holder finishes the run with an
-    uninterrupted run's metrics, its own log and notebook; the next start has nothing to do."""
+    workflow's job of the same run waits for the holder (one line naming it) and touches none
+    of its files; the holder finishes the run with an uninterrupted run's metrics, its own log
+    and notebook; the waiting job then succeeds with nothing to do, and so does the next start."""
     config = tiny_study(tmp_path, budget=BUDGET)
     command = study_command(tmp_path, config)
     run = tmp_path / "data" / "runs" / "speed" / "cma-cpg-0" / "seed-1"
@@ -313,13 +313,12 @@ def test_a_killed_workflow_neither_duplicates_nor_loses_its_running_job(slurm_en
         env=slurm_env, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
 
     assert not run.exists(), "the holder finished before the restart: raise BUDGET"
-    # Without retries the refused job's failure is handled while the holder still trains. With
-    # them (the profile's), a failure handled after the holder has published its folder makes
-    # Snakemake remove that folder as the failed job's output (docs/operations.md, faults).
-    second = subprocess.run([*command, "--retries", "0"], env=slurm_env, capture_output=True,
-                            text=True, check=False, timeout=600)
-    assert second.returncode != 0  # the refused job failed
-    assert f"is being trained by {holder}" in second.stdout + second.stderr
+    second = subprocess.run([*command, "--slurm-keep-successful-logs"], env=slurm_env,
+                            capture_output=True, text=True, check=False, timeout=600)
+    assert second.returncode == 0, second.stderr[-3000:]
+    job_logs = "".join(path.read_text() for path in
+                       (tmp_path / ".snakemake" / "slurm_logs").rglob("*.log"))
+    assert f"is being trained by {holder}; waiting for it to end" in job_logs
     wait_until(lambda: (run / "summary.json").is_file() and (run / "train.ipynb").is_file(),
                600, "the holder to finish the run")
     wait_until(lambda: not squeue_names(slurm_env), 120, "an empty queue")

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cpgmlp import champion, run_folder, training
+from cpgmlp import champion, claim, run_folder, training
 from cpgmlp.analysis import RUN_COLUMNS, UNCHECKED, collect_runs
 from cpgmlp.atomic import write_json_atomic
 from cpgmlp.physics import SpiderSim
@@ -274,22 +274,22 @@ def test_one_training_per_run_folder_and_a_killed_holders_claim_is_taken_over(tm
              "--arch", "cpg-0", "--seed", "3", "--budget", "200", "--checkpoint-every", "2",
              "--out", str(out)]
     first = subprocess.Popen(train, start_new_session=True, stderr=subprocess.DEVNULL)
-    claim = run_folder.claim_file(out)
+    claim_path = claim.claim_file(out)
     try:
         deadline = time.monotonic() + 600
-        while not (claim.is_file() and claim.read_text().strip()
+        while not (claim_path.is_file() and claim_path.read_text().strip()
                    and (run_folder.partial_dir(out) / "checkpoint.pkl").is_file()):
             assert time.monotonic() < deadline and first.poll() is None, "no training under way"
             time.sleep(0.1)
         spec = training.make_spec("speed", "cma", "cpg-0", seed=3, budget=200,
                                   checkpoint_every=2)
-        with pytest.raises(run_folder.RunClaimedError,
+        with pytest.raises(claim.RunClaimedError,
                            match=rf"is being trained by process {first.pid} on "):
             training.train_run(spec, out)
         assert not out.exists() and run_folder.partial_dir(out).is_dir()
     finally:
         os.killpg(first.pid, signal.SIGKILL)
         first.wait()
-    assert claim.is_file()  # a killed holder cannot remove it, but the kernel released it
+    assert claim_path.is_file()  # a killed holder cannot remove it, but the kernel released it
     finished = training.train_run(spec, out)
-    assert run_folder.read_summary(finished)["used"] == 200 and not claim.exists()
+    assert run_folder.read_summary(finished)["used"] == 200 and not claim_path.exists()

@@ -538,3 +538,30 @@ def test_a_workflow_killed_hard_goes_on_with_the_same_command(tmp_path):
                              "summary.json").read_text()) for folder in (killed, clean)]
     assert summaries[0]["metrics"] == summaries[1]["metrics"]
     assert (summaries[0]["attempts"], summaries[1]["attempts"]) == (2, 1)  # resumed, not redone
+
+
+def test_a_job_of_a_run_that_another_process_trains_waits_for_it(tmp_path):
+    """A workflow's job of a run folder that another process holds (as after a restart while
+    the killed workflow's cluster jobs go on) waits for the holder, naming it in one line, and
+    then succeeds with nothing to do: the run is the holder's, neither trained twice nor lost
+    (a failed job would have Snakemake remove the folder the holder publishes)."""
+    config = tiny_config(tmp_path, budgets={"cma": 200, "ppo": 2048}, seeds=[1])
+    run = tmp_path / "data" / "runs" / "speed" / "cma-cpg-0" / "seed-1"
+    holder = subprocess.Popen(
+        [str(Path(sys.executable).with_name("cpgmlp")), "train", "--reward", "speed",
+         "--trainer", "cma", "--arch", "cpg-0", "--seed", "1", "--budget", "200",
+         "--checkpoint-every", "2", "--servo", yaml.safe_load(config.read_text())["servo"],
+         "--out", str(run)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        wait_for(lambda: (run.with_name("seed-1.partial") / "checkpoint.pkl").is_file(), 600,
+                 "the holder training with a checkpoint")
+        result = snakemake("--configfile", str(config), "--cores", "1", str(run), cwd=tmp_path,
+                           timeout=900)
+    finally:
+        if holder.poll() is None:
+            holder.kill()
+    assert holder.wait() == 0 and result.returncode == 0, result.stderr[-3000:]
+    assert f"is being trained by process {holder.pid} on " in result.stderr
+    summary = json.loads((run / "summary.json").read_text())
+    assert summary["attempts"] == 1 and summary["command"].startswith("cpgmlp train")
+    assert not (run / "train.ipynb").exists()  # the job trained nothing

@@ -216,7 +216,7 @@ def _calibration(args: argparse.Namespace) -> None:
 
 
 def _train(args: argparse.Namespace) -> None:
-    from cpgmlp.run_folder import RunClaimedError
+    from cpgmlp.claim import RunClaimedError
     from cpgmlp.training import prepare_run, train_run
 
     with _bad_input():

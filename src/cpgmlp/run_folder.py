@@ -1,22 +1,17 @@
 """The run folder: its layout and the files in it (``summary.json``, ``curve.csv``,
-``final_episode.csv``), its atomic completion and the claim of the one process training it.
+``final_episode.csv``) and its atomic completion.
 
 A run folder is complete or absent. Training works in ``<run>.partial/`` (checkpoints live
 there, so a killed run resumes); the finished files are written there and the folder is then
-renamed to ``<run>/`` in one step. A folder with ``summary.json`` is a finished run. While a
-process trains it, it holds an ``flock`` on ``<run>.claim`` beside it (:func:`claimed`), which
-the kernel releases when that process dies, however it dies.
+renamed to ``<run>/`` in one step. A folder with ``summary.json`` is a finished run. The one
+process training it holds its claim (:mod:`cpgmlp.claim`).
 """
 
 from __future__ import annotations
 
-import fcntl
 import json
 import os
-import platform
-import time
-from collections.abc import Iterator, Mapping
-from contextlib import contextmanager
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -58,53 +53,6 @@ def ensure_not_finished(out: Path) -> None:
         raise RunExistsError(f"output folder {str(out)!r} already holds a finished run")
     if out.exists() and any(out.iterdir()):
         raise RunExistsError(f"output folder {str(out)!r} exists and is not a run folder")
-
-
-class RunClaimedError(RuntimeError):
-    """Another process trains the run folder."""
-
-
-def claim_file(out: Path) -> Path:
-    """The file whose ``flock`` claims the training of ``out``: ``<run>.claim`` beside it."""
-    return out.with_name(out.name + ".claim")
-
-
-def holder() -> str:
-    """This process as a claim names it: process, host, SLURM job where there is one, start."""
-    job = os.environ.get("SLURM_JOB_ID")
-    return (f"process {os.getpid()} on {platform.node()}"
-            f"{f' (SLURM job {job})' if job else ''} since "
-            f"{time.strftime('%Y-%m-%d %H:%M:%S %Z')}")
-
-
-@contextmanager
-def claimed(out: Path) -> Iterator[None]:
-    """Hold the exclusive claim on training ``out`` while inside; :class:`RunClaimedError`
-    naming the holder if another process holds it. The claim file is removed on the way out,
-    while still held, so that a later claim always locks the file in place."""
-    path = claim_file(Path(out))
-    path.parent.mkdir(parents=True, exist_ok=True)
-    while True:
-        handle = open(path, "a+")  # noqa: SIM115 (held open: it is the claim)
-        try:
-            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            handle.seek(0)
-            named = handle.read().strip() or "another process"
-            handle.close()
-            raise RunClaimedError(f"run folder {str(out)!r} is being trained by {named}; "
-                                  "it is not trained twice at once") from None
-        if path.exists() and os.stat(path).st_ino == os.fstat(handle.fileno()).st_ino:
-            break
-        handle.close()  # a claim removed between open and lock: claim the file in place
-    try:
-        handle.truncate(0)
-        handle.write(holder() + "\n")
-        handle.flush()
-        yield
-    finally:
-        path.unlink(missing_ok=True)
-        handle.close()
 
 
 def finish(partial: Path, out: Path) -> Path:

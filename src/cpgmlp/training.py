@@ -19,6 +19,7 @@ import pandas as pd
 from cpgmlp import provenance, trainers
 from cpgmlp.atomic import write_json_atomic
 from cpgmlp.champion import verified_physics_checks
+from cpgmlp.claim import claimed
 from cpgmlp.conditions import parse_condition
 from cpgmlp.quirks import DEFAULT_QUIRK_SET
 from cpgmlp.quirks import quirk_set as named_quirk_set
@@ -29,7 +30,6 @@ from cpgmlp.run_folder import (
     FINAL_EPISODE,
     SUMMARY,
     as_json,
-    claimed,
     ensure_not_finished,
     finish,
     is_json,
@@ -169,8 +169,8 @@ def train_run(spec: RunSpec, out: Path, progress: bool = False,
     The summary's wall time sums every attempt. A failure to write (read-only folder, full
     disk) raises ``OSError`` naming the folder; the run is then not published, and its
     checkpoints stay for a later attempt. One process trains a folder at a time
-    (:func:`~cpgmlp.run_folder.claimed`): a second one raises
-    :class:`~cpgmlp.run_folder.RunClaimedError` naming the first, and touches nothing.
+    (:func:`~cpgmlp.claim.claimed`): a second one raises
+    :class:`~cpgmlp.claim.RunClaimedError` naming the first, and touches nothing.
     """
     out = Path(out)
     ensure_not_finished(out)
