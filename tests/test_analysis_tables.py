@@ -132,6 +132,21 @@ def test_normalisation_and_impact_on_four_runs() -> None:
     assert "impact_speed" not in runs.columns
 
 
+def test_runs_beyond_the_paper_never_enter_the_normalisation() -> None:
+    """The min and max are the paper's groups' alone: a run beyond the paper (sepCMA's near-zero
+    R_s, say) is placed on that scale, outside [0, 1] if it falls outside the paper's range."""
+    beyond = runs_of("CMA/MLP", "mlp-2-64", [1e-11, 0.9], params=100)
+    for row in beyond:
+        row.update(trainer="sepcma", condition="sepcma-mlp-2-64", group="sepCMA/MLP",
+                   subgroup="sM2")
+    paper = table(runs_of("CMA/CPG", "cpg-0", [0.2], params=10),
+                  runs_of("CMA/MLP", "mlp-1-8", [0.6], params=1000))
+    out = add_impact(pd.concat([paper, table(beyond)], ignore_index=True))
+    # min 0.2 and max 0.6 come from the paper's two runs only.
+    np.testing.assert_allclose(out["norm_speed"], [0.0, 1.0, (1e-11 - 0.2) / 0.4, 1.75])
+    np.testing.assert_allclose(add_impact(paper)["norm_speed"], out["norm_speed"][:2])
+
+
 def test_impact_is_defined_only_on_runs_trained_on_its_reward() -> None:
     runs = table(runs_of("CMA/CPG", "cpg-0", [0.0, 1.0]),
                  runs_of("CMA/CPG", "cpg-0", [5.0, 7.0], reward="gym")).assign(speed=[0, 1, 9, 9])
