@@ -21,6 +21,7 @@ import time
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
+from typing import IO
 
 
 class RunClaimedError(RuntimeError):
@@ -30,6 +31,12 @@ class RunClaimedError(RuntimeError):
 def claim_file(out: Path) -> Path:
     """The file whose ``flock`` claims the training of ``out``: ``<run>.claim`` beside it."""
     return out.with_name(out.name + ".claim")
+
+
+def _named(handle: IO[str]) -> str:
+    """The holder a claim file names, read from its start."""
+    handle.seek(0)
+    return handle.read().strip() or "another process"
 
 
 def holder() -> str:
@@ -52,8 +59,7 @@ def claimed(out: Path) -> Iterator[None]:
         try:
             fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
-            handle.seek(0)
-            named = handle.read().strip() or "another process"
+            named = _named(handle)
             handle.close()
             raise RunClaimedError(f"run folder {str(out)!r} is being trained by {named}; "
                                   "it is not trained twice at once") from None
@@ -83,7 +89,7 @@ def wait_for_holder(out: Path, announce: Callable[[str], None] = lambda named: N
             fcntl.flock(handle, fcntl.LOCK_SH | fcntl.LOCK_NB)
             return None
         except BlockingIOError:
-            named = handle.read().strip() or "another process"
+            named = _named(handle)
         announce(named)
         fcntl.flock(handle, fcntl.LOCK_SH)  # released when the holder ends, however it ends
     return named
