@@ -65,6 +65,15 @@ def test_video_has_one_frame_per_row(replay, tmp_path):
     assert video.shape == (201, 48, 64, 3)
 
 
+def test_a_video_is_the_same_bytes_whatever_the_cpu(replay, tmp_path, monkeypatch):
+    rendering_or_skip()
+    video = gait_media.write_video(replay, tmp_path / "this-cpu.mp4", width=64, height=48)
+    # x264 told to use only SSE2, as on an older CPU than this one.
+    monkeypatch.setattr(gait_media, "X264_PARAMS", gait_media.X264_PARAMS + ":asm=SSE2")
+    older = gait_media.write_video(replay, tmp_path / "sse2.mp4", width=64, height=48)
+    assert video.read_bytes() == older.read_bytes()
+
+
 def test_filmstrip_size_and_times(replay, tmp_path):
     rendering_or_skip()
     figure = gait_media.filmstrip_figure(replay, count=3, width=80, height=60)

@@ -38,6 +38,10 @@ CAMERA_HEIGHT = 0.05
 """Metres: the height the camera looks at, above the core's (x, y)."""
 TITLE_PIXELS = 40
 """Pixels above a filmstrip's frames for its title and the frames' times."""
+X264_PARAMS = "cpu-independent=1"
+"""x264's options for every video: the same bytes from the same frames on any CPU (by default
+x264 picks algorithms by the CPU's instruction sets, and re-rendering on another machine would
+change every committed video)."""
 
 
 @dataclass(frozen=True)
@@ -103,13 +107,14 @@ def write_video(replay: GaitReplay, path: Path, width: int = 640, height: int = 
                 every: int = 1) -> Path:
     """The whole episode as H.264 MP4 in real time: every ``every``-th row (all 201 by default,
     the reset state first) at :data:`VIDEO_FPS` / ``every`` frames per second. Odd sizes are
-    rounded up to even ones, as H.264 needs."""
+    rounded up to even ones, as H.264 needs. Encoded with :data:`X264_PARAMS`."""
     import imageio.v2 as imageio
 
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     with imageio.get_writer(path, format="FFMPEG", fps=VIDEO_FPS / every, codec="libx264",
-                            macro_block_size=2, ffmpeg_log_level="error") as writer:
+                            macro_block_size=2, ffmpeg_log_level="error",
+                            output_params=["-x264-params", X264_PARAMS]) as writer:
         for frame in frames(replay, range(0, len(replay.states), every), width, height):
             writer.append_data(frame)
     return path
