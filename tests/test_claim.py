@@ -12,13 +12,6 @@ from cpgmlp import claim
 WAIT = [sys.executable, "-m", "cpgmlp.claim"]
 
 
-def until(condition, seconds, what):
-    deadline = time.monotonic() + seconds
-    while not condition():
-        assert time.monotonic() < deadline, f"timed out waiting for {what}"
-        time.sleep(0.05)
-
-
 def test_nobody_to_wait_for_returns_at_once_and_creates_nothing(tmp_path):
     out = tmp_path / "run"
     assert claim.wait_for_holder(out) is None
@@ -34,11 +27,12 @@ def test_a_job_waits_for_the_holder_and_names_it(tmp_path):
     with claim.claimed(out):
         named = claim.claim_file(out).read_text().strip()
         waiter = subprocess.Popen([*WAIT, str(out)], stderr=subprocess.PIPE, text=True)
-        time.sleep(2)
+        first = waiter.stderr.readline()  # said before the job blocks (or as it ends)
+        time.sleep(0.5)
         assert waiter.poll() is None, "the job did not wait for the holder"
-    _, stderr = waiter.communicate(timeout=60)
+    _, rest = waiter.communicate(timeout=60)
     assert waiter.returncode == 0
-    first, second = stderr.strip().splitlines()
+    (second,) = rest.strip().splitlines()
     assert f"run folder {str(out)!r} is being trained by {named}; waiting" in first
     assert named in second and "has ended" in second
 
@@ -58,14 +52,14 @@ def test_a_holder_killed_hard_ends_the_wait(tmp_path):
         assert holder.stdout.readline().strip() == "held"
         announced = []
         waiter = subprocess.Popen([*WAIT, str(out)], stderr=subprocess.PIPE, text=True)
-        until(lambda: claim.claim_file(out).read_text().strip(), 30, "the holder's name")
-        time.sleep(1)
+        first = waiter.stderr.readline()  # said before the job blocks (or as it ends)
+        time.sleep(0.5)
         assert waiter.poll() is None
     finally:
         holder.send_signal(signal.SIGKILL)
         holder.wait()
-    _, stderr = waiter.communicate(timeout=60)
-    assert waiter.returncode == 0 and f"is being trained by process {holder.pid} on " in stderr
+    waiter.communicate(timeout=60)
+    assert waiter.returncode == 0 and f"is being trained by process {holder.pid} on " in first
     assert claim.claim_file(out).is_file()  # left by the killed holder, released by the kernel
     assert claim.wait_for_holder(out, announced.append) is None and not announced
 
