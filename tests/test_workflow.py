@@ -552,16 +552,28 @@ def test_a_job_of_a_run_that_another_process_trains_waits_for_it(tmp_path):
          "--trainer", "cma", "--arch", "cpg-0", "--seed", "1", "--budget", "200",
          "--checkpoint-every", "2", "--servo", yaml.safe_load(config.read_text())["servo"],
          "--out", str(run)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    log, job = tmp_path / "job.log", None
     try:
         wait_for(lambda: (run.with_name("seed-1.partial") / "checkpoint.pkl").is_file(), 600,
                  "the holder training with a checkpoint")
-        result = snakemake("--configfile", str(config), "--cores", "1", str(run), cwd=tmp_path,
-                           timeout=900)
+        # Stopped, the holder keeps its claim and cannot finish before the job has seen it.
+        holder.send_signal(signal.SIGSTOP)
+        with open(log, "w") as output:
+            job = subprocess.Popen([SNAKEMAKE, "-s", str(ROOT / "Snakefile"), "--configfile",
+                                    str(config), "--cores", "1", str(run)], cwd=tmp_path,
+                                   stdout=output, stderr=subprocess.STDOUT)
+            try:
+                wait_for(lambda: "is being trained by" in log.read_text(), 600,
+                         "the job waiting for the holder")
+            finally:
+                holder.send_signal(signal.SIGCONT)
+            job.wait(900)
     finally:
-        if holder.poll() is None:
-            holder.kill()
-    assert holder.wait() == 0 and result.returncode == 0, result.stderr[-3000:]
-    assert f"is being trained by process {holder.pid} on " in result.stderr
+        for process in (holder, job):
+            if process is not None and process.poll() is None:
+                process.kill()
+    assert holder.wait() == 0 and job.returncode == 0, log.read_text()[-3000:]
+    assert f"is being trained by process {holder.pid} on " in log.read_text()
     summary = json.loads((run / "summary.json").read_text())
     assert summary["attempts"] == 1 and summary["command"].startswith("cpgmlp train")
     assert not (run / "train.ipynb").exists()  # the job trained nothing
