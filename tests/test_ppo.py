@@ -1,6 +1,7 @@
 """The PPO trainer on tiny budgets: determinism, quirks, architecture, curve, champion, resume."""
 
 import itertools
+import tempfile
 from dataclasses import replace
 from pathlib import Path
 
@@ -231,20 +232,26 @@ def train_until_the_first_checkpoint(spec, workdir, interrupt):
     interrupt.off()
 
 
-def test_resume_from_a_checkpoint_finishes_at_the_budget(tmp_path, interrupt):
+def test_resume_from_a_checkpoint_finishes_at_the_budget(tmp_path, interrupt, monkeypatch):
+    temporary = tmp_path / "tmp"
+    temporary.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(temporary))
+    monkeypatch.delenv("SB3_LOGDIR", raising=False)
     spec = make_spec(arch="mlp-0-0")
-    train_until_the_first_checkpoint(spec, tmp_path, interrupt)
-    interrupted = ppo.load_champion(tmp_path / ppo.MODEL_FILE)
+    workdir = tmp_path / "run"
+    train_until_the_first_checkpoint(spec, workdir, interrupt)
+    interrupted = ppo.load_champion(workdir / ppo.MODEL_FILE)
     assert interrupted.num_timesteps == ROLLOUT
 
-    result = ppo.train(spec, tmp_path, progress=True)
+    result = ppo.train(spec, workdir, progress=True)
     assert result.used == BUDGET and result.extra["resumed_from"] == ROLLOUT
     assert [row["timesteps"] for row in result.curve] == ppo.evaluation_points(BUDGET)
     assert all(np.isfinite(value) for row in result.curve for value in row.values())
     assert result.curve[-1] == {"timesteps": BUDGET, **episodic_all(result.final_episode)}
+    assert list(temporary.glob("SB3-*")) == []  # neither learn left a logger folder behind
 
     with pytest.raises(ValueError, match="checkpoint of another run"):
-        ppo.train(replace(spec, seed=4), tmp_path)
+        ppo.train(replace(spec, seed=4), workdir)
 
 
 def test_a_killed_and_resumed_run_is_bit_identical_to_an_uninterrupted_one(paper_run, tmp_path,

@@ -34,6 +34,7 @@ import numpy as np
 import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
+from stable_baselines3.common.logger import Logger
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv
 from tqdm import tqdm
@@ -272,9 +273,11 @@ def train(spec: RunSpec, workdir: Path, progress: bool = False, *,
     and at the end (:mod:`cpgmlp.trainers.ppo_cpg` passes its own, the open-loop CPG of θ).
 
     The champion is the final model; ``used`` is its timesteps, the budget rounded up to whole
-    rollouts (8 x 256 = 2048 timesteps). Torch runs on one thread: the networks are tiny
-    (intra-op threads cost more than they save), one thread keeps results bit-reproducible, and
-    the cores go to parallel runs. This sets torch's process-wide thread count.
+    rollouts (8 x 256 = 2048 timesteps). SB3's logger writes nowhere (by default every
+    ``learn`` makes an empty ``SB3-<time>`` folder in the temporary directory). Torch runs on
+    one thread: the networks are tiny (intra-op threads cost more than they save), one thread
+    keeps results bit-reproducible, and the cores go to parallel runs. This sets torch's
+    process-wide thread count.
     """
     torch.set_num_threads(1)
     workdir = Path(workdir)
@@ -286,6 +289,7 @@ def train(spec: RunSpec, workdir: Path, progress: bool = False, *,
     callbacks: list[BaseCallback] = [recorder]
     if progress:
         callbacks.append(_ProgressBar(evaluation_points(spec.budget)[-1]))
+    model.set_logger(Logger(folder=None, output_formats=[]))
     model.learn(
         total_timesteps=max(spec.budget - start, 0),
         callback=CallbackList(callbacks),
