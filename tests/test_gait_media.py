@@ -65,12 +65,20 @@ def test_video_has_one_frame_per_row(replay, tmp_path):
     assert video.shape == (201, 48, 64, 3)
 
 
-def test_a_video_is_the_same_bytes_whatever_the_cpu(replay, tmp_path, monkeypatch):
+def test_a_video_is_the_same_bytes_whatever_the_cpu_and_its_cores(replay, tmp_path,
+                                                                     monkeypatch):
     rendering_or_skip()
-    video = gait_media.write_video(replay, tmp_path / "this-cpu.mp4", width=64, height=48)
-    # x264 told to use only SSE2, as on an older CPU than this one.
+    size = {"width": 320, "height": 240, "every": 4}  # the report's (threads matter there)
+    video = gait_media.write_video(replay, tmp_path / "this-cpu.mp4", **size)
+    # x264 told to use only SSE2, as on an older CPU than this one, and (where this machine has
+    # several cores) given one core, as on a smaller machine: its default threads follow it.
     monkeypatch.setattr(gait_media, "X264_PARAMS", gait_media.X264_PARAMS + ":asm=SSE2")
-    older = gait_media.write_video(replay, tmp_path / "sse2.mp4", width=64, height=48)
+    cores = os.sched_getaffinity(0)
+    os.sched_setaffinity(0, {min(cores)})
+    try:
+        older = gait_media.write_video(replay, tmp_path / "sse2.mp4", **size)
+    finally:
+        os.sched_setaffinity(0, cores)
     assert video.read_bytes() == older.read_bytes()
 
 

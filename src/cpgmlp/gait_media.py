@@ -38,10 +38,11 @@ CAMERA_HEIGHT = 0.05
 """Metres: the height the camera looks at, above the core's (x, y)."""
 TITLE_PIXELS = 40
 """Pixels above a filmstrip's frames for its title and the frames' times."""
-X264_PARAMS = "cpu-independent=1"
-"""x264's options for every video: the same bytes from the same frames on any CPU (by default
-x264 picks algorithms by the CPU's instruction sets, and re-rendering on another machine would
-change every committed video)."""
+X264_PARAMS = "cpu-independent=1:threads=1"
+"""x264's options for every video: the same bytes from the same frames on any machine. By
+default x264 picks algorithms by the CPU's instruction sets and runs 1.5 threads per core, and
+both change the bytes, so re-rendering elsewhere would change every committed video. One thread
+costs nothing measurable at 320 x 240."""
 
 
 @dataclass(frozen=True)
