@@ -55,3 +55,22 @@ def test_table_2_names_the_fitted_runs_from_the_data_and_shows_the_fresh_ones_al
     assert 'id="table-2-fresh"' in html and "seeds 1, 2, 3" in html
     assert "every run is fresh" in table2_html(comparison, comparison, comparison,
                                                runs.assign(fitted=False))
+
+
+def test_the_wall_time_table_says_which_jobs_timed_only_the_last_attempt_of_a_run(tmp_path):
+    import json
+
+    from cpgmlp.report_sections import wall_time
+
+    runs = wf.expand_runs(["speed"], ["cma-cpg-0"], [1, 2, 3])
+    header = "s\th:m:s\tmax_rss\tmax_vms\tmax_uss\tmax_pss\tio_in\tio_out\tmean_load\tcpu_time\n"
+    for run, attempts in zip(runs, (1, 2, 3), strict=True):
+        run.folder(tmp_path).mkdir(parents=True)
+        (run.folder(tmp_path) / "summary.json").write_text(json.dumps({"attempts": attempts}))
+        if attempts < 3:  # the third has no benchmark file: it is not in the table
+            run.benchmark(tmp_path).parent.mkdir(parents=True, exist_ok=True)
+            run.benchmark(tmp_path).write_text(header + "60\t0:01:00\t1\t1\t1\t1\t0\t0\t50\t30\n")
+    section = wall_time(runs, tmp_path)
+    assert "1 finished training job(s) have no benchmark file" in section
+    assert "1 job(s) resumed a run from the checkpoint of an earlier, killed attempt" in section
+    assert "resumed" not in wall_time(runs[:1], tmp_path)
