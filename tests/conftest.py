@@ -1,8 +1,13 @@
 """Test set-up shared by every module."""
 
+import contextlib
 import itertools
 import os
-from collections.abc import Iterator
+import re
+import signal
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import NamedTuple
 
 # One thread per test process for torch, OpenMP and BLAS, as the workflow gives each training
 # job: pytest-xdist already runs a process per core, and more threads than cores make SB3's
@@ -57,3 +62,32 @@ def interrupt() -> Iterator[Interruptions]:
     interruptions = Interruptions()
     yield interruptions
     interruptions.off()
+
+
+class Holder(NamedTuple):
+    """The process a run's claim file names."""
+
+    pid: int
+    claim: str
+
+
+@contextlib.contextmanager
+def _paused_holder(claim: Path) -> Iterator[Holder]:
+    text = claim.read_text().strip()
+    match = re.match(r"process (\d+) on ", text)
+    assert match, f"{claim} names no process: {text!r}"
+    holder = Holder(int(match.group(1)), text)
+    os.kill(holder.pid, signal.SIGSTOP)
+    try:
+        yield holder
+    finally:
+        with contextlib.suppress(ProcessLookupError):
+            os.kill(holder.pid, signal.SIGCONT)
+
+
+@pytest.fixture
+def paused_holder() -> Callable[[Path], contextlib.AbstractContextManager[Holder]]:
+    """``with paused_holder(claim) as holder:`` the process training a run, as the run's claim
+    file names it (a process of this machine), stopped (SIGSTOP) inside and continued on the
+    way out: it keeps its claim and cannot finish the run meanwhile."""
+    return _paused_holder

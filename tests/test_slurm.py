@@ -8,6 +8,7 @@ afterwards (unless it was already running). Otherwise they are skipped. About 1.
     CPGMLP_SLURM=1 .venv/bin/pytest tests/test_slurm.py
 """
 
+import contextlib
 import json
 import os
 import shutil
@@ -279,46 +280,52 @@ def squeue_names(env) -> list[str]:
     return done.stdout.split()
 
 
-# Evaluations of the run trained through SLURM: about 2 minutes of training on one core, so that
-# it is still training when the restarted workflow's job of the same run starts.
-BUDGET = 600
+CHECKPOINTED_BUDGET = 120
+"""Evaluations of a CMA/CPG c0 run (population 10) that checkpoints once before it ends: at
+generation 10 of 12."""
 
 
-@pytest.mark.slow  # ~3 minutes: one run trained through SLURM, a reference run, three starts
-def test_a_killed_workflow_neither_duplicates_nor_loses_its_running_job(slurm_env, tmp_path):
+@pytest.mark.slow  # ~1.5 minutes: one run trained through SLURM, a reference run, three starts
+def test_a_killed_workflow_neither_duplicates_nor_loses_its_running_job(slurm_env, tmp_path,
+                                                                        paused_holder):
     """SIGKILL of the main snakemake while its SLURM job trains: the job goes on; the restarted
     workflow's job of the same run waits for the holder (one line naming it) and touches none
     of its files; the holder finishes the run with an uninterrupted run's metrics, its own log
     and notebook; the waiting job then succeeds with nothing to do, and so does the next start."""
-    config = tiny_study(tmp_path, budget=BUDGET)
+    budget = CHECKPOINTED_BUDGET
+    config = tiny_study(tmp_path, budget=budget)
     command = study_command(tmp_path, config)
     run = tmp_path / "data" / "runs" / "speed" / "cma-cpg-0" / "seed-1"
     claim = run.with_name("seed-1.claim")
-    with open(tmp_path / "first.log", "w") as log:
-        main = subprocess.Popen(command, env=slurm_env, stdout=log, stderr=subprocess.STDOUT,
-                                start_new_session=True)
-        try:
-            wait_until(lambda: (run.with_name("seed-1.partial") / "checkpoint.pkl").is_file()
-                       and "SLURM job" in _read(claim),
-                       300, "the run in training in a SLURM job")
-        finally:
-            os.killpg(main.pid, signal.SIGKILL)
-            main.wait(60)
-    holder = claim.read_text().strip()
+    # Paused from its first checkpoint until the new job has seen it, the holder cannot finish
+    # the run before.
+    with contextlib.ExitStack() as paused:
+        with open(tmp_path / "first.log", "w") as log:
+            main = subprocess.Popen(command, env=slurm_env, stdout=log,
+                                    stderr=subprocess.STDOUT, start_new_session=True)
+            try:
+                wait_until(lambda: (run.with_name("seed-1.partial") / "checkpoint.pkl").is_file()
+                           and "SLURM job" in _read(claim),
+                           300, "the run in training in a SLURM job")
+                holder = paused.enter_context(paused_holder(claim))
+            finally:
+                os.killpg(main.pid, signal.SIGKILL)
+                main.wait(60)
+        assert not run.exists(), "the holder finished before it was paused: raise the budget"
+        with open(tmp_path / "second.log", "w") as second_log:
+            second = subprocess.Popen([*command, "--slurm-keep-successful-logs"], env=slurm_env,
+                                      stdout=second_log, stderr=subprocess.STDOUT)
+        job_logs = tmp_path / ".snakemake" / "slurm_logs"
+        waiting = f"is being trained by {holder.claim}; waiting for it to end"
+        wait_until(lambda: any(waiting in _read(path) for path in job_logs.rglob("*.log")),
+                   300, "the new job waiting for the holder")
     reference = tmp_path / "reference"
     uninterrupted = subprocess.Popen(
         [str(Path(sys.executable).with_name("cpgmlp")), "train", "--reward", "speed",
-         "--trainer", "cma", "--arch", "cpg-0", "--seed", "1", "--budget", str(BUDGET),
+         "--trainer", "cma", "--arch", "cpg-0", "--seed", "1", "--budget", str(budget),
          "--servo", yaml.safe_load(config.read_text())["servo"], "--out", str(reference)],
         env=slurm_env, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
-
-    assert not run.exists(), "the holder finished before the restart: raise BUDGET"
-    second = subprocess.run([*command, "--slurm-keep-successful-logs"], env=slurm_env,
-                            capture_output=True, text=True, check=False, timeout=600)
-    assert second.returncode == 0, second.stderr[-3000:]
-    job_logs = "".join(path.read_text() for path in
-                       (tmp_path / ".snakemake" / "slurm_logs").rglob("*.log"))
-    assert f"is being trained by {holder}; waiting for it to end" in job_logs
+    assert second.wait(600) == 0, _read(tmp_path / "second.log")[-3000:]
     wait_until(lambda: (run / "summary.json").is_file() and (run / "train.ipynb").is_file(),
                600, "the holder to finish the run")
     wait_until(lambda: not squeue_names(slurm_env), 120, "an empty queue")

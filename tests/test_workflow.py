@@ -295,6 +295,11 @@ def test_notebooks_are_thin_parameterised_and_without_outputs():
                 assert cell.outputs == [] and cell.execution_count is None, name
 
 
+CHECKPOINTED_BUDGET = 120
+"""Evaluations of a CMA/CPG c0 run (population 10) that checkpoints once before it ends: at
+generation 10 of 12."""
+
+
 def wait_for(condition, timeout, what):
     start = time.monotonic()
     while not condition():
@@ -308,12 +313,11 @@ def _default_sigint() -> None:
 
 
 @pytest.mark.slow  # ~30 s: three tiny training jobs
-def test_interrupted_workflow_resumes_without_redoing_or_keeping_half_runs(tmp_path):
+def test_interrupted_workflow_resumes_without_redoing_or_keeping_half_runs(tmp_path,
+                                                                          paused_holder):
     """Ctrl-C while the second of two runs trains; the re-run keeps the first run untouched and
     finishes the second; no half-written run folder is ever visible."""
-    # 200 evaluations (20 generations, a few seconds) keep the second run in training long
-    # enough to be interrupted on a busy machine.
-    config = tiny_config(tmp_path, budgets={"cma": 200, "ppo": 2048})
+    config = tiny_config(tmp_path, budgets={"cma": CHECKPOINTED_BUDGET, "ppo": 2048})
     runs = tmp_path / "data" / "runs" / "speed" / "cma-cpg-0"
     args = [SNAKEMAKE, "-s", str(ROOT / "Snakefile"), "--configfile", str(config), "--cores", "1",
             "runs"]
@@ -326,10 +330,15 @@ def test_interrupted_workflow_resumes_without_redoing_or_keeping_half_runs(tmp_p
             def finished():
                 return [d for d in runs.glob("seed-?") if (d / "summary.json").is_file()]
 
-            wait_for(lambda: finished() and list(runs.glob("seed-?.partial")), 600,
-                     "one finished run and one in training")
-            os.killpg(process.pid, signal.SIGINT)  # what Ctrl-C in a terminal does
-            process.wait(60)
+            def checkpointed():
+                return [d for d in runs.glob("seed-?.partial") if (d / "checkpoint.pkl").is_file()]
+
+            wait_for(lambda: finished() and checkpointed(), 600,
+                     "one finished run and one in training past a checkpoint")
+            # Paused, the run in training cannot finish before Ctrl-C has ended the workflow.
+            with paused_holder(checkpointed()[0].with_suffix(".claim")):
+                os.killpg(process.pid, signal.SIGINT)  # what Ctrl-C in a terminal does
+                process.wait(60)
         finally:
             if process.poll() is None:
                 os.killpg(process.pid, signal.SIGKILL)
@@ -351,7 +360,7 @@ def test_interrupted_workflow_resumes_without_redoing_or_keeping_half_runs(tmp_p
     assert job_counts(result.stderr)["train_cma"] == 1  # only the interrupted run
     assert f"Missing output files: {other}" in result.stderr
     summary = json.loads((other / "summary.json").read_text())
-    assert summary["budget"] == 200 and summary["condition"] == "cma-cpg-0"
+    assert summary["budget"] == CHECKPOINTED_BUDGET and summary["condition"] == "cma-cpg-0"
 
 
 # --------------------------------------------------------------------------------- helpers
@@ -506,7 +515,7 @@ def test_the_files_section_links_every_table_and_figure_file():
         assert f'href="figures/{name}.png"' in files and f'href="figures/{name}.pdf"' in files
 
 
-def test_a_workflow_killed_hard_goes_on_with_the_same_command(tmp_path):
+def test_a_workflow_killed_hard_goes_on_with_the_same_command(tmp_path, paused_holder):
     """SIGKILL of snakemake's whole process group while a run trains leaves Snakemake's locks;
     the same command removes them in one line (no other workflow runs there) and finishes the
     run, resumed from its checkpoint, with the metrics of an uninterrupted workflow's."""
@@ -514,7 +523,8 @@ def test_a_workflow_killed_hard_goes_on_with_the_same_command(tmp_path):
     commands = {}
     for folder in (killed, clean):
         folder.mkdir()
-        config = tiny_config(folder, budgets={"cma": 200, "ppo": 2048}, seeds=[1])
+        config = tiny_config(folder, budgets={"cma": CHECKPOINTED_BUDGET, "ppo": 2048},
+                             seeds=[1])
         commands[folder] = [SNAKEMAKE, "-s", str(ROOT / "Snakefile"), "--configfile",
                             str(config), "--cores", "1", "runs"]
     run = killed / "data" / "runs" / "speed" / "cma-cpg-0" / "seed-1"
@@ -524,6 +534,12 @@ def test_a_workflow_killed_hard_goes_on_with_the_same_command(tmp_path):
         try:
             wait_for(lambda: (run.with_name("seed-1.partial") / "checkpoint.pkl").is_file(), 600,
                      "the run in training with a checkpoint")
+            # The training kernel runs in a session of its own (papermill starts it so) and
+            # would end within a second of its parent: paused from its checkpoint on, it is
+            # killed with the group before it can go further.
+            with paused_holder(run.with_name("seed-1.claim")) as holder:
+                os.killpg(process.pid, signal.SIGKILL)
+                os.kill(holder.pid, signal.SIGKILL)
         finally:
             os.killpg(process.pid, signal.SIGKILL)
             process.wait(60)
@@ -545,11 +561,11 @@ def test_a_job_of_a_run_that_another_process_trains_waits_for_it(tmp_path):
     the killed workflow's cluster jobs go on) waits for the holder, naming it in one line, and
     then succeeds with nothing to do: the run is the holder's, neither trained twice nor lost
     (a failed job would have Snakemake remove the folder the holder publishes)."""
-    config = tiny_config(tmp_path, budgets={"cma": 200, "ppo": 2048}, seeds=[1])
+    config = tiny_config(tmp_path, budgets={"cma": 60, "ppo": 2048}, seeds=[1])
     run = tmp_path / "data" / "runs" / "speed" / "cma-cpg-0" / "seed-1"
     holder = subprocess.Popen(
         [str(Path(sys.executable).with_name("cpgmlp")), "train", "--reward", "speed",
-         "--trainer", "cma", "--arch", "cpg-0", "--seed", "1", "--budget", "200",
+         "--trainer", "cma", "--arch", "cpg-0", "--seed", "1", "--budget", "60",
          "--checkpoint-every", "2", "--servo", yaml.safe_load(config.read_text())["servo"],
          "--out", str(run)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     log, job = tmp_path / "job.log", None
@@ -568,6 +584,7 @@ def test_a_job_of_a_run_that_another_process_trains_waits_for_it(tmp_path):
             finally:
                 holder.send_signal(signal.SIGCONT)
             job.wait(900)
+        holder.wait(120)  # its claim ends before its interpreter does
     finally:
         for process in (holder, job):
             if process is not None and process.poll() is None:
