@@ -4,7 +4,7 @@ its contents exists.
 
 The report is rendered by the workflow from a small smoke config (every group, one reward, two
 seeds) into a temporary folder, or, where ``CPGMLP_BROWSER_REPORT`` names the ``index.html`` of a
-report already rendered by the workflow (CI: ``make smoke-slurm``'s ``report/smoke``), that one.
+report already rendered by the workflow (e.g. ``make smoke``'s ``report/smoke``), that one.
 Without chromium the test skips, in CI it fails.
 """
 
