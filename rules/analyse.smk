@@ -160,7 +160,9 @@ rule robot:
 
 rule gaits:
     """The best run of each group on each reward: its video, filmstrip and foot heights with the
-    fitted sinusoids (cpgmlp.gait_media), listed in gaits.csv."""
+    fitted sinusoids (cpgmlp.gait_media), listed in gaits.csv; filmed by {threads} processes
+    side by side (--set-threads gaits=N)."""
+    threads: 2
     input:
         notebook=notebook("gaits"),
         runs=f"{DATA}/aggregate/runs.csv",
@@ -173,7 +175,9 @@ rule gaits:
     params:
         python=PYTHON,
         papermill=PAPERMILL,
-        parameters=analysis_parameters(gaits_dir=f"{REPORT}/gaits"),
+        parameters=lambda wildcards, threads: analysis_parameters(
+            gaits_dir=f"{REPORT}/gaits", workers=threads
+        ),
     conda:
         "envs/cpgmlp.yaml"
     shell:

@@ -159,6 +159,21 @@ def test_render_command_without_rendering_says_so(run, tmp_path, monkeypatch, ca
     assert not (tmp_path / "v.mp4").exists()
 
 
+def test_gaits_filmed_side_by_side_are_the_same_files(run, tmp_path):
+    rendering_or_skip()
+    summary = run_folder.read_summary(run)
+    row = {**{key: summary[key] for key in ("reward", "arch", "seed")},
+           "speed": summary["metrics"]["speed"], "run": str(run)}
+    table = pd.DataFrame([{**row, "group": group} for group in ("CMA/CPG", "PPO/CPG")])
+    one = gait_media.best_run_gaits(table, tmp_path / "one", width=64, height=48)
+    two = gait_media.best_run_gaits(table, tmp_path / "two", width=64, height=48, workers=2)
+    assert one.equals(two) and len(two) == 2
+    for name in one[list(artefacts.REPORT_MEDIA)].to_numpy().ravel():
+        assert (tmp_path / "one" / name).read_bytes() == (tmp_path / "two" / name).read_bytes()
+    with pytest.raises(ValueError, match="workers must be at least 1, not 0"):
+        gait_media.best_run_gaits(table, tmp_path / "none", workers=0)
+
+
 def test_the_best_run_of_each_group_and_reward_is_filmed(run, tmp_path):
     rendering_or_skip()
     summary = run_folder.read_summary(run)

@@ -10,7 +10,10 @@ evaluates with, bit for bit the batch engine of CMA-ES) and checked against the 
 from __future__ import annotations
 
 import copy
+import functools
+import multiprocessing
 from collections.abc import Iterator, Sequence
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -220,28 +223,41 @@ def _flags(flags: Any) -> str:
 
 
 def best_run_gaits(runs: pd.DataFrame, folder: Path, root: str | Path = ".",
-                   width: int = 320, height: int = 240) -> pd.DataFrame:
+                   width: int = 320, height: int = 240, workers: int = 1) -> pd.DataFrame:
     """The video, filmstrip and feet figure of the best run of each group on each reward
     (:func:`cpgmlp.analysis.diversity.best_runs`, the run table's ``run`` folders under
     ``root``) in ``folder``, listed in ``folder/gaits.csv`` (:data:`~cpgmlp.artefacts.GAIT_COLUMNS`
-    columns)."""
+    columns). ``workers`` processes film the runs side by side (the files are the same)."""
+    if workers < 1:
+        raise ValueError(f"workers must be at least 1, not {workers}")
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    rows = []
-    for best in best_runs(runs).itertuples():
-        stem = f"{best.reward}-{best.group.replace('/', '-').lower()}"
-        run = Path(root) / best.run
-        replay = replay_gait(run)
-        files = {"video": f"{stem}.mp4", "filmstrip": f"{stem}-filmstrip.png",
-                 "feet": f"{stem}-feet.png", "poster": f"{stem}-poster.png"}
-        write_video(replay, folder / files["video"], width, height, every=REPORT_VIDEO_EVERY)
-        save_poster(replay, folder / files["poster"], width, height)
-        save_filmstrip(replay, folder / files["filmstrip"], width=width // 2, height=height // 2)
-        save_feet_figure(run, folder / files["feet"])
-        rows.append({"reward": best.reward, "group": best.group, "arch": best.arch,
-                     "seed": best.seed, "value": getattr(best, best.reward),
-                     "flags": _flags(getattr(best, "flags", "")),
-                     "run": best.run, **files})
+    best = list(best_runs(runs).itertuples())
+    runs_filmed = [Path(root) / row.run for row in best]
+    stems = [f"{row.reward}-{row.group.replace('/', '-').lower()}" for row in best]
+    film = functools.partial(film_gait, folder=folder, width=width, height=height)
+    if workers == 1 or len(best) < 2:
+        files = list(map(film, runs_filmed, stems))
+    else:
+        with ProcessPoolExecutor(min(workers, len(best)),
+                                 mp_context=multiprocessing.get_context("spawn")) as pool:
+            files = list(pool.map(film, runs_filmed, stems))
+    rows = [{"reward": row.reward, "group": row.group, "arch": row.arch, "seed": row.seed,
+             "value": getattr(row, row.reward), "flags": _flags(getattr(row, "flags", "")),
+             "run": row.run, **names} for row, names in zip(best, files, strict=True)]
     table = pd.DataFrame(rows, columns=list(GAIT_COLUMNS))
     table.to_csv(folder / "gaits.csv", index=False)
     return table
+
+
+def film_gait(run: Path, stem: str, folder: Path, width: int, height: int) -> dict[str, str]:
+    """The video, poster, filmstrip and feet figure of ``run`` as ``folder/<stem>*`` files; their
+    names by :data:`~cpgmlp.artefacts.REPORT_MEDIA` column."""
+    replay = replay_gait(run)
+    files = {"video": f"{stem}.mp4", "filmstrip": f"{stem}-filmstrip.png",
+             "feet": f"{stem}-feet.png", "poster": f"{stem}-poster.png"}
+    write_video(replay, folder / files["video"], width, height, every=REPORT_VIDEO_EVERY)
+    save_poster(replay, folder / files["poster"], width, height)
+    save_filmstrip(replay, folder / files["filmstrip"], width=width // 2, height=height // 2)
+    save_feet_figure(run, folder / files["feet"])
+    return files
