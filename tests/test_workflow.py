@@ -486,12 +486,16 @@ def gait_features():
 def test_benchmarks_and_wall_time_per_group(tmp_path):
     runs = wf.expand_runs(["speed"], ["cma-cpg-0", "ppo-mlp-0-0"], [1, 2])
     header = "s\th:m:s\tmax_rss\tmax_vms\tmax_uss\tmax_pss\tio_in\tio_out\tmean_load\tcpu_time\n"
+    for k, run in enumerate(runs):
+        run.folder(tmp_path).mkdir(parents=True)
+        (run.folder(tmp_path) / "summary.json").write_text(json.dumps({"attempts": k + 1}))
     for k, run in enumerate(runs[:3]):
         path = run.benchmark(tmp_path)
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(header + f"{60 * (k + 1)}\t0:01:00\t1\t1\t1\t1\t0\t0\t50\t{30 * (k + 1)}\n")
     benchmarks, missing = wf.read_benchmarks(runs, tmp_path)
     assert missing == [str(runs[3].benchmark(tmp_path))]
+    assert benchmarks["attempts"].tolist() == [1, 2, 3]
     wall = wf.wall_time_by_group(benchmarks).set_index("group")
     assert wall.loc["CMA/CPG", "jobs"] == 2 and wall.loc["all", "jobs"] == 3
     assert wall.loc["all", "wall_h"] == pytest.approx(360 / 3600)

@@ -25,7 +25,6 @@ from cpgmlp.analysis.stats import TEST_METHOD
 from cpgmlp.provenance import git_commit, versions
 from cpgmlp.quirks import DESCRIPTIONS, NOT_REPLICATED, QUIRKS
 from cpgmlp.quirks import quirk_set as named_quirk_set
-from cpgmlp.run_folder import read_summary
 
 REPORT_PACKAGES = ("pandas", "statsmodels", "scikit-learn", "matplotlib", "seaborn", "snakemake",
                    "papermill", "nbconvert")
@@ -432,10 +431,9 @@ def wall_time(expected: Sequence[workflow.Run], data_root: str | Path) -> str:
     benchmarks, missing = workflow.read_benchmarks(finished, data_root)
     note = (f"{len(missing)} finished training job(s) have no benchmark file (made outside "
             "the workflow)." if missing else "")
-    resumed = [run for run in finished if str(run.benchmark(data_root)) not in missing
-               and read_summary(run.folder(data_root)).get("attempts", 1) > 1]
+    resumed = int((benchmarks["attempts"] > 1).sum()) if len(benchmarks) else 0
     if resumed:
-        note += (f" {len(resumed)} job(s) resumed a run from the checkpoint of an earlier, "
+        note += (f" {resumed} job(s) resumed a run from the checkpoint of an earlier, "
                  "killed attempt: such a row times the last attempt only (the run's "
                  "summary.json sums the wall time of every attempt).")
     table = workflow.wall_time_by_group(benchmarks) if len(benchmarks) else pd.DataFrame()

@@ -263,7 +263,8 @@ def run_provenance(folders: Sequence[str | Path]) -> dict[str, Any]:
 
 
 def read_benchmarks(runs: Sequence[Run], data_root: str | Path) -> tuple[pd.DataFrame, list[str]]:
-    """One row per training job with a benchmark file: reward, condition, group, seed and
+    """One row per finished run's training job with a benchmark file: reward, condition, group,
+    seed, the run's ``attempts`` (a resumed job's benchmark times its last attempt only) and
     Snakemake's benchmark columns (``s`` wall seconds, ``cpu_time``, ``max_rss`` MB, …); and the
     missing files (runs made outside the workflow have none)."""
     rows, missing = [], []
@@ -273,8 +274,9 @@ def read_benchmarks(runs: Sequence[Run], data_root: str | Path) -> tuple[pd.Data
             missing.append(str(path))
             continue
         table = pd.read_csv(path, sep="\t")
+        attempts = read_summary(run.folder(data_root)).get("attempts", 1)
         rows.append({"reward": run.reward, "condition": run.condition.name,
-                     "group": run.condition.group, "seed": run.seed,
+                     "group": run.condition.group, "seed": run.seed, "attempts": attempts,
                      **table.iloc[-1].to_dict()})
     return pd.DataFrame(rows), missing
 
