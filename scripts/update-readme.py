@@ -67,8 +67,8 @@ def claims_block(root: Path = ROOT) -> str:
     unrun = f"; not run yet: {', '.join(missing)}" if missing else ""
     return (f"{table.to_markdown(index=False)}\n\nIn all: {counts}. Of the paper's "
             f"{len(GROUPS) * len(trained)} champion cells, {len(present)} have runs, with {have}"
-            f"{unrun}; with {fewest} a cell, the smallest corrected p possible is "
-            f"{smallest:.3g}.\n")
+            f"{unrun}; two cells of {fewest} seed(s) allow no corrected p below "
+            f"{smallest:.3g} (asymptotic Mann-Whitney, ×3 Bonferroni).\n")
 
 
 def runs_block(root: Path = ROOT) -> str:
