@@ -502,6 +502,14 @@ def test_benchmarks_and_wall_time_per_group(tmp_path):
     assert wall.loc["CMA/CPG", "max_min"] == pytest.approx(2.0)
 
 
+def test_no_benchmark_file_gives_an_empty_wall_time_table(tmp_path):
+    runs = wf.expand_runs(["speed"], ["cma-cpg-0"], [1])
+    benchmarks, missing = wf.read_benchmarks(runs, tmp_path)
+    assert benchmarks.empty and missing == [str(runs[0].benchmark(tmp_path))]
+    wall = wf.wall_time_by_group(benchmarks).set_index("group")
+    assert wall.index.tolist() == ["all"] and wall.loc["all", "jobs"] == 0
+
+
 def test_the_report_page_stands_alone_with_its_contents():
     sections = ['<section id="config"><h1>Title</h1><p>x</p></section>',
                 '<section id="a"><h2>A</h2></section><section id="b"><h2>B</h2></section>']

@@ -431,14 +431,14 @@ def wall_time(expected: Sequence[workflow.Run], data_root: str | Path) -> str:
     benchmarks, missing = workflow.read_benchmarks(finished, data_root)
     note = (f"{len(missing)} finished training job(s) have no benchmark file (made outside "
             "the workflow)." if missing else "")
-    resumed = int((benchmarks["attempts"] > 1).sum()) if len(benchmarks) else 0
+    resumed = int((benchmarks["attempts"] > 1).sum())
     if resumed:
         note += (f" {resumed} job(s) resumed a run from the checkpoint of an earlier, "
                  "killed attempt: such a row times the last attempt only (the run's "
                  "summary.json sums the wall time of every attempt).")
-    table = workflow.wall_time_by_group(benchmarks) if len(benchmarks) else pd.DataFrame()
     return report.table_html(
-        table, "wall-time", "Wall time of the training jobs per group",
+        workflow.wall_time_by_group(benchmarks), "wall-time",
+        "Wall time of the training jobs per group",
         "From Snakemake's benchmark files: jobs, total wall and CPU hours, median and maximum "
         f"minutes per job. {note}")
 

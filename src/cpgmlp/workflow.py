@@ -266,7 +266,8 @@ def read_benchmarks(runs: Sequence[Run], data_root: str | Path) -> tuple[pd.Data
     """One row per finished run's training job with a benchmark file: reward, condition, group,
     seed, the run's ``attempts`` (a resumed job's benchmark times its last attempt only) and
     Snakemake's benchmark columns (``s`` wall seconds, ``cpu_time``, ``max_rss`` MB, …); and the
-    missing files (runs made outside the workflow have none)."""
+    missing files (runs made outside the workflow have none). With no benchmark file the frame
+    is empty but has the columns :func:`wall_time_by_group` reads."""
     rows, missing = [], []
     for run in runs:
         path = run.benchmark(data_root)
@@ -278,7 +279,8 @@ def read_benchmarks(runs: Sequence[Run], data_root: str | Path) -> tuple[pd.Data
         rows.append({"reward": run.reward, "condition": run.condition.name,
                      "group": run.condition.group, "seed": run.seed, "attempts": attempts,
                      **table.iloc[-1].to_dict()})
-    return pd.DataFrame(rows), missing
+    columns = ["reward", "condition", "group", "seed", "attempts", "s", "cpu_time"]
+    return (pd.DataFrame(rows) if rows else pd.DataFrame(columns=columns)), missing
 
 
 def wall_time_by_group(benchmarks: pd.DataFrame) -> pd.DataFrame:
