@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import re
 from functools import cache
+from itertools import combinations
 from pathlib import Path
 
 import pandas as pd
@@ -49,8 +50,8 @@ def identification_block(root: Path = ROOT) -> str:
 
 def claims_block(root: Path = ROOT) -> str:
     """Each claim's verdict in the report on the committed runs, with and without the
-    physics-flagged runs, and the seeds its cells have with the smallest corrected p they
-    allow."""
+    physics-flagged runs, the seeds its cells have and the smallest corrected p that the
+    best- and the least-seeded pair of groups on one reward allow."""
     claims = pd.read_csv(root / "report" / "results" / "tables" / "claims.csv")
     table = claims[["id", "section", "verdict", "verdict without flagged runs"]]
     counts = ", ".join(f"{n} {verdict}" for verdict, n in claims["verdict"].value_counts().items())
@@ -59,16 +60,20 @@ def claims_block(root: Path = ROOT) -> str:
     champions = summary[(summary["table"] == "summary") & summary["group"].isin(GROUPS)
                         & summary["column"].isin(trained)]
     fewest, most = int(champions["n"].min()), int(champions["n"].max())
-    smallest = min_p(fewest, fewest, "asymptotic", pairs=3)
     have = f"{fewest} seed(s) each" if fewest == most else f"{fewest} to {most} seeds"
     present = set(zip(champions["group"], champions["column"], strict=True))
     missing = [f"{group} {column}" for group in GROUPS for column in trained
                if (group, column) not in present]
     unrun = f"; not run yet: {', '.join(missing)}" if missing else ""
+    bounds = sorted({(min_p(*pair, "asymptotic", pairs=3), pair)
+                     for _, cells in champions.groupby("column")
+                     for pair in combinations(sorted(cells["n"].astype(int), reverse=True), 2)})
+    (best, (a, b)), (worst, (c, d)) = bounds[0], bounds[-1]
     return (f"{table.to_markdown(index=False)}\n\nIn all: {counts}. Of the paper's "
             f"{len(GROUPS) * len(trained)} champion cells, {len(present)} have runs, with {have}"
-            f"{unrun}; two cells of {fewest} seed(s) allow no corrected p below "
-            f"{smallest:.3g} (asymptotic Mann-Whitney, ×3 Bonferroni).\n")
+            f"{unrun}. Between two groups on one reward the seeds allow no corrected p below "
+            f"{best:.3g} in the best-seeded pair ({a} vs {b} seeds) and {worst:.3g} in the "
+            f"least-seeded ({c} vs {d}) (asymptotic Mann-Whitney, ×3 Bonferroni).\n")
 
 
 def runs_block(root: Path = ROOT) -> str:
