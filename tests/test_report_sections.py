@@ -74,3 +74,13 @@ def test_the_wall_time_table_says_which_jobs_timed_only_the_last_attempt_of_a_ru
     assert "1 finished training job(s) have no benchmark file" in section
     assert "1 job(s) resumed a run from the checkpoint of an earlier, killed attempt" in section
     assert "resumed" not in wall_time(runs[:1], tmp_path)
+
+
+def test_the_claims_caption_states_the_bound_of_the_configs_seeds_as_a_ceiling():
+    from cpgmlp.report_sections import claims
+
+    table = pd.DataFrame([{"id": "x", "verdict": "not decidable"}])
+    caption = claims(table, 10)
+    assert "With all 10 seeds of the config in both cells" in caption and "0.000548" in caption
+    assert "fewer finished seeds allows less" in caption
+    assert "a difference cannot reach p &lt; 0.05" in claims(table, 3)
