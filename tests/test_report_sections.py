@@ -84,3 +84,18 @@ def test_the_claims_caption_states_the_bound_of_the_configs_seeds_as_a_ceiling()
     assert "With all 10 seeds of the config in both cells" in caption and "0.000548" in caption
     assert "fewer finished seeds allows less" in caption
     assert "a difference cannot reach p &lt; 0.05" in claims(table, 3)
+
+
+def test_table_2_counts_each_flagged_run_once_not_once_per_cell_it_appears_in():
+    from cpgmlp.analysis import add_impact, compare_with_paper, table2
+    from cpgmlp.report_sections import table2 as table2_html
+
+    runs = pd.DataFrame([{"reward": reward, "trainer": "cma", "arch": "cpg-6",
+                          "condition": "cma-cpg-6", "group": "CMA/CPG", "subgroup": "CC",
+                          "seed": seed, "params": 6, "speed": 0.4 + seed / 100, "gym": 1.0 + seed,
+                          "kernels": 1.0 + seed, "flags": "timestep" if seed <= 2 else "",
+                          "fitted": False, "run": f"{reward}{seed}"}
+                         for reward in ("speed", "gym") for seed in range(1, 6)])
+    comparison = compare_with_paper(table2(add_impact(runs)))
+    assert comparison["flagged_ours"].sum() > 4
+    assert "without the 4 flagged run(s)" in table2_html(comparison, comparison, comparison, runs)

@@ -113,7 +113,11 @@ def table2(comparison: pd.DataFrame, unflagged: pd.DataFrame, fresh_only: pd.Dat
         "The paper's caption says the reverse; its numbers are this way. Bold: the highest "
         f'median of the column. Same architecture as the paper in {same.loc["cross", "sum"]} of '
         f'{same.loc["cross", "size"]} cells.', index=True, escape=False)
-    flagged = int(comparison["flagged_ours"].sum())
+    # Each run counts once: in the R column of the reward it was trained on (its I and cross
+    # cells repeat it).
+    trained = comparison[(comparison["table"] == "summary") & comparison["column"].isin(
+        [f"R_{suffix}" for suffix in REWARD_SUFFIX.values()])]
+    flagged = int(trained["flagged_ours"].sum())
     if flagged:
         caption = (f"Table 2 computed again without the {flagged} flagged run(s) of its cells "
                    "(docs/methods.md §10): champions, medians, bold and stars re-chosen from "
