@@ -519,6 +519,13 @@ def test_the_report_page_stands_alone_with_its_contents():
     assert "http" not in page and "<script" not in page
 
 
+def test_methods_references_become_links_between_tags_and_plain_words_inside_them():
+    text = report.link_methods('<img alt="flagged (docs/methods.md §10)"/><p>see docs/methods.md '
+                               '§10 and docs/methods.md</p>')
+    assert text == ('<img alt="flagged (methods §10)"/><p>see <a href="methods.html#s10">'
+                    'methods §10</a> and <a href="methods.html">methods</a></p>')
+
+
 def test_the_files_section_links_every_table_and_figure_file():
     files = report.files_html()
     for name in artefacts.names("table"):

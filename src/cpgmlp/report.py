@@ -264,6 +264,7 @@ METHODS_PAGE = "methods.html"
 """The methods (docs/methods.md) as shipped in every report folder, so that a report copied
 alone keeps them."""
 _METHODS_REFERENCE = re.compile(r"docs/methods\.md(?: §(\d+(?:\.\d+)*))?")
+_TAG = re.compile(r"(<[^>]*>)")
 _NUMBERED_HEADING = re.compile(r"<h([1-4])>(\d+(?:\.\d+)*)\.? ")
 _SECTION_REFERENCE = re.compile(r"§(\d+(?:\.\d+)*)")
 _PAPER_SIGN = "\u2e39"  # a placeholder sign no text of the methods uses
@@ -277,13 +278,18 @@ def section_anchor(number: str) -> str:
 
 
 def link_methods(text: str) -> str:
-    """``text`` with every ``docs/methods.md`` and ``docs/methods.md §n`` a link to the
-    methods page (its section ``n``)."""
+    """HTML ``text`` with every ``docs/methods.md`` and ``docs/methods.md §n`` between its tags
+    a link to the methods page (its section ``n``); inside a tag (an image's alt text, say)
+    the reference reads ``methods §n``."""
     def link(match: re.Match[str]) -> str:
         anchor = f"#{section_anchor(match[1])}" if match[1] else ""
-        label = f"methods §{match[1]}" if match[1] else "methods"
-        return f'<a href="{METHODS_PAGE}{anchor}">{label}</a>'
-    return _METHODS_REFERENCE.sub(link, text)
+        return f'<a href="{METHODS_PAGE}{anchor}">{label(match)}</a>'
+
+    def label(match: re.Match[str]) -> str:
+        return f"methods §{match[1]}" if match[1] else "methods"
+
+    return "".join(_METHODS_REFERENCE.sub(label if part.startswith("<") else link, part)
+                   for part in _TAG.split(text))
 
 
 def methods_html(markdown: str) -> str:
