@@ -99,3 +99,14 @@ def test_table_2_counts_each_flagged_run_once_not_once_per_cell_it_appears_in():
     comparison = compare_with_paper(table2(add_impact(runs)))
     assert comparison["flagged_ours"].sum() > 4
     assert "without the 4 flagged run(s)" in table2_html(comparison, comparison, comparison, runs)
+
+
+def test_the_gait_pca_says_its_ratios_are_not_the_papers_over_a_partial_grid():
+    from cpgmlp.report_sections import gait_and_cross_performance
+
+    pca = pd.DataFrame({"component": ["PC1", "PC2"], "explained_variance_ratio": [0.4, 0.3]})
+    fits = pd.DataFrame({"group": ["CMA/CPG"], "runs": [3], "runs with every fit rejected": [0]})
+    runs = pd.DataFrame({"group": ["CMA/CPG"] * 3, "reward": ["speed"] * 3,
+                         "trainer": ["cma"] * 3, "arch": ["cpg-6"] * 3, "seed": [1, 2, 3]})
+    section = gait_and_cross_performance(pca, fits, pd.DataFrame(), runs)
+    assert "Fitted on this config's 3 runs" in section and "not comparable" in section

@@ -114,8 +114,10 @@ ARTEFACTS: tuple[Artefact, ...] = (
              "point and the table may differ."),
     Artefact("diversity_pca", "figure", "diversity", "fig-diversity",
              "Gait diversity: PCA of the 16 gait values",
-             "Per group one KDE contour covering 95 % of the density (seaborn's "
-             "iso-proportion level 0.05 of all groups' joint density, as the paper's); points: "
+             "Per group one KDE contour at the 5 % iso-proportion level of all groups' joint "
+             "density (seaborn's thresh 0.05 with a common norm, as the paper's), so a group's "
+             "contour need not hold 95 % of its runs; the PCA is fitted on the runs present, "
+             "on the paper's components only over its whole grid; points: "
              "every run, colour and shape by group; large markers with a black edge: the best "
              "run per (group, reward), its reward beside it; black plus: the runs whose every "
              "foot fit was rejected (one shared point, counted in the PCA and the contours)."),

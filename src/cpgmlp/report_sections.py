@@ -362,19 +362,25 @@ def gaits(folder: str | Path) -> str:
 
 
 def gait_and_cross_performance(gait_pca: pd.DataFrame, gait_fits: pd.DataFrame,
-                               cross_performance: pd.DataFrame) -> str:
+                               cross_performance: pd.DataFrame, runs: pd.DataFrame) -> str:
+    """The gait PCA (whether it is over the paper's whole grid), the fits and the
+    cross-performance of every condition."""
     paper = paper_numbers()["gait_pca_explained_variance_ratio"]
     ratios = gait_pca.set_index("component")["explained_variance_ratio"]
     fits = gait_fits.set_index("group")
-    failed = int(fits["runs with every fit rejected"].sum())
+    failed, fitted = int(fits["runs with every fit rejected"].sum()), int(fits["runs"].sum())
+    scale = ("" if is_whole_grid(runs) else
+             f" Fitted on this config's {fitted} runs, not on the paper's whole grid (105 "
+             "conditions × 10 seeds): a different set of runs gives different components, so "
+             "the ratios are not comparable with the paper's.")
     return report.table_html(
         gait_pca, "table-gait-pca", "Gait PCA: explained variance and loadings",
         f"Explained variance ratios: ours {ratios.iloc[0]:.1%} and {ratios.iloc[1]:.1%}; the "
-        f"paper's {paper[0]:.1%} and {paper[1]:.1%}.") + report.table_html(
+        f"paper's {paper[0]:.1%} and {paper[1]:.1%}.{scale}") + report.table_html(
         gait_fits, "table-gait-fits", "Gait fits kept and rejected",
         f"Per group, the feet (four per run) whose sinusoid is kept, and why the others are "
         f"rejected (docs/methods.md §7.6: no convergence, |A| ≥ 0.5, |c| ≥ 0.5 or f < 0.25 "
-        f"Hz); a rejected foot's four values are 0. {failed} of {int(fits['runs'].sum())} runs "
+        f"Hz); a rejected foot's four values are 0. {failed} of {fitted} runs "
         "have every fit rejected: they share one point of the PCA, drawn apart in the "
         "figure.") + report.table_html(
         cross_performance, "table-cross-performance", "Cross-performance of every condition",
@@ -470,7 +476,7 @@ def page(config: Mapping[str, Any], config_files: Sequence[str], runs: pd.DataFr
         sections.append(calibration(config["calibration_root"], table["calibration_transfer"]))
     sections += [figures(root / "figures"), gaits(root / "gaits"),
                  gait_and_cross_performance(table["gait_pca"], table["gait_fits"],
-                                            table["cross_performance"]),
+                                            table["cross_performance"], runs),
                  quirks_and_errata(config["quirk_set"]),
                  provenance(config, config_files, made_with),
                  wall_time(expected, config["data_root"])]

@@ -270,12 +270,13 @@ def _draw_stars(ax: Axes, tests: pd.DataFrame, groups: list[str], values: pd.Ser
 
 def diversity_figure(runs: pd.DataFrame, pca: GaitPCA, path: str | Path,
                      rejected: pd.Series | None = None) -> Figure:
-    """The gait PCA: per-group KDE contour covering 95 % of the density, every run as a point
-    (colour and shape per group), the best run per (group, reward) large with a black edge and
-    its reward named; explained variance ratios on the axes. The runs ``rejected`` marks (every
-    foot's fit rejected, indexed as ``runs``: :func:`~cpgmlp.analysis.diversity.all_rejected`)
-    share one point; they count in the PCA and the contours, as in the paper, but are drawn
-    apart: one black plus with their number."""
+    """The gait PCA: per-group KDE contour at the 5 % iso-proportion level of the joint
+    density, every run as a point (colour and shape per group), the best run per (group,
+    reward) large with a black edge and its reward named; explained variance ratios on the
+    axes. The runs ``rejected`` marks (every foot's fit rejected, indexed as ``runs``:
+    :func:`~cpgmlp.analysis.diversity.all_rejected`) share one point; they count in the PCA
+    and the contours, as in the paper, but are drawn apart: one black plus with their
+    number."""
     points = pca.coordinates.join(runs[["group", "reward"]])
     groups = _groups(points)
     failed = (pd.Series(False, index=points.index) if rejected is None
