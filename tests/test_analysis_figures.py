@@ -86,6 +86,24 @@ def test_violin_figure(runs: pd.DataFrame, tmp_path: Path) -> None:
     assert any(len(c.get_offsets()) == 3 for c in figure.axes[0].collections)
 
 
+def test_a_flagged_runs_cross_lands_on_its_own_point(runs: pd.DataFrame, tmp_path: Path) -> None:
+    from matplotlib.colors import to_rgba
+
+    from cpgmlp.analysis.figures import FLAGGED_STYLE
+
+    runs = runs.assign(flags=np.where(runs["seed"] == 2, "timestep", ""))
+    ax = violin_figure(runs, group_tests(runs), tmp_path / "violins").axes[0]
+    drawn = [c for c in ax.collections if len(c.get_offsets())]
+    is_cross = [c.get_edgecolor().shape[0] and tuple(c.get_edgecolor()[0])
+                == to_rgba(FLAGGED_STYLE["color"]) for c in drawn]
+    crosses = {tuple(p) for c, cross in zip(drawn, is_cross, strict=True) if cross
+               for p in c.get_offsets()}
+    points = {tuple(p) for c, cross in zip(drawn, is_cross, strict=True) if not cross
+              for p in c.get_offsets()}
+    assert len(crosses) == 3 and crosses <= points  # one per group, on its seed-2 point
+    assert len({x for x, _ in points}) == len(points)  # every point has its own place
+
+
 def test_diversity_figure(runs: pd.DataFrame, tmp_path: Path) -> None:
     rng = np.random.default_rng(1)
     shift = runs["group"].map({"CMA/CPG": 0.0, "CMA/MLP": 0.5, "PPO/MLP": 1.0}).to_numpy()

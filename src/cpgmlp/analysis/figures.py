@@ -228,6 +228,7 @@ def violin_figure(runs: pd.DataFrame, tests: pd.DataFrame, path: str | Path,
             _not_run(ax, column)
             continue
         groups = _groups(data)
+        x = data["group"].map(groups.index).astype(float)
         if data.groupby("group").size().min() >= MIN_VIOLIN:
             sns.violinplot(data=data, x="group", y="value", order=groups, hue="group",
                            hue_order=groups, palette=GROUP_COLOURS, cut=0, inner="point",
@@ -236,18 +237,27 @@ def violin_figure(runs: pd.DataFrame, tests: pd.DataFrame, path: str | Path,
             sns.boxplot(data=data, x="group", y="value", order=groups, hue="group",
                         hue_order=groups, palette=GROUP_COLOURS, width=0.5, fliersize=0,
                         boxprops={"alpha": 0.35}, ax=ax)
-            sns.stripplot(data=data, x="group", y="value", order=groups, hue="group",
-                          hue_order=groups, palette=GROUP_COLOURS, size=6, jitter=0.12,
-                          edgecolor="black", linewidth=0.6, legend=False, ax=ax)
+            x += _spread(data)
+            for group, rows in data.groupby("group"):
+                ax.scatter(x[rows.index], rows["value"], color=GROUP_COLOURS[group], s=36,
+                           edgecolors="black", linewidths=0.6, zorder=3)
         archs = data.groupby("group")["arch"].first()
         ax.set_xticks(range(len(groups)),
                       [f"{group}\n{paper_label(archs[group])}" for group in groups])
         ax.set(xlabel="", ylabel=_math(column.name))
-        _mark_flagged(ax, data, data["group"].map(groups.index))
+        _mark_flagged(ax, data, x)
         _draw_stars(ax, tests[tests["column"] == column.name], groups, data["value"])
     for ax in axes[len(columns):]:
         ax.set_visible(False)
     return _save(figure, path)
+
+
+def _spread(data: pd.DataFrame, width: float = 0.24) -> pd.Series:
+    """Each run's horizontal offset from its group's position: the group's runs evenly over
+    ``width`` in seed order, so that a flagged run's cross lands on its own point."""
+    rank = data.groupby("group")["seed"].rank(method="first") - 1
+    size = data.groupby("group")["seed"].transform("size")
+    return (rank / (size - 1).where(size > 1, 1) - 0.5).where(size > 1, 0.0) * width
 
 
 def _not_run(ax: Axes, column: Column) -> None:
