@@ -105,6 +105,10 @@ def test_a_flagged_runs_cross_lands_on_its_own_point(runs: pd.DataFrame, tmp_pat
 
 
 def test_diversity_figure(runs: pd.DataFrame, tmp_path: Path) -> None:
+    from matplotlib.colors import to_rgba
+
+    from cpgmlp.analysis.figures import FLAGGED_LABEL, FLAGGED_STYLE
+
     rng = np.random.default_rng(1)
     shift = runs["group"].map({"CMA/CPG": 0.0, "CMA/MLP": 0.5, "PPO/MLP": 1.0}).to_numpy()
     features = pd.DataFrame(rng.normal(0, 0.1, (len(runs), 16)) + shift[:, None],
@@ -113,6 +117,14 @@ def test_diversity_figure(runs: pd.DataFrame, tmp_path: Path) -> None:
     figure = diversity_figure(runs, pca, tmp_path / "diversity")
     assert_written(figure, tmp_path / "diversity")
     assert "%" in figure.axes[0].get_xlabel()
+    assert FLAGGED_LABEL not in [t.get_text() for t in figure.axes[0].get_legend().get_texts()]
+    marked = runs.assign(flags=np.where(runs["seed"] == 2, "timestep", ""))
+    ax = diversity_figure(marked, pca, tmp_path / "flagged").axes[0]
+    assert FLAGGED_LABEL in [t.get_text() for t in ax.get_legend().get_texts()]
+    crosses = [c.get_offsets() for c in ax.collections if len(c.get_offsets())
+               and tuple(c.get_edgecolor()[0]) == to_rgba(FLAGGED_STYLE["color"])]
+    expected = pca.coordinates.loc[marked["seed"] == 2, ["PC1", "PC2"]].to_numpy()
+    assert len(crosses) == 1 and np.allclose(np.asarray(crosses[0]), expected)
 
 
 def test_learning_curves_read_each_runs_curve_in_its_unit(tmp_path):

@@ -120,7 +120,8 @@ ARTEFACTS: tuple[Artefact, ...] = (
              "on the paper's components only over its whole grid; points: "
              "every run, colour and shape by group; large markers with a black edge: the best "
              "run per (group, reward), its reward beside it; black plus: the runs whose every "
-             "foot fit was rejected (one shared point, counted in the PCA and the contours)."),
+             "foot fit was rejected (one shared point, counted in the PCA and the contours); "
+             "red crosses: the other runs flagged by the physics checks (docs/methods.md §10)."),
 )
 """Every table and figure of the report, in the report's order within each kind."""
 

@@ -163,8 +163,7 @@ def _versus_params(runs: pd.DataFrame, columns: Sequence[Column], path: str | Pa
         ax.tick_params(labelsize=LABEL_SIZE)
         ax.grid(alpha=0.3, lw=0.5)
     if flagged(runs).any():
-        handles["flagged by the physics checks"] = Line2D([], [], linestyle="none", **{
-            "marker": "x", "color": FLAGGED_STYLE["color"]})
+        handles[FLAGGED_LABEL] = _flagged_handle()
     handles["champion (best median)"] = Line2D([], [], linestyle="none", marker="o",
                                                markerfacecolor="none", markeredgecolor="black",
                                                markersize=9)
@@ -186,13 +185,21 @@ def _baselines_of(baselines: pd.DataFrame | None, data: pd.DataFrame) -> list[An
 
 FLAGGED_STYLE = {"marker": "x", "color": "crimson", "s": 36, "zorder": 5, "linewidths": 1.5}
 """How a run whose champion fails a physics check (docs/methods.md §10) is drawn."""
+FLAGGED_LABEL = "flagged by the physics checks"
 
 
-def _mark_flagged(ax: Axes, data: pd.DataFrame, x: pd.Series) -> None:
-    """Each run of ``data`` flagged by the physics checks as a cross at ``(x, value)``."""
+def _mark_flagged(ax: Axes, data: pd.DataFrame, x: pd.Series, y: pd.Series | None = None) -> None:
+    """Each run of ``data`` flagged by the physics checks as a cross at ``(x, y)``, ``y`` its
+    ``value`` unless given."""
     marked = flagged(data)
+    y = data["value"] if y is None else y
     if marked.any():
-        ax.scatter(x[marked], data.loc[marked, "value"], **FLAGGED_STYLE)
+        ax.scatter(x[marked], y[marked], **FLAGGED_STYLE)
+
+
+def _flagged_handle() -> Line2D:
+    """The legend entry of :func:`_mark_flagged`'s crosses."""
+    return Line2D([], [], linestyle="none", marker="x", color=FLAGGED_STYLE["color"])
 
 
 def performance_figure(runs: pd.DataFrame, path: str | Path,
@@ -286,7 +293,7 @@ def diversity_figure(runs: pd.DataFrame, pca: GaitPCA, path: str | Path,
     axes. The runs ``rejected`` marks (every foot's fit rejected, indexed as ``runs``:
     :func:`~cpgmlp.analysis.diversity.all_rejected`) share one point; they count in the PCA
     and the contours, as in the paper, but are drawn apart: one black plus with their
-    number."""
+    number. Every other run flagged by the physics checks carries a cross."""
     points = pca.coordinates.join(runs[["group", "reward"]])
     groups = _groups(points)
     failed = (pd.Series(False, index=points.index) if rejected is None
@@ -314,16 +321,21 @@ def diversity_figure(runs: pd.DataFrame, pca: GaitPCA, path: str | Path,
     for run in shown.itertuples():  # which reward each best run was trained on
         ax.annotate(_math(f"R_{REWARD_SUFFIX[run.reward]}"), (run.PC1, run.PC2),
                     textcoords="offset points", xytext=(7, 5), fontsize=LABEL_SIZE - 1)
+    handles, labels = ax.get_legend_handles_labels()
+    checked = runs.loc[fitted.index]
+    _mark_flagged(ax, checked, fitted["PC1"], fitted["PC2"])
+    if flagged(checked).any():
+        handles.append(_flagged_handle())
+        labels.append(FLAGGED_LABEL)
     if failed.any():
         x, y = points.loc[failed, ["PC1", "PC2"]].iloc[0]
         hidden = int(failed.loc[best.index].sum())
         ax.scatter([x], [y], marker="+", s=160, color="black", linewidths=2, zorder=3)
-        handles, labels = ax.get_legend_handles_labels()
         handles.append(Line2D([], [], linestyle="none", marker="+", color="black",
                               markersize=10, markeredgewidth=2))
         labels.append(f"{int(failed.sum())} runs with every foot fit rejected"
                       + (f"\n({hidden} of them best runs)" if hidden else ""))
-        ax.legend(handles, labels, fontsize=LABEL_SIZE - 1)
+    ax.legend(handles, labels, fontsize=LABEL_SIZE - 1)
     ratio = pca.explained_variance_ratio
     ax.set(xlabel=f"PC1 ({ratio['PC1']:.1%} of variance)",
            ylabel=f"PC2 ({ratio['PC2']:.1%} of variance)")
