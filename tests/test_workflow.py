@@ -462,8 +462,12 @@ def test_cross_performance_matrix():
     assert len(matrix) == 9
     assert list(matrix["trained_on"][:3]) == ["speed"] * 3
     assert list(matrix["group"][:3]) == list(GROUPS)
-    assert (matrix["n"] == 2).all()
+    assert (matrix["n"] == 2).all() and (matrix["flagged"] == 0).all()
     assert matrix["speed"].tolist() == pytest.approx([0.15] * 9)
+    runs = toy_runs()
+    runs["flags"] = ""
+    runs.loc[runs.index[0], "flags"] = "timestep"
+    assert cross_performance_matrix(runs)["flagged"].tolist() == [1] + [0] * 8
 
 
 def test_align_gait_follows_the_run_table():

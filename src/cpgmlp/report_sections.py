@@ -384,7 +384,9 @@ def gait_and_cross_performance(gait_pca: pd.DataFrame, gait_fits: pd.DataFrame,
         "have every fit rejected: they share one point of the PCA, drawn apart in the "
         "figure.") + report.table_html(
         cross_performance, "table-cross-performance", "Cross-performance of every condition",
-        "Median over seeds of each metric in the final episode, per reward trained on.")
+        "Median over seeds of each metric in the final episode, per reward trained on; "
+        "flagged: how many of the n runs have a champion flagged by the physics checks "
+        "(docs/methods.md §10), counted in the medians.")
 
 
 def quirks_and_errata(quirk_set: str) -> str:

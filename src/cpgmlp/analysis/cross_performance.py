@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import pandas as pd
 
+from cpgmlp.analysis.aggregate import flagged
 from cpgmlp.analysis.labels import ALL_GROUPS, arch_key
 from cpgmlp.rewards import REWARDS
 
@@ -13,13 +14,16 @@ def cross_performance_matrix(runs: pd.DataFrame) -> pd.DataFrame:
     """Every condition's median over seeds of each metric, per reward it was trained on.
 
     One row per (trained_on, condition): ``trained_on, group, subgroup, condition, arch, params,
-    n`` (runs) and the median ``speed``, ``gym``, ``kernels`` of its runs' final episodes. Column
-    ``speed`` of the rows trained on ``gym`` is Table 2's cross-performance Rs/Rg of every
-    condition, not only of each group's champion.
+    n`` (runs), ``flagged`` (of them, the runs whose champion fails a physics check,
+    docs/methods.md §10) and the median ``speed``, ``gym``, ``kernels`` of its runs' final
+    episodes. Column ``speed`` of the rows trained on ``gym`` is Table 2's cross-performance
+    Rs/Rg of every condition, not only of each group's champion.
     """
     keys = ["reward", "group", "subgroup", "condition", "arch", "params"]
     table = runs.groupby(keys, sort=False)[list(REWARDS)].median()
     table.insert(0, "n", runs.groupby(keys, sort=False).size())
+    table.insert(1, "flagged", flagged(runs).groupby([runs[key] for key in keys],
+                                                     sort=False).sum())
     table = table.reset_index().rename(columns={"reward": "trained_on"})
     order = table.apply(lambda row: (list(REWARDS).index(row["trained_on"]),
                                      ALL_GROUPS.index(row["group"]), arch_key(row["arch"])), axis=1)
