@@ -80,6 +80,12 @@ def test_three_runs_give_their_range_named_by_its_coverage_and_no_interquartile_
     assert cells.loc[0, "coverage"] == 0.75 and np.isnan(cells.loc[0, "iqm"])
 
 
+def test_cells_count_their_flagged_runs() -> None:
+    runs = table(runs_of("CMA/CPG", "cpg-4", [0.5, 0.1, 0.3])).assign(flags=["", "timestep", ""])
+    assert cell_uncertainty(runs, [R_S]).loc[0, "flagged"] == 1
+    assert cell_uncertainty(runs.drop(columns="flags"), [R_S]).loc[0, "flagged"] == 0
+
+
 @pytest.mark.parametrize(("a", "b"), [([1, 2, 3], [2, 2, 5, 0]), (SPREAD, SPREAD[::-1]),
                                       ([0.1] * 4, [0.1, 0.2])])
 def test_probability_of_improvement_is_vargha_delaney(a: list[float], b: list[float]) -> None:

@@ -192,8 +192,10 @@ def uncertainty(cells: pd.DataFrame, pairs: pd.DataFrame, held_out: pd.DataFrame
         "smallest and k-th largest run, k the largest whose coverage (the probability that the "
         f"interval holds the true median) is at least {rule.CONFIDENCE:.0%}; with few runs no "
         "k reaches it, the interval is the runs' range and coverage says what it reaches (75 % "
-        "for 3 runs). iqm: the interquartile mean (the mean of the middle half of the runs), "
-        f"from {rule.MIN_IQM} runs on (below, it is their mean).")
+        "for 3 runs); an end of the interval is a run's value, so a flagged run (flagged: "
+        "how many of the n fail a physics check, docs/methods.md §10) can be one. iqm: the "
+        "interquartile mean (the mean of the middle half of the runs), from "
+        f"{rule.MIN_IQM} runs on (not shown below: there it is their mean).")
     return section.replace("</section>", (
         "<h3>Probability of improvement between the groups' champions</h3>"
         f"{_plain(pairs)}<p>p_improvement: the probability that a run of group A beats one of "

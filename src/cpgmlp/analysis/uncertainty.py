@@ -20,6 +20,7 @@ import numpy as np
 import pandas as pd
 from scipy.stats import binom, bootstrap, mannwhitneyu, trim_mean
 
+from cpgmlp.analysis.aggregate import flagged
 from cpgmlp.analysis.champions import champion_runs, champions
 from cpgmlp.analysis.columns import CROSS_COLUMNS, SUMMARY_COLUMNS, Column, column_values
 from cpgmlp.analysis.labels import GROUPS
@@ -39,9 +40,10 @@ MIN_BOOTSTRAP = 5
 """Fewest runs per group for a bootstrap interval of P(A > B)."""
 TABLE2_COLUMNS = (*SUMMARY_COLUMNS, *CROSS_COLUMNS)
 
-CELL_COLUMNS = ("table", "column", "group", "arch", "n", "median", "ci_low", "ci_high",
-                "coverage", "iqm")
-"""One row per Table 2 cell: its champion's ``n`` runs, their median with its order-statistic
+CELL_COLUMNS = ("table", "column", "group", "arch", "n", "flagged", "median", "ci_low",
+                "ci_high", "coverage", "iqm")
+"""One row per Table 2 cell: its champion's ``n`` runs (``flagged`` of them fail a physics
+check, docs/methods.md §10), their median with its order-statistic
 interval [``ci_low``, ``ci_high``] and the interval's ``coverage``, and their interquartile mean
 ``iqm`` (NaN below :data:`MIN_IQM` runs)."""
 PAIR_COLUMNS = ("column", "group_a", "group_b", "arch_a", "arch_b", "n_a", "n_b",
@@ -108,6 +110,7 @@ def cell_uncertainty(runs: pd.DataFrame, columns: Iterable[Column] = TABLE2_COLU
             low, high, coverage = median_interval(values)
             rows.append({"table": column.table, "column": column.name, "group": group,
                          "arch": frame["arch"].iloc[0], "n": len(values),
+                         "flagged": int(flagged(frame).sum()),
                          "median": float(np.median(values)), "ci_low": low, "ci_high": high,
                          "coverage": coverage,
                          "iqm": float(trim_mean(values, TRIM)) if len(values) >= MIN_IQM
