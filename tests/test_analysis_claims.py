@@ -101,6 +101,7 @@ def test_rg_ppo_below_with_two_seeds_is_not_decidable_and_says_the_smallest_p() 
         "rg-ppo-below"]
     assert row["verdict"] == UNDECIDABLE
     assert f"{min_p(2, 2, 'asymptotic', 3):.3g}" in row["reason"]
+    assert row["evidence"].count("p_corr") == 2  # both relations, not only the first
 
 
 def test_no_difference_holds_only_inside_the_equivalence_margin() -> None:

@@ -220,23 +220,25 @@ def ordered(name: str, relations: Sequence[tuple[str, str, float]]
         tests = [ev.test(name, low, high) for low, high, _ in relations]
         if any(test is None for test in tests):
             return _undecidable(f"the tests table lacks a pair of {name}")
-        texts, against, unshown = [], [], []
+        texts = "; ".join(f"{_cell_text(cells, low)} < {_cell_text(cells, high)}: "
+                          f"p_corr = {test['p_corrected']:.3g}"
+                          for (low, high, _), test in zip(relations, tests, strict=True))
+        too_few = [_too_few([(test["n_a"], test["n_b"])], ev.method, ev.pairs(name), level)
+                   for (_, _, level), test in zip(relations, tests, strict=True)]
+        if any(too_few):
+            return _undecidable("; ".join(dict.fromkeys(r for r in too_few if r)), texts)
+        against, unshown = [], []
         for (low, high, level), test in zip(relations, tests, strict=True):
-            texts.append(f"{_cell_text(cells, low)} < {_cell_text(cells, high)}: "
-                         f"p_corr = {test['p_corrected']:.3g}")
-            too_few = _too_few([(test["n_a"], test["n_b"])], ev.method, ev.pairs(name), level)
-            if too_few:
-                return _undecidable(too_few, "; ".join(texts))
             above = cells.loc[low, "median"] < cells.loc[high, "median"]
             if test["p_corrected"] >= level:
                 unshown.append(f"{low} < {high} not significant at p < {level:g}")
             elif not above:
                 against.append(f"{high} < {low} at p < {level:g}")
         if against:
-            return Finding("; ".join(texts), FAILS, "; ".join(against))
+            return Finding(texts, FAILS, "; ".join(against))
         if unshown:
-            return Finding("; ".join(texts), NOT_SHOWN, "; ".join(unshown))
-        return Finding("; ".join(texts), HOLDS)
+            return Finding(texts, NOT_SHOWN, "; ".join(unshown))
+        return Finding(texts, HOLDS)
     return decide
 
 
