@@ -111,7 +111,8 @@ ARTEFACTS: tuple[Artefact, ...] = (
              "with the interquartile band, colour and marker by group. PPO's points are its "
              "policy as trained, evaluated in float32 torch; Table 2 holds the float64 "
              "re-evaluation of the final policy (docs/methods.md §4.3), so a curve's last "
-             "point and the table may differ."),
+             "point and the table may differ. Runs flagged by the physics checks count in the "
+             "medians and bands, as in the tables (the physics checks section lists them)."),
     Artefact("diversity_pca", "figure", "diversity", "fig-diversity",
              "Gait diversity: PCA of the 16 gait values",
              "Per group one KDE contour at the 5 % iso-proportion level of all groups' joint "
