@@ -105,8 +105,10 @@ def test_the_gait_pca_says_its_ratios_are_not_the_papers_over_a_partial_grid():
     from cpgmlp.report_sections import gait_and_cross_performance
 
     pca = pd.DataFrame({"component": ["PC1", "PC2"], "explained_variance_ratio": [0.4, 0.3]})
-    fits = pd.DataFrame({"group": ["CMA/CPG"], "runs": [3], "runs with every fit rejected": [0]})
+    fits = pd.DataFrame({"group": ["CMA/CPG", "sepCMA/CPG"], "runs": [3, 2],
+                         "runs with every fit rejected": [0, 1]})
     runs = pd.DataFrame({"group": ["CMA/CPG"] * 3, "reward": ["speed"] * 3,
                          "trainer": ["cma"] * 3, "arch": ["cpg-6"] * 3, "seed": [1, 2, 3]})
     section = gait_and_cross_performance(pca, fits, pd.DataFrame(), runs)
-    assert "Fitted on this config's 3 runs" in section and "not comparable" in section
+    assert "Fitted on the 3 runs of the paper's groups" in section and "not comparable" in section
+    assert "1 of 5 runs have every fit rejected" in section

@@ -20,7 +20,7 @@ from cpgmlp import artefacts, report, workflow
 from cpgmlp.analysis import paper_numbers
 from cpgmlp.analysis.aggregate import fresh
 from cpgmlp.analysis.impact import is_whole_grid
-from cpgmlp.analysis.labels import REWARD_SUFFIX, display_label, present
+from cpgmlp.analysis.labels import GROUPS, REWARD_SUFFIX, display_label, present
 from cpgmlp.analysis.stats import TEST_METHOD
 from cpgmlp.provenance import git_commit, versions
 from cpgmlp.quirks import DESCRIPTIONS, NOT_REPLICATED, QUIRKS
@@ -370,11 +370,12 @@ def gait_and_cross_performance(gait_pca: pd.DataFrame, gait_fits: pd.DataFrame,
     paper = paper_numbers()["gait_pca_explained_variance_ratio"]
     ratios = gait_pca.set_index("component")["explained_variance_ratio"]
     fits = gait_fits.set_index("group")
-    failed, fitted = int(fits["runs with every fit rejected"].sum()), int(fits["runs"].sum())
+    failed, drawn = int(fits["runs with every fit rejected"].sum()), int(fits["runs"].sum())
+    fitted = int(fits.loc[fits.index.isin(GROUPS), "runs"].sum())  # the paper's groups
     scale = ("" if is_whole_grid(runs) else
-             f" Fitted on this config's {fitted} runs, not on the paper's whole grid (105 "
-             "conditions × 10 seeds): a different set of runs gives different components, so "
-             "the ratios are not comparable with the paper's.")
+             f" Fitted on the {fitted} runs of the paper's groups here, not on the paper's "
+             "whole grid (105 conditions × 10 seeds): a different set of runs gives different "
+             "components, so the ratios are not comparable with the paper's.")
     return report.table_html(
         gait_pca, "table-gait-pca", "Gait PCA: explained variance and loadings",
         f"Explained variance ratios: ours {ratios.iloc[0]:.1%} and {ratios.iloc[1]:.1%}; the "
@@ -382,7 +383,7 @@ def gait_and_cross_performance(gait_pca: pd.DataFrame, gait_fits: pd.DataFrame,
         gait_fits, "table-gait-fits", "Gait fits kept and rejected",
         f"Per group, the feet (four per run) whose sinusoid is kept, and why the others are "
         f"rejected (docs/methods.md §7.6: no convergence, |A| ≥ 0.5, |c| ≥ 0.5 or f < 0.25 "
-        f"Hz); a rejected foot's four values are 0. {failed} of {fitted} runs "
+        f"Hz); a rejected foot's four values are 0. {failed} of {drawn} runs "
         "have every fit rejected: they share one point of the PCA, drawn apart in the "
         "figure.") + report.table_html(
         cross_performance, "table-cross-performance", "Cross-performance of every condition",
