@@ -203,3 +203,13 @@ def test_the_gain_claims_count_each_trainers_own_parameters() -> None:
     row = verdicts(rows).loc["rs-gain-3pct"]
     assert "46.6× the parameters" in row["evidence"]
     assert row["verdict"] == HOLDS  # +3 % with a tight interval
+
+
+def test_cross_cpg_rg_holds_with_each_test_in_its_evidence() -> None:
+    def gym_on(trained: str) -> list[dict]:  # CMA/CPG's gym metric far above the others'
+        return [{**row, "gym": row[trained]}
+                for row in separated(trained, order=("PPO/MLP", "CMA/MLP", "CMA/CPG"))]
+
+    row = verdicts(gym_on("speed"), gym_on("kernels"), separated("gym")).loc["cross-cpg-rg"]
+    assert row["verdict"] == HOLDS
+    assert row["evidence"].count("CMA/CPG vs") == 4 and "p_corr = " in row["evidence"]

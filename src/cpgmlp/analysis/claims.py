@@ -331,7 +331,10 @@ def best_group(names: Sequence[str], group: str, least: int) -> Callable[[Eviden
             best = ev.cells(name)["median"].idxmax()
             wins += all(_beats(ev, name, group, other) for other in others)
             losses += any(_beats(ev, name, other, group) for other in others)
-            texts.append(f"{name} best median {best}")
+            tests = [(other, ev.test(name, group, other)) for other in others]
+            texts.append(f"{name} best median {best}, " + ", ".join(
+                f"{group} vs {other} p_corr = {test['p_corrected']:.3g}"
+                for other, test in tests if test is not None))
         return ("; ".join(texts),
                 *_tally(wins, losses, len(names), least, f"{group} best"))
     return on_medians([(name, GROUPS) for name in names], judge)
