@@ -21,7 +21,8 @@ import pandas as pd
 
 from cpgmlp.analysis.calibration import load_calibration_runs, markdown
 from cpgmlp.analysis.claims import min_p
-from cpgmlp.analysis.labels import GROUPS, REWARD_SUFFIX
+from cpgmlp.analysis.columns import PERFORMANCE_COLUMNS
+from cpgmlp.analysis.labels import GROUPS
 from cpgmlp.run_folder import SUMMARY, read_summary, used
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -56,7 +57,7 @@ def claims_block(root: Path = ROOT) -> str:
     table = claims[["id", "section", "verdict", "verdict without flagged runs"]]
     counts = ", ".join(f"{n} {verdict}" for verdict, n in claims["verdict"].value_counts().items())
     summary = pd.read_csv(root / "report" / "results" / "tables" / "table2_summary.csv")
-    trained = [f"R_{suffix}" for suffix in REWARD_SUFFIX.values()]
+    trained = [column.name for column in PERFORMANCE_COLUMNS]
     champions = summary[(summary["table"] == "summary") & summary["group"].isin(GROUPS)
                         & summary["column"].isin(trained)]
     fewest, most = int(champions["n"].min()), int(champions["n"].max())

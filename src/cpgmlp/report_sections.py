@@ -19,6 +19,7 @@ import pandas as pd
 from cpgmlp import artefacts, report, workflow
 from cpgmlp.analysis import paper_numbers
 from cpgmlp.analysis.aggregate import fresh
+from cpgmlp.analysis.columns import PERFORMANCE_COLUMNS
 from cpgmlp.analysis.impact import is_whole_grid
 from cpgmlp.analysis.labels import GROUPS, REWARD_SUFFIX, display_label, present
 from cpgmlp.analysis.stats import TEST_METHOD
@@ -116,7 +117,7 @@ def table2(comparison: pd.DataFrame, unflagged: pd.DataFrame, fresh_only: pd.Dat
     # Each run counts once: in the R column of the reward it was trained on (its I and cross
     # cells repeat it).
     trained = comparison[(comparison["table"] == "summary") & comparison["column"].isin(
-        [f"R_{suffix}" for suffix in REWARD_SUFFIX.values()])]
+        [column.name for column in PERFORMANCE_COLUMNS])]
     flagged = int(trained["flagged_ours"].sum())
     if flagged:
         caption = (f"Table 2 computed again without the {flagged} flagged run(s) of its cells "

@@ -30,7 +30,12 @@ from scipy.stats import norm, rankdata, spearmanr
 
 from cpgmlp.analysis.aggregate import flagged
 from cpgmlp.analysis.champions import champion_runs, champions
-from cpgmlp.analysis.columns import CROSS_COLUMNS, SUMMARY_COLUMNS, column_values
+from cpgmlp.analysis.columns import (
+    CROSS_COLUMNS,
+    PERFORMANCE_COLUMNS,
+    SUMMARY_COLUMNS,
+    column_values,
+)
 from cpgmlp.analysis.diversity import GaitPCA
 from cpgmlp.analysis.impact import is_whole_grid
 from cpgmlp.analysis.labels import GROUPS, arch_key, paper_label
@@ -59,7 +64,7 @@ OFTEN = 0.25
 """"Often": in at least a quarter of the comparisons."""
 CPG, CMA_MLP, PPO_MLP = GROUPS
 BY_NAME = {column.name: column for column in (*SUMMARY_COLUMNS, *CROSS_COLUMNS)}
-R_COLUMNS = ("R_s", "R_g", "R_k")
+R_COLUMNS = tuple(column.name for column in PERFORMANCE_COLUMNS)
 
 
 def min_p(n_a: int, n_b: int, method: str = "asymptotic", pairs: int = 1) -> float:

@@ -34,6 +34,10 @@ SUMMARY_COLUMNS: tuple[Column, ...] = (
     *(Column(SUMMARY, f"I_{REWARD_SUFFIX[r]}", f"impact_{r}", r) for r in REWARDS),
 )
 """R_s, R_g, R_k, I_s, I_g, I_k."""
+PERFORMANCE_COLUMNS = SUMMARY_COLUMNS[:3]
+"""R_s, R_g, R_k: each reward of the runs trained on it (a run's own cell in Table 2)."""
+IMPACT_COLUMNS = SUMMARY_COLUMNS[3:]
+"""I_s, I_g, I_k."""
 
 CROSS_COLUMNS: tuple[Column, ...] = tuple(
     Column(CROSS, f"R{REWARD_SUFFIX[metric]}/R{REWARD_SUFFIX[trained]}", metric, trained)

@@ -20,10 +20,10 @@ def cross_performance_matrix(runs: pd.DataFrame) -> pd.DataFrame:
     Rs/Rg of every condition, not only of each group's champion.
     """
     keys = ["reward", "group", "subgroup", "condition", "arch", "params"]
-    table = runs.groupby(keys, sort=False)[list(REWARDS)].median()
-    table.insert(0, "n", runs.groupby(keys, sort=False).size())
-    table.insert(1, "flagged", flagged(runs).groupby([runs[key] for key in keys],
-                                                     sort=False).sum())
+    grouped = runs.assign(flagged=flagged(runs)).groupby(keys, sort=False)
+    table = grouped[list(REWARDS)].median()
+    table.insert(0, "n", grouped.size())
+    table.insert(1, "flagged", grouped["flagged"].sum())
     table = table.reset_index().rename(columns={"reward": "trained_on"})
     order = table.apply(lambda row: (list(REWARDS).index(row["trained_on"]),
                                      ALL_GROUPS.index(row["group"]), arch_key(row["arch"])), axis=1)

@@ -21,7 +21,13 @@ from matplotlib.lines import Line2D
 
 from cpgmlp.analysis.aggregate import flagged
 from cpgmlp.analysis.champions import champion_runs, champions
-from cpgmlp.analysis.columns import SUMMARY_COLUMNS, Column, column_values
+from cpgmlp.analysis.columns import (
+    IMPACT_COLUMNS,
+    PERFORMANCE_COLUMNS,
+    SUMMARY_COLUMNS,
+    Column,
+    column_values,
+)
 from cpgmlp.analysis.diversity import GaitPCA, best_runs
 from cpgmlp.analysis.labels import (
     ALL_GROUPS,
@@ -48,8 +54,6 @@ DEPTH_STYLES = {None: "-", 0: "-", 1: "-", 2: "--"}
 """Line style of a series: CPGs and one-layer MLPs solid, two-layer MLPs dashed."""
 LABEL_SIZE = 9
 """Font size (points) of the figures' labels: at least 10 px where the report shows them."""
-PERFORMANCE_COLUMNS = SUMMARY_COLUMNS[:3]
-IMPACT_COLUMNS = SUMMARY_COLUMNS[3:]
 N_BOOT = 1000
 """Bootstrap resamples of the figures' confidence bands (seaborn's percentile bootstrap)."""
 KDE_MIN_RUNS = 3
