@@ -180,3 +180,11 @@ def test_baselines_per_servo_set_and_each_panel_draws_its_own():
     panel = pd.DataFrame({"servo": ["early", "early"]})
     assert [row.servo for row in _baselines_of(table, panel)] == ["early", "early"]
     assert _baselines_of(None, panel) == []
+
+
+def test_group_markers_are_neither_the_flag_cross_nor_the_rejected_plus() -> None:
+    from cpgmlp.analysis.figures import FLAGGED_STYLE, GROUP_MARKERS, REJECTED_MARKER
+
+    crosses = {"x", "X", "+", "P", FLAGGED_STYLE["marker"], REJECTED_MARKER}
+    assert not crosses & set(GROUP_MARKERS.values())
+    assert len(set(GROUP_MARKERS.values())) == len(GROUP_MARKERS)

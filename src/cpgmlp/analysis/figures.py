@@ -48,8 +48,9 @@ GROUP_COLOURS = dict(zip(ALL_GROUPS, [colour for i, colour in enumerate(_TAB10) 
                          strict=False))
 """CPGs blue, CMA-ES MLPs orange, PPO MLPs green, as in the paper; then the groups beyond it
 (tab10 without its grey, which marks what belongs to no group)."""
-GROUP_MARKERS = dict(zip(ALL_GROUPS, ("o", "s", "^", "D", "v", "P", "X", "*"), strict=True))
-"""One marker shape per group, so that groups stay apart in print."""
+GROUP_MARKERS = dict(zip(ALL_GROUPS, ("o", "s", "^", "D", "v", "p", "h", "*"), strict=True))
+"""One marker shape per group, so that groups stay apart in print; none of them a cross or a
+plus, which mark flagged and rejected runs (:data:`FLAGGED_STYLE`, :data:`REJECTED_MARKER`)."""
 DEPTH_STYLES = {None: "-", 0: "-", 1: "-", 2: "--"}
 """Line style of a series: CPGs and one-layer MLPs solid, two-layer MLPs dashed."""
 LABEL_SIZE = 9
@@ -190,6 +191,8 @@ def _baselines_of(baselines: pd.DataFrame | None, data: pd.DataFrame) -> list[An
 FLAGGED_STYLE = {"marker": "x", "color": "crimson", "s": 36, "zorder": 5, "linewidths": 1.5}
 """How a run whose champion fails a physics check (docs/methods.md §10) is drawn."""
 FLAGGED_LABEL = "flagged by the physics checks"
+REJECTED_MARKER = "+"
+"""The one point of the gait PCA's runs whose every foot fit is rejected."""
 
 
 def _mark_flagged(ax: Axes, data: pd.DataFrame, x: pd.Series, y: pd.Series | None = None) -> None:
@@ -334,8 +337,9 @@ def diversity_figure(runs: pd.DataFrame, pca: GaitPCA, path: str | Path,
     if failed.any():
         x, y = points.loc[failed, ["PC1", "PC2"]].iloc[0]
         hidden = int(failed.loc[best.index].sum())
-        ax.scatter([x], [y], marker="+", s=160, color="black", linewidths=2, zorder=3)
-        handles.append(Line2D([], [], linestyle="none", marker="+", color="black",
+        ax.scatter([x], [y], marker=REJECTED_MARKER, s=160, color="black", linewidths=2,
+                   zorder=3)
+        handles.append(Line2D([], [], linestyle="none", marker=REJECTED_MARKER, color="black",
                               markersize=10, markeredgewidth=2))
         labels.append(f"{int(failed.sum())} runs with every foot fit rejected"
                       + (f"\n({hidden} of them best runs)" if hidden else ""))
