@@ -188,3 +188,23 @@ def test_group_markers_are_neither_the_flag_cross_nor_the_rejected_plus() -> Non
     crosses = {"x", "X", "+", "P", FLAGGED_STYLE["marker"], REJECTED_MARKER}
     assert not crosses & set(GROUP_MARKERS.values())
     assert len(set(GROUP_MARKERS.values())) == len(GROUP_MARKERS)
+
+
+def test_diversity_figure_draws_the_rejected_runs_as_one_counted_plus(runs: pd.DataFrame,
+                                                                      tmp_path: Path) -> None:
+    from cpgmlp.analysis.diversity import best_runs
+
+    rng = np.random.default_rng(2)
+    features = pd.DataFrame(rng.normal(0, 0.1, (len(runs), 16)), index=runs.index,
+                            columns=list(FEATURES))
+    pca = gait_pca(features)
+    one_best = best_runs(runs).index[:1]
+    rejected = pd.Series(runs.index.isin(one_best), index=runs.index)
+    ax = diversity_figure(runs, pca, tmp_path / "one", rejected=rejected).axes[0]
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert "1 run with every foot fit rejected\n(1 of them a best run)" in labels
+    rejected.iloc[:3] = True
+    ax = diversity_figure(runs, pca, tmp_path / "three", rejected=rejected).axes[0]
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert any(label.startswith(f"{int(rejected.sum())} runs with every foot fit rejected")
+               for label in labels)

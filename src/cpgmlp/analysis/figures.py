@@ -341,8 +341,10 @@ def diversity_figure(runs: pd.DataFrame, pca: GaitPCA, path: str | Path,
                    zorder=3)
         handles.append(Line2D([], [], linestyle="none", marker=REJECTED_MARKER, color="black",
                               markersize=10, markeredgewidth=2))
-        labels.append(f"{int(failed.sum())} runs with every foot fit rejected"
-                      + (f"\n({hidden} of them best runs)" if hidden else ""))
+        count = int(failed.sum())
+        labels.append(f"{count} run{'' if count == 1 else 's'} with every foot fit rejected"
+                      + (f"\n({hidden} of them {'a best run' if hidden == 1 else 'best runs'})"
+                         if hidden else ""))
     ax.legend(handles, labels, fontsize=LABEL_SIZE - 1)
     ratio = pca.explained_variance_ratio
     ax.set(xlabel=f"PC1 ({ratio['PC1']:.1%} of variance)",
