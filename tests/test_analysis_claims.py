@@ -213,3 +213,19 @@ def test_cross_cpg_rg_holds_with_each_test_in_its_evidence() -> None:
     row = verdicts(gym_on("speed"), gym_on("kernels"), separated("gym")).loc["cross-cpg-rg"]
     assert row["verdict"] == HOLDS
     assert row["evidence"].count("CMA/CPG vs") == 4 and "p_corr = " in row["evidence"]
+
+
+def test_claim_table_decides_again_without_the_flagged_runs_and_says_why() -> None:
+    from cpgmlp.analysis.claims import WITHOUT_FLAGGED, WITHOUT_FLAGGED_REASON, claim_table
+
+    runs = add_impact(pd.DataFrame(separated("gym", order=("PPO/MLP", "CMA/MLP", "CMA/CPG"))))
+    table = claim_table(runs).set_index("id")
+    assert table.loc["rg-ppo-below", "verdict"] == HOLDS
+    assert table.loc["rg-ppo-below", WITHOUT_FLAGGED] == HOLDS  # nothing flagged: the same
+    # eight of PPO/MLP's ten runs flagged: 2 seeds against 10 allow no p below 0.001
+    flags = np.where((runs["group"] == "PPO/MLP") & (runs["seed"] > 2), "timestep", "")
+    table = claim_table(runs.assign(flags=flags)).set_index("id")
+    assert table.loc["rg-ppo-below", "verdict"] == HOLDS
+    assert table.loc["rg-ppo-below", WITHOUT_FLAGGED] == UNDECIDABLE
+    assert "with n = 10 vs 2" in table.loc["rg-ppo-below", WITHOUT_FLAGGED_REASON]
+    assert table.loc["rg-ppo-below", "reason"] == ""

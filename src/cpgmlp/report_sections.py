@@ -172,8 +172,8 @@ def claims(table: pd.DataFrame, seeds: int) -> str:
         "absence); not decidable: a group or architecture is missing, or no arrangement of the "
         "seeds could reach the claim's level; not comparable: the claim is on the scale of the "
         "paper's whole grid (Parameter Impact, the gait PCA) and these runs are not it. The "
-        "last column decides each claim again without the runs flagged by the physics checks "
-        "(docs/methods.md §10).")
+        "last two columns decide each claim again, with the reason, without the runs flagged "
+        "by the physics checks (docs/methods.md §10).")
 
 
 def uncertainty(cells: pd.DataFrame, pairs: pd.DataFrame, held_out: pd.DataFrame) -> str:

@@ -663,17 +663,20 @@ def claims(runs: pd.DataFrame, tests: pd.DataFrame, pca: GaitPCA | None = None
 
 
 WITHOUT_FLAGGED = "verdict without flagged runs"
+WITHOUT_FLAGGED_REASON = "reason without flagged runs"
 
 
 def claim_table(runs: pd.DataFrame, pca: GaitPCA | None = None,
                 method: str = "asymptotic") -> pd.DataFrame:
     """:func:`claims` on the paper's groups of ``runs`` (tests of every Table 2 column made
-    here), with the verdict again without the runs whose champions fail a physics check
-    (docs/methods.md §10) in :data:`WITHOUT_FLAGGED`."""
+    here), with the verdict and its reason again without the runs whose champions fail a
+    physics check (docs/methods.md §10) in :data:`WITHOUT_FLAGGED` and
+    :data:`WITHOUT_FLAGGED_REASON`."""
     paper = runs[runs["group"].isin(GROUPS)]
     columns = (*SUMMARY_COLUMNS, *CROSS_COLUMNS)
     table = claims(paper, group_tests(paper, columns, method), pca)
     clean = paper[~flagged(paper)]
-    again = (claims(clean, group_tests(clean, columns, method), pca)["verdict"]
-             if len(clean) < len(paper) else table["verdict"])
-    return table.assign(**{WITHOUT_FLAGGED: again.to_numpy()})
+    again = (claims(clean, group_tests(clean, columns, method), pca)
+             if len(clean) < len(paper) else table)
+    return table.assign(**{WITHOUT_FLAGGED: again["verdict"].to_numpy(),
+                           WITHOUT_FLAGGED_REASON: again["reason"].to_numpy()})
