@@ -74,7 +74,8 @@ def claims_block(root: Path = ROOT) -> str:
             f"{len(GROUPS) * len(trained)} champion cells, {len(present)} have runs, with {have}"
             f"{unrun}. Between two groups on one reward the seeds allow no corrected p below "
             f"{best:.3g} in the best-seeded pair ({a} vs {b} seeds) and {worst:.3g} in the "
-            f"least-seeded ({c} vs {d}) (asymptotic Mann-Whitney, ×3 Bonferroni).\n")
+            f"least-seeded ({c} vs {d}) (asymptotic Mann-Whitney, ×3 Bonferroni). Each "
+            "verdict is at α = 0.05 on its own, not corrected across the claims.\n")
 
 
 def runs_block(root: Path = ROOT) -> str:

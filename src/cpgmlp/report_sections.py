@@ -171,7 +171,9 @@ def claims(table: pd.DataFrame, seeds: int) -> str:
         "contrary; not shown: neither (p > 0.05 is absence of evidence, not evidence of "
         "absence); not decidable: a group or architecture is missing, or no arrangement of the "
         "seeds could reach the claim's level; not comparable: the claim is on the scale of the "
-        "paper's whole grid (Parameter Impact, the gait PCA) and these runs are not it. The "
+        "paper's whole grid (Parameter Impact, the gait PCA) and these runs are not it. Each "
+        "verdict's level is per claim (Bonferroni over its column's 3 pairs, as the paper), "
+        "not corrected across the claims. The "
         "last two columns decide each claim again, with the reason, without the runs flagged "
         "by the physics checks (docs/methods.md §10).")
 
