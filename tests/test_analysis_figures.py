@@ -193,6 +193,7 @@ def test_group_markers_are_neither_the_flag_cross_nor_the_rejected_plus() -> Non
 def test_diversity_figure_draws_the_rejected_runs_as_one_counted_plus(runs: pd.DataFrame,
                                                                       tmp_path: Path) -> None:
     from cpgmlp.analysis.diversity import best_runs
+    from cpgmlp.analysis.figures import GROUP_MARKERS
 
     rng = np.random.default_rng(2)
     features = pd.DataFrame(rng.normal(0, 0.1, (len(runs), 16)), index=runs.index,
@@ -203,8 +204,13 @@ def test_diversity_figure_draws_the_rejected_runs_as_one_counted_plus(runs: pd.D
     ax = diversity_figure(runs, pca, tmp_path / "one", rejected=rejected).axes[0]
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
     assert "1 run with every foot fit rejected\n(1 of them a best run)" in labels
-    rejected.iloc[:3] = True
-    ax = diversity_figure(runs, pca, tmp_path / "three", rejected=rejected).axes[0]
+    legend = ax.get_legend()
+    assert [t.get_text() for t in legend.get_texts()][:3] == ["CMA/CPG", "CMA/MLP", "PPO/MLP"]
+    assert [h.get_marker() for h in legend.legend_handles[:3]] == [
+        GROUP_MARKERS[group] for group in ("CMA/CPG", "CMA/MLP", "PPO/MLP")]
+    rejected = rejected | (runs["group"] == "PPO/MLP")  # a group with no run drawn
+    ax = diversity_figure(runs, pca, tmp_path / "unseen", rejected=rejected).axes[0]
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
-    assert any(label.startswith(f"{int(rejected.sum())} runs with every foot fit rejected")
-               for label in labels)
+    assert labels[:2] == ["CMA/CPG", "CMA/MLP"] and "PPO/MLP" not in labels
+    assert labels[-1].startswith(f"{int(rejected.sum())} runs with every foot fit rejected")
+    assert labels[-1].endswith("\n(every run of PPO/MLP)")

@@ -300,7 +300,9 @@ def diversity_figure(runs: pd.DataFrame, pca: GaitPCA, path: str | Path,
     axes. The runs ``rejected`` marks (every foot's fit rejected, indexed as ``runs``:
     :func:`~cpgmlp.analysis.diversity.all_rejected`) share one point; they count in the PCA
     and the contours, as in the paper, but are drawn apart: one black plus with their
-    number. Every other run flagged by the physics checks carries a cross."""
+    number, naming the groups none of whose runs is drawn elsewhere. The legend shows each
+    drawn group in its colour and shape. Every other run flagged by the physics checks
+    carries a cross."""
     points = pca.coordinates.join(runs[["group", "reward"]])
     groups = _groups(points)
     failed = (pd.Series(False, index=points.index) if rejected is None
@@ -324,11 +326,15 @@ def diversity_figure(runs: pd.DataFrame, pca: GaitPCA, path: str | Path,
     shown = best[~failed.loc[best.index]]
     sns.scatterplot(data=shown, x="PC1", y="PC2", hue="group", hue_order=groups,
                     palette=GROUP_COLOURS, style="group", markers=markers, s=130,
-                    edgecolor="black", linewidth=1.2, ax=ax)
+                    edgecolor="black", linewidth=1.2, legend=False, ax=ax)
     for run in shown.itertuples():  # which reward each best run was trained on
         ax.annotate(_math(f"R_{REWARD_SUFFIX[run.reward]}"), (run.PC1, run.PC2),
                     textcoords="offset points", xytext=(7, 5), fontsize=LABEL_SIZE - 1)
-    handles, labels = ax.get_legend_handles_labels()
+    drawn = [group for group in groups if (fitted["group"] == group).any()]
+    handles = [Line2D([], [], linestyle="none", marker=GROUP_MARKERS[group], markersize=10,
+                      markerfacecolor=GROUP_COLOURS[group], markeredgecolor="black")
+               for group in drawn]
+    labels = list(drawn)
     checked = runs.loc[fitted.index]
     _mark_flagged(ax, checked, fitted["PC1"], fitted["PC2"])
     if flagged(checked).any():
@@ -342,9 +348,11 @@ def diversity_figure(runs: pd.DataFrame, pca: GaitPCA, path: str | Path,
         handles.append(Line2D([], [], linestyle="none", marker=REJECTED_MARKER, color="black",
                               markersize=10, markeredgewidth=2))
         count = int(failed.sum())
+        unseen = [group for group in groups if group not in drawn]
         labels.append(f"{count} run{'' if count == 1 else 's'} with every foot fit rejected"
                       + (f"\n({hidden} of them {'a best run' if hidden == 1 else 'best runs'})"
-                         if hidden else ""))
+                         if hidden else "")
+                      + (f"\n(every run of {', '.join(unseen)})" if unseen else ""))
     ax.legend(handles, labels, fontsize=LABEL_SIZE - 1)
     ratio = pca.explained_variance_ratio
     ax.set(xlabel=f"PC1 ({ratio['PC1']:.1%} of variance)",
