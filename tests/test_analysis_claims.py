@@ -229,3 +229,14 @@ def test_claim_table_decides_again_without_the_flagged_runs_and_says_why() -> No
     assert table.loc["rg-ppo-below", WITHOUT_FLAGGED] == UNDECIDABLE
     assert "with n = 10 vs 2" in table.loc["rg-ppo-below", WITHOUT_FLAGGED_REASON]
     assert table.loc["rg-ppo-below", "reason"] == ""
+
+
+def test_too_few_seeds_names_only_the_pairs_that_cannot_reach_the_level() -> None:
+    from cpgmlp.analysis.claims import _too_few
+
+    assert _too_few([(7, 5), (7, 7)], "asymptotic", 3, 0.05) == ""
+    reason = _too_few([(7, 5), (3, 4), (3, 3)], "asymptotic", 3, 0.05)
+    assert reason.startswith("too few seeds: with n = 3 vs 4 and 3 vs 3 the smallest p")
+    assert "7 vs 5" not in reason
+    assert f"is {min_p(3, 4, 'asymptotic', 3):.3g} and {min_p(3, 3, 'asymptotic', 3):.3g}," \
+        in reason

@@ -147,14 +147,17 @@ def _missing(cells: pd.DataFrame, groups: Sequence[str], name: str) -> str:
 
 
 def _too_few(n: Sequence[tuple[int, int]], method: str, pairs: int, level: float) -> str:
-    """Why seeds ``n`` (pairs of sample sizes) cannot decide at ``level``, or ""."""
-    worst = max(min_p(a, b, method, pairs) for a, b in n)
-    if worst < level:
+    """Why seeds ``n`` (pairs of sample sizes) cannot decide at ``level``, naming each pair
+    that cannot reach it with its smallest p, or ""."""
+    bounds = {(a, b): min_p(a, b, method, pairs) for a, b in dict.fromkeys(n)}
+    short = {pair: p for pair, p in bounds.items() if p >= level}
+    if not short:
         return ""
-    sizes = ", ".join(f"{a} vs {b}" for a, b in dict.fromkeys(n))
+    sizes = " and ".join(f"{a} vs {b}" for a, b in short)
+    smallest = " and ".join(f"{p:.3g}" for p in short.values())
     correction = f"×{pairs} Bonferroni" if pairs > 1 else "uncorrected"
     return (f"too few seeds: with n = {sizes} the smallest p possible ({method}, {correction}) "
-            f"is {worst:.3g}, not below {level:g}")
+            f"is {smallest}, not below {level:g}")
 
 
 def _sizes(tests: pd.DataFrame) -> list[tuple[int, int]]:
