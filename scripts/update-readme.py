@@ -20,7 +20,7 @@ from pathlib import Path
 import pandas as pd
 
 from cpgmlp.analysis.calibration import load_calibration_runs, markdown
-from cpgmlp.analysis.claims import min_p
+from cpgmlp.analysis.claims import ALPHA, min_p
 from cpgmlp.analysis.columns import PERFORMANCE_COLUMNS
 from cpgmlp.analysis.labels import GROUPS
 from cpgmlp.run_folder import SUMMARY, read_summary, used
@@ -75,7 +75,7 @@ def claims_block(root: Path = ROOT) -> str:
             f"{unrun}. Between two groups on one reward the seeds allow no corrected p below "
             f"{best:.3g} in the best-seeded pair ({a} vs {b} seeds) and {worst:.3g} in the "
             f"least-seeded ({c} vs {d}) (asymptotic Mann-Whitney, ×3 Bonferroni). Each "
-            "verdict is at α = 0.05 on its own, not corrected across the claims.\n")
+            f"verdict is at α = {ALPHA:g} on its own, not corrected across the claims.\n")
 
 
 def runs_block(root: Path = ROOT) -> str:

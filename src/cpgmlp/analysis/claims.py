@@ -149,7 +149,7 @@ def _missing(cells: pd.DataFrame, groups: Sequence[str], name: str) -> str:
 def _too_few(n: Sequence[tuple[int, int]], method: str, pairs: int, level: float) -> str:
     """Why seeds ``n`` (pairs of sample sizes) cannot decide at ``level``, naming each pair
     that cannot reach it with its smallest p, or ""."""
-    bounds = {(a, b): min_p(a, b, method, pairs) for a, b in dict.fromkeys(n)}
+    bounds = {pair: min_p(*pair, method, pairs) for pair in dict.fromkeys(n)}
     short = {pair: p for pair, p in bounds.items() if p >= level}
     if not short:
         return ""

@@ -206,7 +206,8 @@ def _mark_flagged(ax: Axes, data: pd.DataFrame, x: pd.Series, y: pd.Series | Non
 
 def _flagged_handle() -> Line2D:
     """The legend entry of :func:`_mark_flagged`'s crosses."""
-    return Line2D([], [], linestyle="none", marker="x", color=FLAGGED_STYLE["color"])
+    return Line2D([], [], linestyle="none", marker=FLAGGED_STYLE["marker"],
+                  color=FLAGGED_STYLE["color"])
 
 
 def performance_figure(runs: pd.DataFrame, path: str | Path,
