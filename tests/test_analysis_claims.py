@@ -104,6 +104,17 @@ def test_rg_ppo_below_with_two_seeds_is_not_decidable_and_says_the_smallest_p() 
     assert row["evidence"].count("p_corr") == 2  # both relations, not only the first
 
 
+def test_rg_ppo_below_names_each_short_pair_once_with_its_own_bound() -> None:
+    rows = [*runs_of("PPO/MLP", "mlp-0-0", range(2), "gym"),
+            *runs_of("CMA/MLP", "mlp-0-0", 100 + np.arange(3), "gym"),
+            *runs_of("CMA/CPG", "cpg-4", 200 + np.arange(4), "gym")]
+    reason = verdicts(rows).loc["rg-ppo-below", "reason"]
+    assert reason.count("too few seeds") == 1
+    bounds = " and ".join(f"{min_p(*pair, 'asymptotic', 3):.3g}" for pair in ((4, 2), (3, 2)))
+    assert reason.startswith("too few seeds: with n = 4 vs 2 and 3 vs 2 the smallest p")
+    assert f"is {bounds}, not below 0.001" in reason
+
+
 def test_no_difference_holds_only_inside_the_equivalence_margin() -> None:
     def same(n: int) -> list[dict]:
         return [row for group in GROUPS

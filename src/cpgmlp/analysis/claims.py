@@ -231,10 +231,13 @@ def ordered(name: str, relations: Sequence[tuple[str, str, float]]
         texts = "; ".join(f"{_cell_text(cells, low)} < {_cell_text(cells, high)}: "
                           f"p_corr = {test['p_corrected']:.3g}"
                           for (low, high, _), test in zip(relations, tests, strict=True))
-        too_few = [_too_few([(test["n_a"], test["n_b"])], ev.method, ev.pairs(name), level)
-                   for (_, _, level), test in zip(relations, tests, strict=True)]
+        sizes_by_level: dict[float, list[tuple[int, int]]] = {}
+        for (_, _, level), test in zip(relations, tests, strict=True):
+            sizes_by_level.setdefault(level, []).append((int(test["n_a"]), int(test["n_b"])))
+        too_few = [_too_few(sizes, ev.method, ev.pairs(name), level)
+                   for level, sizes in sizes_by_level.items()]
         if any(too_few):
-            return _undecidable("; ".join(dict.fromkeys(r for r in too_few if r)), texts)
+            return _undecidable("; ".join(reason for reason in too_few if reason), texts)
         against, unshown = [], []
         for (low, high, level), test in zip(relations, tests, strict=True):
             above = cells.loc[low, "median"] < cells.loc[high, "median"]
