@@ -49,6 +49,7 @@ def test_table_2_names_the_fitted_runs_from_the_data_and_shows_the_fresh_ones_al
                          for seed in range(1, 6)])
     runs = add_impact(runs)
     assert fitted_runs_text(runs) == "CMA/CPG c6 on R_s seeds 1, 2, 3"
+    assert fitted_runs_text(runs.assign(fitted=runs["seed"] == 1)) == "CMA/CPG c6 on R_s seed 1"
     comparison = compare_with_paper(table2(runs))
     fresh = compare_with_paper(table2(runs[~runs["fitted"]]))
     html = table2_html(comparison, comparison, fresh, runs)
@@ -98,7 +99,7 @@ def test_table_2_counts_each_flagged_run_once_not_once_per_cell_it_appears_in():
                          for reward in ("speed", "gym") for seed in range(1, 6)])
     comparison = compare_with_paper(table2(add_impact(runs)))
     assert comparison["flagged_ours"].sum() > 4
-    assert "without the 4 flagged run(s)" in table2_html(comparison, comparison, comparison, runs)
+    assert "without the 4 flagged runs of" in table2_html(comparison, comparison, comparison, runs)
 
 
 def test_the_gait_pca_says_its_ratios_are_not_the_papers_over_a_partial_grid():

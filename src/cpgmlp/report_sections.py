@@ -76,7 +76,8 @@ def table1(table: pd.DataFrame) -> str:
 def fitted_runs_text(runs: pd.DataFrame) -> str:
     """Which runs of the run table are the servo identification's, per cell and seeds, in words."""
     fitted = runs[~fresh(runs)]
-    cells = [f"{group} {display_label(arch)} on R_{REWARD_SUFFIX[reward]} seeds "
+    cells = [f"{group} {display_label(arch)} on R_{REWARD_SUFFIX[reward]} "
+             f"{'seed' if len(cell) == 1 else 'seeds'} "
              f"{', '.join(str(seed) for seed in sorted(cell['seed']))}"
              for (group, reward, arch), cell in fitted.groupby(["group", "reward", "arch"])]
     return "; ".join(cells)
@@ -120,7 +121,8 @@ def table2(comparison: pd.DataFrame, unflagged: pd.DataFrame, fresh_only: pd.Dat
         [column.name for column in PERFORMANCE_COLUMNS])]
     flagged = int(trained["flagged_ours"].sum())
     if flagged:
-        caption = (f"Table 2 computed again without the {flagged} flagged run(s) of its cells "
+        runs_word = "run" if flagged == 1 else "runs"
+        caption = (f"Table 2 computed again without the {flagged} flagged {runs_word} of its cells "
                    "(docs/methods.md §10): champions, medians, bold and stars re-chosen from "
                    "the remaining runs.")
     else:
