@@ -72,8 +72,8 @@ def test_the_wall_time_table_says_which_jobs_timed_only_the_last_attempt_of_a_ru
             run.benchmark(tmp_path).parent.mkdir(parents=True, exist_ok=True)
             run.benchmark(tmp_path).write_text(header + "60\t0:01:00\t1\t1\t1\t1\t0\t0\t50\t30\n")
     section = wall_time(runs, tmp_path)
-    assert "1 finished training job(s) have no benchmark file" in section
-    assert "1 job(s) resumed a run from the checkpoint of an earlier, killed attempt" in section
+    assert "1 finished training job has no benchmark file (made outside the workflow)" in section
+    assert "1 job resumed a run from the checkpoint of an earlier, killed attempt" in section
     assert "resumed" not in wall_time(runs[:1], tmp_path)
 
 

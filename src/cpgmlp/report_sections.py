@@ -451,13 +451,14 @@ def _not_run(expected: Sequence[workflow.Run], config: Mapping[str, Any]) -> str
 def wall_time(expected: Sequence[workflow.Run], data_root: str | Path) -> str:
     finished = workflow.finished_runs(expected, data_root)
     benchmarks, missing = workflow.read_benchmarks(finished, data_root)
-    note = (f"{len(missing)} finished training job(s) have no benchmark file (made outside "
-            "the workflow)." if missing else "")
+    jobs_have = "job has" if len(missing) == 1 else "jobs have"
+    note = (f"{len(missing)} finished training {jobs_have} no benchmark file (made outside the "
+            "workflow)." if missing else "")
     resumed = int((benchmarks["attempts"] > 1).sum())
     if resumed:
-        note += (f" {resumed} job(s) resumed a run from the checkpoint of an earlier, "
-                 "killed attempt: such a row times the last attempt only (the run's "
-                 "summary.json sums the wall time of every attempt).")
+        note += (f" {resumed} job{'' if resumed == 1 else 's'} resumed a run from the "
+                 "checkpoint of an earlier, killed attempt: such a row times the last attempt "
+                 "only (the run's summary.json sums the wall time of every attempt).")
     return report.table_html(
         workflow.wall_time_by_group(benchmarks), "wall-time",
         "Wall time of the training jobs per group",
