@@ -216,6 +216,26 @@ def test_the_gain_claims_count_each_trainers_own_parameters() -> None:
     assert row["verdict"] == HOLDS  # +3 % with a tight interval
 
 
+def test_bootstrap_verdicts_need_five_runs_a_group() -> None:
+    far = (runs_of("CMA/CPG", "cpg-6", 0.60 + np.arange(SEEDS) / 1000, "speed", params=36)
+           + runs_of("CMA/MLP", "mlp-2-8", 0.90 + np.arange(SEEDS) / 1000, "speed", params=216)
+           + runs_of("PPO/MLP", "mlp-2-64", 0.10 + np.arange(4) / 1000, "speed", params=10065))
+    row = verdicts(far).loc["rs-gain-3pct"]  # −89 %: outside the band, but on 4 runs
+    assert row["verdict"] == UNDECIDABLE
+    assert row["reason"] == ("too few seeds for a bootstrap interval: PPO/MLP 4 runs, fewer "
+                             "than 5")
+    assert verdicts(far[:-4] + runs_of("PPO/MLP", "mlp-2-64", 0.10 + np.arange(5) / 1000,
+                                       "speed", params=10065)).loc[
+        "rs-gain-3pct", "verdict"] == FAILS
+    alike = (runs_of("CMA/CPG", "cpg-6", np.arange(SEEDS), "kernels")
+             + runs_of("CMA/MLP", "mlp-1-16", np.arange(SEEDS), "kernels")
+             + runs_of("PPO/MLP", "mlp-2-8", [0, 3, 6, 9], "kernels"))
+    row = verdicts(alike).loc["rk-no-difference"]  # 10 vs 4 can reach p 0.05, but no interval
+    assert row["verdict"] == UNDECIDABLE
+    assert row["reason"] == ("too few seeds for a bootstrap interval: PPO/MLP 4 runs, fewer "
+                             "than 5")
+
+
 def test_cross_cpg_rg_holds_with_each_test_in_its_evidence() -> None:
     def gym_on(trained: str) -> list[dict]:  # CMA/CPG's gym metric far above the others'
         return [{**row, "gym": row[trained]}

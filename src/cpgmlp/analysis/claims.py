@@ -41,7 +41,7 @@ from cpgmlp.analysis.impact import is_whole_grid
 from cpgmlp.analysis.labels import GROUPS, arch_key, paper_label
 from cpgmlp.analysis.paper import paper_numbers
 from cpgmlp.analysis.significance import group_tests
-from cpgmlp.analysis.uncertainty import interval, probability_of_improvement
+from cpgmlp.analysis.uncertainty import MIN_BOOTSTRAP, interval, probability_of_improvement
 from cpgmlp.controllers import architecture
 from cpgmlp.rewards import REWARDS
 
@@ -160,6 +160,17 @@ def _too_few(n: Sequence[tuple[int, int]], method: str, pairs: int, level: float
             f"is {smallest}, not below {level:g}")
 
 
+def _too_few_to_resample(samples: dict[str, np.ndarray]) -> str:
+    """Why ``samples`` (group: values) are too small for a bootstrap interval, or ""."""
+    short = {group: len(values) for group, values in samples.items()
+             if len(values) < MIN_BOOTSTRAP}
+    if not short:
+        return ""
+    sizes = " and ".join(f"{group} {n}" for group, n in short.items())
+    return (f"too few seeds for a bootstrap interval: {sizes} runs, fewer than "
+            f"{MIN_BOOTSTRAP}")
+
+
 def _sizes(tests: pd.DataFrame) -> list[tuple[int, int]]:
     return [(int(a), int(b)) for a, b in zip(tests["n_a"], tests["n_b"], strict=True)]
 
@@ -181,7 +192,8 @@ def _cell_text(cells: pd.DataFrame, group: str) -> str:
 def no_difference(name: str) -> Callable[[Evidence], Finding]:
     """No pair of groups differs in column ``name``: every pair's Â12 interval at confidence
     1 − 2·0.05 (two one-sided tests; all pairs at once by the intersection–union principle,
-    which needs no correction) inside :data:`EQUIVALENCE`."""
+    which needs no correction) inside :data:`EQUIVALENCE`; not decidable below
+    :data:`MIN_BOOTSTRAP` runs a group."""
     def decide(ev: Evidence) -> Finding:
         if name.startswith("I_") and not is_whole_grid(ev.runs):
             return _not_comparable(f"Parameter Impact {name}")
@@ -197,6 +209,9 @@ def no_difference(name: str) -> Callable[[Evidence], Finding]:
         if (tests["p_corrected"] <= ALPHA).any():
             return Finding(text, FAILS, f"a pair differs at corrected p ≤ {ALPHA:g}")
         samples = champion_values(ev.runs, BY_NAME[name])
+        too_few = _too_few_to_resample(samples)
+        if too_few:
+            return _undecidable(too_few, text)
         confidence = 1 - 2 * ALPHA
         bounds = {(t.group_a, t.group_b): interval(
             [samples[t.group_a], samples[t.group_b]], probability_of_improvement, confidence)
@@ -376,7 +391,8 @@ def _ratio_of_medians(a: np.ndarray, b: np.ndarray, axis: int = -1) -> np.ndarra
 def gain(name: str, low: str, high: str, paper: float) -> Callable[[Evidence], Finding]:
     """The median of ``high`` exceeds that of ``low`` by ``paper`` (relative): holds when the
     bootstrap interval of our gain lies inside ``paper`` ± :data:`GAIN_TOLERANCE`, does not
-    hold when it lies outside that band."""
+    hold when it lies outside that band; not decidable below :data:`MIN_BOOTSTRAP` runs a
+    group."""
     def judge(ev: Evidence) -> tuple[str, str, str]:
         cells = ev.cells(name)
         if not cells.loc[low, "median"] > 0:
@@ -384,6 +400,10 @@ def gain(name: str, low: str, high: str, paper: float) -> Callable[[Evidence], F
                     f"{low}'s median is not positive: no relative gain")
         samples = champion_values(ev.runs, BY_NAME[name])
         ours = cells.loc[high, "median"] / cells.loc[low, "median"] - 1
+        too_few = _too_few_to_resample({group: samples[group] for group in (high, low)})
+        if too_few:
+            return (f"{_cell_text(cells, high)} over {_cell_text(cells, low)}: {ours:+.1%} "
+                    f"(paper {paper:+.0%})", UNDECIDABLE, too_few)
         lo, hi = (bound - 1 for bound in interval([samples[high], samples[low]],
                                                   _ratio_of_medians))
         factor = (_params(ev.runs, high, cells.loc[high, "arch"])
@@ -413,6 +433,9 @@ def _impact_below_half(ev: Evidence) -> tuple[str, str, str]:
     label = {g: paper_label(cells.loc[g, "arch"]) for g in (CPG, PPO_MLP)}
     if not np.median(impact[CPG]) > 0:
         return f"I_s median of {CPG} {np.median(impact[CPG]):.3g}", NOT_SHOWN, "not positive"
+    too_few = _too_few_to_resample(impact)
+    if too_few:
+        return f"I_s of {PPO_MLP} against {CPG}", UNDECIDABLE, too_few
     low, high = interval([impact[PPO_MLP], impact[CPG]], _ratio_of_medians)
     text = (f"I_s medians: {PPO_MLP} {label[PPO_MLP]} {np.median(impact[PPO_MLP]):.3g}, "
             f"{CPG} {label[CPG]} {np.median(impact[CPG]):.3g}; ratio's 95 % interval "

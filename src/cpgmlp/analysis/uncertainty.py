@@ -37,7 +37,8 @@ TRIM = 0.25
 MIN_IQM = 4
 """Fewest runs whose interquartile mean differs from their mean (0.25 x 4 cuts one each end)."""
 MIN_BOOTSTRAP = 5
-"""Fewest runs per group for a bootstrap interval of P(A > B)."""
+"""Fewest runs per group for a bootstrap interval: of P(A > B) here, and of every verdict
+of :mod:`cpgmlp.analysis.claims` that rests on one."""
 TABLE2_COLUMNS = (*SUMMARY_COLUMNS, *CROSS_COLUMNS)
 
 CELL_COLUMNS = ("table", "column", "group", "arch", "n", "flagged", "median", "ci_low",
