@@ -13,7 +13,8 @@ A verdict says no more than its test allows:
 - "not decidable": a group, column or architecture is missing, or the seeds are too few for any
   arrangement of them to reach the claim's level (:func:`min_p`: the smallest two-sided
   Mann–Whitney p, Bonferroni-corrected over the column's pairs for a claim of significance,
-  uncorrected for a claim on medians);
+  uncorrected for a claim on medians), or a verdict that rests on a bootstrap interval has
+  fewer than :data:`~cpgmlp.analysis.uncertainty.MIN_BOOTSTRAP` runs in a group;
 - "not comparable": the claim is on a scale set by the whole grid (Parameter Impact's min–max
   normalisation, the gait PCA) and the runs are not the paper's whole grid.
 """
