@@ -56,6 +56,22 @@ def test_interval_of_one_value_or_equal_values_is_nan(values: list[float]) -> No
     assert all(np.isnan(bound) for bound in interval([np.array(values)], np.median))
 
 
+def test_interval_needs_five_values_in_every_sample() -> None:
+    # The rule lives in interval itself, so every caller (the pairs here, the claims' verdicts)
+    # inherits it: 4 distinct values give no interval, 5 do.
+    assert all(np.isnan(bound) for bound in interval([np.array(SPREAD[:4])], np.median))
+    assert all(np.isnan(bound) for bound in interval(
+        [np.array(SPREAD), np.array(SPREAD[:4])], probability_of_improvement))
+    assert np.isfinite(interval([np.array(SPREAD[:5])], np.median)).all()
+
+
+def test_interval_is_nan_when_every_resample_gives_the_same_statistic() -> None:
+    def constant(values: np.ndarray, axis: int = -1) -> np.ndarray:
+        return np.sum(values * 0, axis=axis)
+
+    assert all(np.isnan(bound) for bound in interval([np.array(SPREAD)], constant))
+
+
 def test_cells_give_median_interval_and_interquartile_mean() -> None:
     runs = table(runs_of("CMA/CPG", "cpg-4", SPREAD), runs_of("CMA/CPG", "cpg-0", [0.0] * 10),
                  runs_of("PPO/MLP", "mlp-1-2", [0.4]))

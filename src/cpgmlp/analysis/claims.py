@@ -42,7 +42,12 @@ from cpgmlp.analysis.impact import is_whole_grid
 from cpgmlp.analysis.labels import GROUPS, arch_key, paper_label
 from cpgmlp.analysis.paper import paper_numbers
 from cpgmlp.analysis.significance import group_tests
-from cpgmlp.analysis.uncertainty import MIN_BOOTSTRAP, interval, probability_of_improvement
+from cpgmlp.analysis.uncertainty import (
+    MIN_BOOTSTRAP,
+    can_resample,
+    interval,
+    probability_of_improvement,
+)
 from cpgmlp.controllers import architecture
 from cpgmlp.rewards import REWARDS
 
@@ -162,9 +167,10 @@ def _too_few(n: Sequence[tuple[int, int]], method: str, pairs: int, level: float
 
 
 def _too_few_to_resample(samples: dict[str, np.ndarray]) -> str:
-    """Why ``samples`` (group: values) are too small for a bootstrap interval, or ""."""
+    """Why ``samples`` (group: values) are too small for a bootstrap interval (the rule of
+    :func:`~cpgmlp.analysis.uncertainty.can_resample`, which :func:`interval` applies), or ""."""
     short = {group: len(values) for group, values in samples.items()
-             if len(values) < MIN_BOOTSTRAP}
+             if not can_resample(values)}
     if not short:
         return ""
     sizes = " and ".join(f"{group} {n}" for group, n in short.items())

@@ -58,19 +58,26 @@ SAME_SEEDS = "same seeds (paper)"
 HELD_OUT = "chosen on odd seeds, reported on even seeds"
 
 
+def can_resample(sample: np.ndarray) -> bool:
+    """Whether ``sample`` has the :data:`MIN_BOOTSTRAP` values a bootstrap interval needs."""
+    return len(sample) >= MIN_BOOTSTRAP
+
+
 def interval(samples: Sequence[np.ndarray], statistic: Callable[..., np.ndarray],
              confidence: float = CONFIDENCE) -> tuple[float, float]:
     """The bootstrap interval of a vectorised ``statistic(*samples, axis)`` at ``confidence``;
-    NaN bounds if a sample has fewer than 2 values or every value is the same (no spread to
-    resample)."""
+    NaN bounds if a sample cannot be resampled (:func:`can_resample`), if every value is the
+    same (no spread to resample) or if every resample gives the same statistic (no interval to
+    speak of)."""
     pooled = np.concatenate(samples)
-    if min(len(s) for s in samples) < 2 or np.ptp(pooled) == 0:
+    if not all(can_resample(s) for s in samples) or np.ptp(pooled) == 0:
         return float("nan"), float("nan")
     with np.errstate(all="ignore"):  # a ratio's resample may divide by zero: a NaN bound
         result = bootstrap(tuple(samples), statistic, confidence_level=confidence,
                            n_resamples=N_RESAMPLES, method=CI_METHOD,
                            rng=np.random.default_rng(SEED))
-    return float(result.confidence_interval.low), float(result.confidence_interval.high)
+    low, high = float(result.confidence_interval.low), float(result.confidence_interval.high)
+    return (float("nan"), float("nan")) if low == high else (low, high)
 
 
 def median_interval(values: np.ndarray, confidence: float = CONFIDENCE
@@ -129,10 +136,7 @@ def improvement(runs: pd.DataFrame, columns: Iterable[Column] = TABLE2_COLUMNS) 
             for group_b in present[i + 1:]:
                 a = samples[group_a]["value"].to_numpy()
                 b = samples[group_b]["value"].to_numpy()
-                low, high = (interval([a, b], probability_of_improvement)
-                             if min(len(a), len(b)) >= MIN_BOOTSTRAP else (np.nan, np.nan))
-                if low == high:  # every resample the same: no interval to speak of
-                    low = high = np.nan
+                low, high = interval([a, b], probability_of_improvement)
                 rows.append({"column": column.name, "group_a": group_a, "group_b": group_b,
                              "arch_a": samples[group_a]["arch"].iloc[0],
                              "arch_b": samples[group_b]["arch"].iloc[0], "n_a": len(a),
