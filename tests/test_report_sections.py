@@ -113,3 +113,27 @@ def test_the_gait_pca_says_its_ratios_are_not_the_papers_over_a_partial_grid():
     section = gait_and_cross_performance(pca, fits, pd.DataFrame(), runs)
     assert "Fitted on the 3 runs of the paper's groups" in section and "not comparable" in section
     assert "1 of 5 runs have every fit rejected" in section
+
+
+def test_every_section_showing_parameter_impact_says_it_is_off_the_papers_scale():
+    import re
+
+    from cpgmlp import artefacts
+    from cpgmlp.conditions import GRID
+    from cpgmlp.report_sections import IMPACT_SCALE, with_impact_scale
+    from cpgmlp.rewards import REWARDS
+
+    page = "".join(f'<section id="{section}"><h2>{section}</h2><p>x</p></section>'
+                   for section in artefacts.sections())
+    # Every run in one of the paper's groups: the whole-grid check reads only that.
+    grid = pd.DataFrame([{"group": "CMA/MLP", "trainer": c.trainer, "arch": c.arch,
+                          "reward": reward, "seed": seed}
+                         for reward in REWARDS for c in GRID for seed in range(1, 11)])
+    showing = set(artefacts.impact_sections())
+    assert {"table-2-left", "table-tests", "uncertainty", "fig-impact",
+            "fig-violins"} <= showing
+    assert not {"table-1", "table-2-right", "claims"} & showing
+    marked = with_impact_scale(page, grid.head(30))  # a subset of the grid
+    for section, body in re.findall(r'<section id="([^"]+)">(.*?)</section>', marked):
+        assert (IMPACT_SCALE in body) == (section in showing), section
+    assert with_impact_scale(page, grid) == page  # the whole grid: the paper's scale

@@ -34,6 +34,9 @@ class Artefact:
     caption of a generic table section)."""
     needs: str | None = None
     """The config key it needs (made only for a config that sets it)."""
+    shows_impact: bool = False
+    """Whether it shows Parameter Impact, whose min–max scale is the paper's only over the
+    paper's whole grid (the report says so in its section when the runs are not that grid)."""
 
 
 _PERFORMANCE = ("One panel per reward (runs trained on it), one log axis of parameters (PPO "
@@ -48,34 +51,39 @@ ARTEFACTS: tuple[Artefact, ...] = (
     Artefact("table1", "table", "stats", "table-1", "Table 1: parameters per architecture",
              "The parameter count of every architecture and trainer."),
     Artefact("table2_summary", "table", "stats", "table-2-left", "Table 2, left",
-             "Table 2's left half as computed: per group and column the champion's median."),
+             "Table 2's left half as computed: per group and column the champion's median.",
+             shows_impact=True),
     Artefact("table2_cross", "table", "stats", "table-2-right", "Table 2, right",
              "Table 2's right half as computed: the cross-performance of the champions."),
     Artefact("paper_comparison", "table", "stats", "table-2-left", "Table 2 beside the paper's",
-             "Every cell of Table 2, ours beside the paper's."),
+             "Every cell of Table 2, ours beside the paper's.", shows_impact=True),
     Artefact("paper_comparison_unflagged", "table", "stats", "table-2-unflagged",
              "Table 2 without the physics-flagged runs",
              "Table 2 beside the paper's, without the runs whose champions fail a physics "
-             "check."),
+             "check.", shows_impact=True),
     Artefact("paper_comparison_fresh", "table", "stats", "table-2-fresh",
              "Table 2 on the fresh runs only",
-             "Table 2 beside the paper's, without the servo identification's runs."),
+             "Table 2 beside the paper's, without the servo identification's runs.",
+             shows_impact=True),
     Artefact("tests", "table", "stats", "table-tests", "Mann–Whitney tests",
-             "The tests between the groups' champions, asymptotic with continuity correction."),
+             "The tests between the groups' champions, asymptotic with continuity correction.",
+             shows_impact=True),
     Artefact("tests_exact", "table", "stats", "table-tests", "Mann–Whitney tests, exact",
-             "The same tests, exact."),
+             "The same tests, exact.", shows_impact=True),
     Artefact("baselines", "table", "baselines", "baselines", "Untrained baselines",
              "The metrics of the robot standing still and under random actions."),
     Artefact("claims", "table", "stats", "claims", "Claims against evidence",
              "Every quantitative claim of the paper with its test and verdict."),
     Artefact("uncertainty", "table", "stats", "uncertainty", "Uncertainty of each cell",
-             "Per Table 2 cell the median with its interval and the interquartile mean."),
+             "Per Table 2 cell the median with its interval and the interquartile mean.",
+             shows_impact=True),
     Artefact("improvement", "table", "stats", "uncertainty", "Probability of improvement",
-             "Per column and pair of groups P(A > B) with its interval."),
+             "Per column and pair of groups P(A > B) with its interval.", shows_impact=True),
     Artefact("held_out", "table", "stats", "uncertainty", "Held-out champion selection",
              "Champions chosen on the odd seeds, reported on the even ones."),
     Artefact("beyond_paper", "table", "stats", "beyond-paper", "Beyond the paper",
-             "Each group's champion per column, the groups beyond the paper included."),
+             "Each group's champion per column, the groups beyond the paper included.",
+             shows_impact=True),
     Artefact("calibration_transfer", "table", "transfer", "calibration",
              "Each champion replayed on every documented servo set",
              "The final episode of each servo-identification champion replayed on each "
@@ -95,16 +103,15 @@ ARTEFACTS: tuple[Artefact, ...] = (
              "Performance against the number of parameters", _PERFORMANCE),
     Artefact("impact_vs_params", "figure", "figures", "fig-impact",
              "Parameter Impact against the number of parameters",
-             "I_r = normalised R_r / log10(params), drawn as the performance figure; "
-             "normalised over the runs present, so on the paper's scale only over its whole "
-             "grid (docs/methods.md §7.2)."),
+             "I_r = normalised R_r / log10(params), drawn as the performance figure "
+             "(docs/methods.md §7.2).", shows_impact=True),
     Artefact("violins", "figure", "figures", "fig-violins",
              "Each group's best architecture, with the tests' stars",
              "The runs of each group's best architecture per column: violins from 10 runs a "
              "group on, below that a box with every run as a point (a density of a few values "
              "would invent a shape); brackets: Bonferroni-corrected Mann–Whitney U "
              "(asymptotic); red crosses: runs flagged by the physics checks "
-             "(docs/methods.md §10)."),
+             "(docs/methods.md §10).", shows_impact=True),
     Artefact("learning_curves", "figure", "figures", "fig-learning-curves", "Learning curves",
              "Per condition, the trained reward against the budget spent: CMA-ES's best so "
              "far, PPO's deterministic policy at each tenth of its budget; median over seeds "
@@ -154,6 +161,11 @@ def names(kind: Kind, stage: str | None = None,
     """The file names of every artefact of ``kind`` (written by ``stage``, if given) of a report
     on ``config``."""
     return tuple(a.name for a in of_kind(kind, stage, config))
+
+
+def impact_sections(config: Mapping[str, Any] | None = None) -> tuple[str, ...]:
+    """The section ids that show Parameter Impact in a report on ``config``, each once."""
+    return tuple(dict.fromkeys(a.section for a in made_for(config) if a.shows_impact))
 
 
 def sections(config: Mapping[str, Any] | None = None) -> tuple[str, ...]:

@@ -95,10 +95,6 @@ def table2(comparison: pd.DataFrame, unflagged: pd.DataFrame, fresh_only: pd.Dat
                   "match the paper is no independent evidence; every other run is fresh "
                   "(Table 2 on the fresh runs only is below)." if fitted
                   else " No run here was used to choose the servo setting: every run is fresh.")
-    if not is_whole_grid(runs):
-        provenance += (" Parameter Impact (I) is min–max normalised over the runs present, a "
-                       "subset of the paper's grid: its values are not on the paper's scale "
-                       "(docs/methods.md §7.2).")
     legend = ("Each cell: ours beside the paper's (median over seeds of the group's best "
               "architecture, and that architecture; n: its runs). Bold: the best group of the "
               f"column; *: better than both other groups, {TEST_METHOD}, corrected p ≤ 0.05; "
@@ -466,6 +462,30 @@ def wall_time(expected: Sequence[workflow.Run], data_root: str | Path) -> str:
         f"minutes per job. {note}")
 
 
+IMPACT_SCALE = ("Parameter Impact (I) is min–max normalised over the runs present, a subset of "
+                "the paper's grid: its values are not on the paper's scale (docs/methods.md "
+                "§7.2).")
+"""The note of every section that shows Parameter Impact, when the runs are not the paper's
+whole grid."""
+_SECTION = re.compile(r'<section id="(?P<id>[^"]+)"[^>]*>.*?</section>', re.S)
+
+
+def with_impact_scale(html: str, runs: pd.DataFrame,
+                      config: Mapping[str, Any] | None = None) -> str:
+    """``html`` with :data:`IMPACT_SCALE` closing every section whose artefacts show Parameter
+    Impact (:func:`cpgmlp.artefacts.impact_sections`), unless ``runs`` are the paper's whole
+    grid."""
+    if is_whole_grid(runs):
+        return html
+    showing = set(artefacts.impact_sections(config))
+
+    def close(section: re.Match) -> str:
+        if section["id"] not in showing:
+            return section[0]
+        return section[0].removesuffix("</section>") + f"<p>{IMPACT_SCALE}</p></section>"
+    return _SECTION.sub(close, html)
+
+
 def page(config: Mapping[str, Any], config_files: Sequence[str], runs: pd.DataFrame,
          made_with: Mapping[str, Any], report_root: str | Path) -> list[str]:
     """Every section of the report, in order, from the tables and figures under
@@ -491,5 +511,6 @@ def page(config: Mapping[str, Any], config_files: Sequence[str], runs: pd.DataFr
                  quirks_and_errata(config["quirk_set"]),
                  provenance(config, config_files, made_with),
                  wall_time(expected, config["data_root"])]
-    return [*sections, declared_tables(table, "".join(sections), config),
+    sections.append(declared_tables(table, "".join(sections), config))
+    return [*(with_impact_scale(section, runs, config) for section in sections),
             report.files_html(config)]
