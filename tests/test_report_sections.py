@@ -123,8 +123,9 @@ def test_every_section_showing_parameter_impact_says_it_is_off_the_papers_scale(
     from cpgmlp.report_sections import IMPACT_SCALE, with_impact_scale
     from cpgmlp.rewards import REWARDS
 
-    page = "".join(f'<section id="{section}"><h2>{section}</h2><p>x</p></section>'
+    page = "".join(f'<section id="{section}"><h2>{section}</h2><table></table></section>'
                    for section in artefacts.sections())
+    page += '<section id="beyond-paper"><h2>Beyond</h2><p>not run</p></section>'  # no table
     # Every run in one of the paper's groups: the whole-grid check reads only that.
     grid = pd.DataFrame([{"group": "CMA/MLP", "trainer": c.trainer, "arch": c.arch,
                           "reward": reward, "seed": seed}
@@ -135,5 +136,5 @@ def test_every_section_showing_parameter_impact_says_it_is_off_the_papers_scale(
     assert not {"table-1", "table-2-right", "claims"} & showing
     marked = with_impact_scale(page, grid.head(30))  # a subset of the grid
     for section, body in re.findall(r'<section id="([^"]+)">(.*?)</section>', marked):
-        assert (IMPACT_SCALE in body) == (section in showing), section
+        assert (IMPACT_SCALE in body) == (section in showing and "<table" in body), section
     assert with_impact_scale(page, grid) == page  # the whole grid: the paper's scale

@@ -473,14 +473,15 @@ _SECTION = re.compile(r'<section id="(?P<id>[^"]+)"[^>]*>.*?</section>', re.S)
 def with_impact_scale(html: str, runs: pd.DataFrame,
                       config: Mapping[str, Any] | None = None) -> str:
     """``html`` with :data:`IMPACT_SCALE` closing every section whose artefacts show Parameter
-    Impact (:func:`cpgmlp.artefacts.impact_sections`), unless ``runs`` are the paper's whole
-    grid."""
+    Impact (:func:`cpgmlp.artefacts.impact_sections`) and that holds a table or figure, unless
+    ``runs`` are the paper's whole grid."""
     if is_whole_grid(runs):
         return html
     showing = set(artefacts.impact_sections(config))
 
     def close(section: re.Match) -> str:
-        if section["id"] not in showing:
+        shown = "<table" in section[0] or "<figure" in section[0]
+        if section["id"] not in showing or not shown:
             return section[0]
         return section[0].removesuffix("</section>") + f"<p>{IMPACT_SCALE}</p></section>"
     return _SECTION.sub(close, html)
