@@ -87,7 +87,7 @@ def table2(comparison: pd.DataFrame, unflagged: pd.DataFrame, fresh_only: pd.Dat
            runs: pd.DataFrame) -> str:
     """Both halves of Table 2, ours beside the paper's, again without the runs whose champions
     fail a physics check when there are any, and again on the fresh runs only (without the
-    servo identification's); whether Parameter Impact is on the paper's scale."""
+    servo identification's)."""
     same = comparison.groupby("table")["same_arch"].agg(["sum", "size"])
     fitted = fitted_runs_text(runs)
     provenance = (f" Fitted, not fresh: {fitted} (and the cross cells of the same runs) were "
