@@ -9,11 +9,13 @@ rule stats:
     (asymptotic with continuity correction, as the paper's tooling; and exact), and every cell of
     Table 2 beside the paper's; the
     uncertainty of every cell, the held-out champion selection and the paper's claims against
-    the evidence (the gait PCA claims from gait.csv, made by the aggregate rule)."""
+    the evidence (the gait PCA claims from gait.csv, made by the aggregate rule); the champions
+    against the untrained baselines (from the baselines rule's table)."""
     input:
         notebook=notebook("stats"),
         runs=f"{DATA}/aggregate/runs.csv",
         gait=f"{DATA}/aggregate/gait.csv",
+        baselines=f"{REPORT}/tables/baselines.csv",
     output:
         tables(*artefacts.names("table", "stats")),
         notebook=executed("stats"),
@@ -22,7 +24,9 @@ rule stats:
     params:
         python=PYTHON,
         papermill=PAPERMILL,
-        parameters=lambda wildcards, input: analysis_parameters(tables=True, gait_csv=input.gait),
+        parameters=lambda wildcards, input: analysis_parameters(
+            tables=True, gait_csv=input.gait, baselines_csv=input.baselines
+        ),
     conda:
         "envs/cpgmlp.yaml"
     shell:

@@ -1,7 +1,8 @@
 """Fill the generated blocks of README.md, docs/results.md and results/README.md from the
 committed runs and their report: ``<!-- cpgmlp calibration -->`` … ``<!-- end cpgmlp calibration
 -->`` holds what ``cpgmlp calibration`` prints, ``<!-- identification -->`` its per-setting table
-and outcome only, ``<!-- claims -->`` the verdicts of ``report/results/tables/claims.csv`` and
+and outcome only, ``<!-- claims -->`` the verdicts of ``report/results/tables/claims.csv``,
+``<!-- untrained -->`` its champions against the untrained robot (``against_untrained.csv``) and
 ``<!-- runs -->`` one row per committed ``summary.json``. ``FILES`` names the blocks each file
 holds.
 
@@ -22,7 +23,7 @@ import pandas as pd
 from cpgmlp.analysis.calibration import load_calibration_runs, markdown
 from cpgmlp.analysis.claims import ALPHA, min_p
 from cpgmlp.analysis.columns import PERFORMANCE_COLUMNS
-from cpgmlp.analysis.labels import GROUPS
+from cpgmlp.analysis.labels import GROUPS, STILL
 from cpgmlp.run_folder import SUMMARY, read_summary, used
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -78,6 +79,26 @@ def claims_block(root: Path = ROOT) -> str:
             f"verdict is at α = {ALPHA:g} on its own, not corrected across the claims.\n")
 
 
+def untrained_block(root: Path = ROOT) -> str:
+    """Each champion cell of the report on the committed runs against the untrained robot."""
+    tables = root / "report" / "results" / "tables"
+    cells = pd.read_csv(tables / "against_untrained.csv")
+    still = pd.read_csv(tables / "baselines.csv").set_index("baseline").loc[[STILL]]
+    if len(still) != 1:
+        raise SystemExit(f"report/results has baselines on {len(still)} servo sets, not one")
+    still = still.iloc[0]
+    scores = ", ".join(f"{column.name} {still[column.metric]:.3g}"
+                       for column in PERFORMANCE_COLUMNS)
+    nearest = ", ".join(f"{column} {cell.loc[cell['margin_over_still'].idxmin(), 'group']}"
+                        for column, cell in cells.groupby("column", sort=False))
+    return (f"{cells.to_markdown(index=False, floatfmt='.3g')}\n\nThe robot that holds its "
+            f"spawn pose ({still['servo']}) scores {scores}. n: the champion's runs, flagged: "
+            "how many of them fail a physics check; below_still, below_random: how many score "
+            "below the robot that holds its spawn pose and below random actions; "
+            "margin_over_still: the median over the runs of how far each scores above the "
+            f"robot that holds its spawn pose. Smallest margin per reward: {nearest}.\n")
+
+
 def runs_block(root: Path = ROOT) -> str:
     """One row per committed run: where it is, what it trained, its budget used, its metrics,
     its training minutes, its physics flags and its commit."""
@@ -100,11 +121,12 @@ def runs_block(root: Path = ROOT) -> str:
 
 
 BLOCKS = {"cpgmlp calibration": calibration_block, "identification": identification_block,
-          "claims": claims_block, "runs": runs_block}
+          "claims": claims_block, "untrained": untrained_block, "runs": runs_block}
 """Each generated block and what writes it."""
 
 FILES = {"README.md": ("identification", "claims"),
-         "docs/results.md": ("cpgmlp calibration", "claims"), "results/README.md": ("runs",)}
+         "docs/results.md": ("cpgmlp calibration", "claims", "untrained"),
+         "results/README.md": ("runs",)}
 """Each file with generated blocks (relative to the repository) and the blocks it holds."""
 
 

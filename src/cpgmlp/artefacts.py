@@ -72,6 +72,10 @@ ARTEFACTS: tuple[Artefact, ...] = (
              "The same tests, exact.", shows_impact=True),
     Artefact("baselines", "table", "baselines", "baselines", "Untrained baselines",
              "The metrics of the robot standing still and under random actions."),
+    Artefact("against_untrained", "table", "stats", "baselines",
+             "Table 2's champions against the untrained robot",
+             "Per performance cell of Table 2, how many of the champion's runs score below the "
+             "untrained baselines and its median margin over the robot standing still."),
     Artefact("claims", "table", "stats", "claims", "Claims against evidence",
              "Every quantitative claim of the paper with its test and verdict."),
     Artefact("uncertainty", "table", "stats", "uncertainty", "Uncertainty of each cell",

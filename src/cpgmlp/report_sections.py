@@ -244,12 +244,20 @@ def beyond_paper(table: pd.DataFrame, expected: Sequence[workflow.Run] = ()) -> 
         "its tests, bold or stars above.", index=True)
 
 
-def baselines(table: pd.DataFrame) -> str:
+def baselines(table: pd.DataFrame, champions: pd.DataFrame) -> str:
+    """The untrained baselines, then Table 2's champions against them."""
     return report.table_html(
         table, "baselines", "Untrained baselines",
         "The three metrics of a robot that holds its spawn pose (zero actions) and of one driven "
         "by uniformly random actions, on each servo set of this config: a trained value below "
-        "them is no gait at all (a PPO policy that stands still scores the first row's R_k).")
+        "them is no gait at all (a PPO policy that stands still scores the first row's R_k).",
+        more=("<h3>Table 2's champions against the untrained robot</h3>"
+              f"{report.plain_table(champions)}<p>Per performance cell of Table 2, the "
+              "champion's runs (n; flagged: how many fail a physics check, docs/methods.md "
+              "§10), how many of them score below the robot that holds its spawn pose "
+              "(below_still) and below random actions (below_random), each on its own servo "
+              "set, the champion's median and the median over its runs of how far each run "
+              "scores above the robot that holds its spawn pose (margin_over_still).</p>"))
 
 
 def tests(asymptotic: pd.DataFrame, exact: pd.DataFrame) -> str:
@@ -501,7 +509,7 @@ def page(config: Mapping[str, Any], config_files: Sequence[str], runs: pd.DataFr
                        table["paper_comparison_fresh"], runs),
                 uncertainty(table["uncertainty"], table["improvement"], table["held_out"]),
                 beyond_paper(table["beyond_paper"], expected),
-                baselines(table["baselines"]),
+                baselines(table["baselines"], table["against_untrained"]),
                 tests(table["tests"], table["tests_exact"]),
                 physics_checks(runs)]
     if config.get("calibration_root"):
