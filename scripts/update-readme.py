@@ -21,9 +21,10 @@ from pathlib import Path
 import pandas as pd
 
 from cpgmlp.analysis.calibration import load_calibration_runs, markdown
-from cpgmlp.analysis.claims import ALPHA, min_p
+from cpgmlp.analysis.claims import ALPHA, min_p, verdict_counts
 from cpgmlp.analysis.columns import PERFORMANCE_COLUMNS
 from cpgmlp.analysis.labels import GROUPS, STILL
+from cpgmlp.analysis.untrained import LEGEND
 from cpgmlp.run_folder import SUMMARY, read_summary, used
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -56,7 +57,7 @@ def claims_block(root: Path = ROOT) -> str:
     best- and the least-seeded pair of groups on one reward allow."""
     claims = pd.read_csv(root / "report" / "results" / "tables" / "claims.csv")
     table = claims[["id", "section", "verdict", "verdict without flagged runs"]]
-    counts = ", ".join(f"{n} {verdict}" for verdict, n in claims["verdict"].value_counts().items())
+    counts = verdict_counts(claims["verdict"])
     summary = pd.read_csv(root / "report" / "results" / "tables" / "table2_summary.csv")
     trained = [column.name for column in PERFORMANCE_COLUMNS]
     champions = summary[(summary["table"] == "summary") & summary["group"].isin(GROUPS)
@@ -92,11 +93,8 @@ def untrained_block(root: Path = ROOT) -> str:
     nearest = ", ".join(f"{column} {cell.loc[cell['margin_over_still'].idxmin(), 'group']}"
                         for column, cell in cells.groupby("column", sort=False))
     return (f"{cells.to_markdown(index=False, floatfmt='.3g')}\n\nThe robot that holds its "
-            f"spawn pose ({still['servo']}) scores {scores}. n: the champion's runs, flagged: "
-            "how many of them fail a physics check; below_still, below_random: how many score "
-            "below the robot that holds its spawn pose and below random actions; "
-            "margin_over_still: the median over the runs of how far each scores above the "
-            f"robot that holds its spawn pose. Smallest margin per reward: {nearest}.\n")
+            f"spawn pose ({still['servo']}) scores {scores}. {LEGEND}. Smallest margin per "
+            f"reward: {nearest}.\n")
 
 
 def runs_block(root: Path = ROOT) -> str:

@@ -29,6 +29,7 @@ from cpgmlp.analysis.claims import (
     VERDICTS,
     claims,
     min_p,
+    verdict_counts,
 )
 from cpgmlp.conditions import GRID
 
@@ -80,6 +81,11 @@ def test_every_claim_is_one_row_with_a_known_verdict() -> None:
     assert list(table.index) == [claim.id for claim in CLAIMS]
     assert set(table["verdict"]) <= set(VERDICTS)
     assert (table.loc[table["verdict"] != HOLDS, "reason"] != "").all()
+
+
+def test_verdict_counts_follow_the_verdict_order_and_leave_out_absent_ones() -> None:
+    verdicts = pd.Series([UNDECIDABLE, HOLDS, FAILS, UNDECIDABLE, HOLDS, HOLDS])
+    assert verdict_counts(verdicts) == "holds: 3, does not hold: 1, not decidable: 2"
 
 
 def test_rg_ppo_below_holds_on_separated_groups() -> None:

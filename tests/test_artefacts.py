@@ -5,9 +5,11 @@ declarations."""
 import os
 import subprocess
 import sys
+from html import escape
 from pathlib import Path
 
 import pandas as pd
+import pytest
 import yaml
 
 from cpgmlp import artefacts, report
@@ -49,6 +51,18 @@ def test_a_declared_table_is_an_output_of_its_stage_and_an_input_of_the_report(t
     throwaway = str(tmp_path / "report" / "tables" / "throwaway.csv")
     assert throwaway in jobs["stats:"].split("output:")[1].split("\n")[0]
     assert throwaway in jobs["report:"].split("input:")[1].split("\n")[0]
+
+
+def test_a_title_is_read_from_the_declaration_and_an_unknown_name_is_named():
+    assert artefacts.title("claims") == "Claims against evidence"
+    with pytest.raises(KeyError, match="'claim'"):
+        artefacts.title("claim")
+
+
+def test_each_table_heading_of_the_rendered_report_is_its_declared_title():
+    index = (ROOT / "report" / "results" / "index.html").read_text()
+    for name in ("table1", "baselines", "against_untrained", "claims", "cross_performance"):
+        assert f">{escape(artefacts.title(name), quote=False)}</h" in index, name
 
 
 def test_a_declared_table_that_no_renderer_shows_gets_its_own_section(monkeypatch):

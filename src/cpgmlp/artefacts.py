@@ -147,6 +147,14 @@ GAIT_COLUMNS = ("reward", "group", "arch", "seed", "value", "flags", "run", *REP
 if none) and its gait files (names in the folder)."""
 
 
+def title(name: str) -> str:
+    """The title of the artefact ``name`` (the heading of its table wherever it is shown)."""
+    for artefact in ARTEFACTS:
+        if artefact.name == name:
+            return artefact.title
+    raise KeyError(f"no artefact is named {name!r}")
+
+
 def made_for(config: Mapping[str, Any] | None = None) -> tuple[Artefact, ...]:
     """The artefacts of a report on ``config``, read from :data:`ARTEFACTS` at the call: those
     that need no config key and those whose ``needs`` the config sets (without a config: those

@@ -68,7 +68,7 @@ def mixed_physics(servo: workflow.ServoSetting) -> str:
 
 def table1(table: pd.DataFrame) -> str:
     return report.table_html(
-        table, "table-1", "Table 1: parameters per architecture",
+        table, "table-1", artefacts.title("table1"),
         "Computed from the implementations (cpgmlp.conditions.table1). CMA-ES trains the genome; "
         "the PPO count includes the critic and the log-std. –: not trained with that trainer.")
 
@@ -131,9 +131,9 @@ def table2(comparison: pd.DataFrame, unflagged: pd.DataFrame, fresh_only: pd.Dat
     else:
         fresh_caption = "Every run is fresh: the table is the same."
     return (left + right
-            + _table2_again("table-2-unflagged", "Table 2 without the physics-flagged runs",
+            + _table2_again("table-2-unflagged", artefacts.title("paper_comparison_unflagged"),
                             unflagged if flagged else None, caption)
-            + _table2_again("table-2-fresh", "Table 2 on the fresh runs only",
+            + _table2_again("table-2-fresh", artefacts.title("paper_comparison_fresh"),
                             fresh_only if fitted else None, fresh_caption))
 
 
@@ -149,13 +149,13 @@ def _table2_again(anchor: str, title: str, comparison: pd.DataFrame | None, capt
 
 def claims(table: pd.DataFrame, seeds: int) -> str:
     """The paper's claims against our evidence, with the smallest p this config's seeds allow."""
-    from cpgmlp.analysis.claims import ALPHA, EQUIVALENCE, min_p
+    from cpgmlp.analysis.claims import ALPHA, EQUIVALENCE, min_p, verdict_counts
 
     smallest = {m: min_p(seeds, seeds, m, pairs=3) for m in ("asymptotic", "exact")}
     reach = "can" if smallest["asymptotic"] < ALPHA else "cannot"
-    counts = ", ".join(f"{n} {verdict}" for verdict, n in table["verdict"].value_counts().items())
+    counts = verdict_counts(table["verdict"])
     return report.table_html(
-        table, "claims", "Claims against evidence",
+        table, "claims", artefacts.title("claims"),
         "Every quantitative claim of the paper's results (§4) and discussion (§5), what we "
         f"compute and a verdict computed from this config's tables (docs/methods.md §7.8): "
         f"{counts}. With all {seeds} seeds of the config in both cells the smallest two-sided "
@@ -246,18 +246,16 @@ def beyond_paper(table: pd.DataFrame, expected: Sequence[workflow.Run] = ()) -> 
 
 def baselines(table: pd.DataFrame, champions: pd.DataFrame) -> str:
     """The untrained baselines, then Table 2's champions against them."""
+    from cpgmlp.analysis.untrained import LEGEND
+
     return report.table_html(
-        table, "baselines", "Untrained baselines",
+        table, "baselines", artefacts.title("baselines"),
         "The three metrics of a robot that holds its spawn pose (zero actions) and of one driven "
         "by uniformly random actions, on each servo set of this config: a trained value below "
         "them is no gait at all (a PPO policy that stands still scores the first row's R_k).",
-        more=("<h3>Table 2's champions against the untrained robot</h3>"
+        more=(f"<h3>{artefacts.title('against_untrained')}</h3>"
               f"{report.plain_table(champions)}<p>Per performance cell of Table 2, the "
-              "champion's runs (n; flagged: how many fail a physics check, docs/methods.md "
-              "§10), how many of them score below the robot that holds its spawn pose "
-              "(below_still) and below random actions (below_random), each on its own servo "
-              "set, the champion's median and the median over its runs of how far each run "
-              "scores above the robot that holds its spawn pose (margin_over_still).</p>"))
+              f"champion of each group. {LEGEND} (physics checks: docs/methods.md §10).</p>"))
 
 
 def tests(asymptotic: pd.DataFrame, exact: pd.DataFrame) -> str:
@@ -305,7 +303,7 @@ def calibration(root: str | Path, transfer: pd.DataFrame) -> str:
         "the log-likelihood of our runs under the paper's medians (per family and in all), and "
         "whether every champion passes the physics checks (plausible).")
     transfer = _subtable(
-        "Each champion replayed on every documented servo set", transfer,
+        artefacts.title("calibration_transfer"), transfer,
         "The final episode of each calibration champion replayed on each documented set: the "
         "median over seeds of the reward it was trained on. A gait that scores only on the "
         "setting it was trained with is fitted to that physics (docs/methods.md §11.4).")
@@ -386,16 +384,16 @@ def gait_and_cross_performance(gait_pca: pd.DataFrame, gait_fits: pd.DataFrame,
              "whole grid (105 conditions × 10 seeds): a different set of runs gives different "
              "components, so the ratios are not comparable with the paper's.")
     return report.table_html(
-        gait_pca, "table-gait-pca", "Gait PCA: explained variance and loadings",
+        gait_pca, "table-gait-pca", artefacts.title("gait_pca"),
         f"Explained variance ratios: ours {ratios.iloc[0]:.1%} and {ratios.iloc[1]:.1%}; the "
         f"paper's {paper[0]:.1%} and {paper[1]:.1%}.{scale}") + report.table_html(
-        gait_fits, "table-gait-fits", "Gait fits kept and rejected",
+        gait_fits, "table-gait-fits", artefacts.title("gait_fits"),
         f"Per group, the feet (four per run) whose sinusoid is kept, and why the others are "
         f"rejected (docs/methods.md §7.6: no convergence, |A| ≥ 0.5, |c| ≥ 0.5 or f < 0.25 "
         f"Hz); a rejected foot's four values are 0. {failed} of {drawn} runs "
         "have every fit rejected: they share one point of the PCA, drawn apart in the "
         "figure.") + report.table_html(
-        cross_performance, "table-cross-performance", "Cross-performance of every condition",
+        cross_performance, "table-cross-performance", artefacts.title("cross_performance"),
         "Median over seeds of each metric in the final episode, per reward trained on; "
         "flagged: how many of the n runs have a champion flagged by the physics checks "
         "(docs/methods.md §10), counted in the medians.")

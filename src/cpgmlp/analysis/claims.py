@@ -73,6 +73,13 @@ BY_NAME = {column.name: column for column in (*SUMMARY_COLUMNS, *CROSS_COLUMNS)}
 R_COLUMNS = tuple(column.name for column in PERFORMANCE_COLUMNS)
 
 
+def verdict_counts(verdicts: pd.Series) -> str:
+    """How many claims have each verdict, in the order of ``VERDICTS``: ``"holds: 6, does not
+    hold: 2, …"``; a verdict no claim has is left out."""
+    counts = verdicts.value_counts()
+    return ", ".join(f"{verdict}: {counts[verdict]}" for verdict in VERDICTS if verdict in counts)
+
+
 def min_p(n_a: int, n_b: int, method: str = "asymptotic", pairs: int = 1) -> float:
     """The smallest two-sided Mann–Whitney p of ``n_a`` against ``n_b`` values (one sample
     wholly above the other, no ties; ``method`` as :func:`~cpgmlp.analysis.stats.mann_whitney`),

@@ -13,8 +13,12 @@ from cpgmlp.analysis.labels import GROUPS, RANDOM, STILL
 
 COLUMNS = ("group", "column", "arch", "n", "flagged", "below_still", "below_random", "median",
            "margin_over_still")
-"""``below_still``, ``below_random``: the champion's runs scoring below that baseline on their
-servo set; ``margin_over_still``: the median over its runs of value minus the still robot's."""
+LEGEND = ("n: the champion's runs; flagged: how many of them fail a physics check; below_still, "
+          "below_random: how many score below the robot that holds its spawn pose and below "
+          "random actions, each run on its own servo set; median: the champion's median; "
+          "margin_over_still: the median over its runs of how far each scores above the robot "
+          "that holds its spawn pose")
+"""What the columns of :data:`COLUMNS` after ``arch`` mean, for every caption of the table."""
 
 
 def against_untrained(runs: pd.DataFrame, baselines: pd.DataFrame) -> pd.DataFrame:
