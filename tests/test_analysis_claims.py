@@ -92,6 +92,8 @@ def test_rg_ppo_below_holds_on_separated_groups() -> None:
     table = verdicts(separated("gym", order=("PPO/MLP", "CMA/MLP", "CMA/CPG")))
     assert table.loc["rg-ppo-below", "verdict"] == HOLDS
     assert table.loc["rg-ppo-below", "reason"] == ""
+    # Â12 of the group named first (PPO/MLP, the lower) over the other, whichever is group A
+    assert table.loc["rg-ppo-below", "evidence"].count("Â12 = 0.00") == 2
 
 
 def test_rg_ppo_below_is_not_shown_on_identical_groups_and_fails_when_reversed() -> None:
@@ -130,8 +132,14 @@ def test_no_difference_holds_only_inside_the_equivalence_margin() -> None:
     # wide to exclude a large effect; with 60 seeds it is not.
     ten = verdicts(same(SEEDS)).loc["rs-no-difference"]
     assert ten["verdict"] == NOT_SHOWN and "equivalence margin" in ten["reason"]
+    assert ten["reason"].count(" vs ") == 3  # each pair whose interval reaches beyond it
+    assert ten["evidence"].count("Â12 = 0.50") == 3
     assert verdicts(same(60)).loc["rs-no-difference", "verdict"] == HOLDS
-    assert verdicts(separated("speed")).loc["rs-no-difference", "verdict"] == FAILS
+    apart = verdicts(separated("speed")).loc["rs-no-difference"]
+    assert apart["verdict"] == FAILS
+    assert apart["reason"] == ("differ at corrected p ≤ 0.05: CMA/CPG vs CMA/MLP, CMA/CPG vs "
+                               "PPO/MLP, CMA/MLP vs PPO/MLP")
+    assert "CMA/CPG vs CMA/MLP: p_corr = 0.000548, Â12 = 0.00" in apart["evidence"]
     assert verdicts(separated("speed", n=2)).loc["rs-no-difference", "verdict"] == UNDECIDABLE
 
 

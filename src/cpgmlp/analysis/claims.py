@@ -189,6 +189,13 @@ def _sizes(tests: pd.DataFrame) -> list[tuple[int, int]]:
     return [(int(a), int(b)) for a, b in zip(tests["n_a"], tests["n_b"], strict=True)]
 
 
+def _test_text(test: pd.Series, first: str) -> str:
+    """A test's corrected p and Vargha–Delaney Â12 of group ``first`` over the other group (the
+    probability that a run of ``first`` beats one of the other, ties counting half)."""
+    a12 = test["a12"] if test["group_a"] == first else 1 - test["a12"]
+    return f"p_corr = {test['p_corrected']:.3g}, Â12 = {a12:.2f}"
+
+
 def champion_values(runs: pd.DataFrame, column) -> dict[str, np.ndarray]:
     """Each group's champion runs' values of ``column``."""
     values = champion_runs(runs, column)
@@ -216,12 +223,14 @@ def no_difference(name: str) -> Callable[[Evidence], Finding]:
         if missing:
             return _undecidable(missing)
         too_few = _too_few(_sizes(tests), ev.method, len(tests), ALPHA)
-        text = "; ".join(f"{t.group_a} vs {t.group_b}: p_corr = {t.p_corrected:.3g}"
-                         for t in tests.itertuples())
+        text = "; ".join(f"{t['group_a']} vs {t['group_b']}: {_test_text(t, t['group_a'])}"
+                         for _, t in tests.iterrows())
         if too_few:
             return _undecidable(too_few, text)
-        if (tests["p_corrected"] <= ALPHA).any():
-            return Finding(text, FAILS, f"a pair differs at corrected p ≤ {ALPHA:g}")
+        differ = tests[tests["p_corrected"] <= ALPHA]
+        if len(differ):
+            pairs = ", ".join(f"{t.group_a} vs {t.group_b}" for t in differ.itertuples())
+            return Finding(text, FAILS, f"differ at corrected p ≤ {ALPHA:g}: {pairs}")
         samples = champion_values(ev.runs, BY_NAME[name])
         too_few = _too_few_to_resample(samples)
         if too_few:
@@ -232,12 +241,13 @@ def no_difference(name: str) -> Callable[[Evidence], Finding]:
             for t in tests.itertuples()}
         text += "; Â12 intervals ({:.1%}): {}".format(confidence, ", ".join(
             f"{a} vs {b} [{low:.2f}, {high:.2f}]" for (a, b), (low, high) in bounds.items()))
-        inside = all(EQUIVALENCE[0] <= low and high <= EQUIVALENCE[1]
-                     for low, high in bounds.values())
-        if inside:
+        beyond = [f"{a} vs {b} [{low:.2f}, {high:.2f}]" for (a, b), (low, high) in bounds.items()
+                  if not EQUIVALENCE[0] <= low <= high <= EQUIVALENCE[1]]
+        if not beyond:
             return Finding(text, HOLDS)
-        return Finding(text, NOT_SHOWN, "no pair differs significantly, but an interval of Â12 "
-                                        f"reaches beyond the equivalence margin {EQUIVALENCE}")
+        return Finding(text, NOT_SHOWN, "no pair differs significantly, but Â12 intervals reach "
+                                        f"beyond the equivalence margin {EQUIVALENCE}: "
+                                        f"{', '.join(beyond)}")
     return decide
 
 
@@ -258,7 +268,7 @@ def ordered(name: str, relations: Sequence[tuple[str, str, float]]
         if any(test is None for test in tests):
             return _undecidable(f"the tests table lacks a pair of {name}")
         texts = "; ".join(f"{_cell_text(cells, low)} < {_cell_text(cells, high)}: "
-                          f"p_corr = {test['p_corrected']:.3g}"
+                          f"{_test_text(test, low)}"
                           for (low, high, _), test in zip(relations, tests, strict=True))
         sizes_by_level: dict[float, list[tuple[int, int]]] = {}
         for (_, _, level), test in zip(relations, tests, strict=True):
@@ -373,7 +383,7 @@ def best_group(names: Sequence[str], group: str, least: int) -> Callable[[Eviden
             losses += any(_beats(ev, name, other, group) for other in others)
             tests = [(other, ev.test(name, group, other)) for other in others]
             texts.append(f"{name} best median {best}, " + ", ".join(
-                f"{group} vs {other} p_corr = {test['p_corrected']:.3g}"
+                f"{group} vs {other} ({_test_text(test, group)})"
                 for other, test in tests if test is not None))
         return ("; ".join(texts),
                 *_tally(wins, losses, len(names), least, f"{group} best"))
@@ -391,7 +401,7 @@ def cma_above_ppo(names: Sequence[str], least: int) -> Callable[[Evidence], Find
             losses += _beats(ev, name, PPO_MLP, cma)
             test = ev.test(name, cma, PPO_MLP)
             texts.append(f"{name}: {_cell_text(cells, cma)} vs {_cell_text(cells, PPO_MLP)}, "
-                         f"p_corr = {test['p_corrected']:.3g}" if test is not None else name)
+                         f"{_test_text(test, cma)}" if test is not None else name)
         return ("; ".join(texts),
                 *_tally(wins, losses, len(names), least, "CMA-ES above PPO"))
     return on_medians([(name, GROUPS) for name in names], judge)
