@@ -111,9 +111,9 @@ ARTEFACTS: tuple[Artefact, ...] = (
              "(docs/methods.md §7.2).", shows_impact=True),
     Artefact("violins", "figure", "figures", "fig-violins",
              "Each group's best architecture, with the tests' stars",
-             "The runs of each group's best architecture per column: violins from 10 runs a "
-             "group on, below that a box with every run as a point (a density of a few values "
-             "would invent a shape); brackets: Bonferroni-corrected Mann–Whitney U "
+             "The runs of each group's best architecture per column: violins in a panel whose "
+             "every group has 10 runs or more, else a box with every run as a point (a density "
+             "of a few values would invent a shape); brackets: Bonferroni-corrected Mann–Whitney U "
              "(asymptotic); red crosses: runs flagged by the physics checks "
              "(docs/methods.md §10).", shows_impact=True),
     Artefact("learning_curves", "figure", "figures", "fig-learning-curves", "Learning curves",

@@ -223,7 +223,7 @@ def impact_figure(runs: pd.DataFrame, path: str | Path) -> Figure:
 
 
 MIN_VIOLIN = 10
-"""Fewest runs per group for a violin; below, a box with every run as a point."""
+"""Fewest runs of every group of a panel for violins; below, boxes with every run as a point."""
 
 
 def violin_figure(runs: pd.DataFrame, tests: pd.DataFrame, path: str | Path,
