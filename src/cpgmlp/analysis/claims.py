@@ -229,16 +229,16 @@ def no_difference(name: str) -> Callable[[Evidence], Finding]:
             return _undecidable(too_few, text)
         differ = tests[tests["p_corrected"] <= ALPHA]
         if len(differ):
-            pairs = ", ".join(f"{t.group_a} vs {t.group_b}" for t in differ.itertuples())
+            pairs = ", ".join(f"{t['group_a']} vs {t['group_b']}" for _, t in differ.iterrows())
             return Finding(text, FAILS, f"differ at corrected p ≤ {ALPHA:g}: {pairs}")
         samples = champion_values(ev.runs, BY_NAME[name])
         too_few = _too_few_to_resample(samples)
         if too_few:
             return _undecidable(too_few, text)
         confidence = 1 - 2 * ALPHA
-        bounds = {(t.group_a, t.group_b): interval(
-            [samples[t.group_a], samples[t.group_b]], probability_of_improvement, confidence)
-            for t in tests.itertuples()}
+        pairs = tests[["group_a", "group_b"]].itertuples(index=False, name=None)
+        bounds = {(a, b): interval([samples[a], samples[b]], probability_of_improvement, confidence)
+                  for a, b in pairs}
         text += "; Â12 intervals ({:.1%}): {}".format(confidence, ", ".join(
             f"{a} vs {b} [{low:.2f}, {high:.2f}]" for (a, b), (low, high) in bounds.items()))
         beyond = [f"{a} vs {b} [{low:.2f}, {high:.2f}]" for (a, b), (low, high) in bounds.items()
