@@ -52,11 +52,11 @@ def identification_block(root: Path = ROOT) -> str:
 
 
 def claims_block(root: Path = ROOT) -> str:
-    """Each claim's verdict in the report on the committed runs, with and without the
-    physics-flagged runs, the seeds its cells have and the smallest corrected p that the
-    best- and the least-seeded pair of groups on one reward allow."""
+    """Each claim's statement and verdict in the report on the committed runs, with and
+    without the physics-flagged runs, the seeds its cells have and the smallest corrected p
+    that the best- and the least-seeded pair of groups on one reward allow."""
     claims = pd.read_csv(root / "report" / "results" / "tables" / "claims.csv")
-    table = claims[["id", "section", "verdict", "verdict without flagged runs"]]
+    table = claims[["id", "section", "statement", "verdict", "verdict without flagged runs"]]
     counts = verdict_counts(claims["verdict"])
     summary = pd.read_csv(root / "report" / "results" / "tables" / "table2_summary.csv")
     trained = [column.name for column in PERFORMANCE_COLUMNS]
