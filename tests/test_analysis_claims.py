@@ -238,9 +238,11 @@ def test_bootstrap_verdicts_need_five_runs_a_group() -> None:
     assert row["verdict"] == UNDECIDABLE
     assert row["reason"] == ("too few seeds for a bootstrap interval: PPO/MLP 4 runs, fewer "
                              "than 5")
-    assert verdicts(far[:-4] + runs_of("PPO/MLP", "mlp-2-64", 0.10 + np.arange(5) / 1000,
-                                       "speed", params=10065)).loc[
-        "rs-gain-3pct", "verdict"] == FAILS
+    five = verdicts(far[:-4] + runs_of("PPO/MLP", "mlp-2-64", 0.10 + np.arange(5) / 1000,
+                                       "speed", params=10065)).loc["rs-gain-3pct"]
+    assert five["verdict"] == FAILS
+    assert five["reason"] == ("the interval lies outside the paper's +3% ± 10 points "
+                              "(-7% to +13%)")
     alike = (runs_of("CMA/CPG", "cpg-6", np.arange(SEEDS), "kernels")
              + runs_of("CMA/MLP", "mlp-1-16", np.arange(SEEDS), "kernels")
              + runs_of("PPO/MLP", "mlp-2-8", [0, 3, 6, 9], "kernels"))
@@ -257,6 +259,7 @@ def test_cross_cpg_rg_holds_with_each_test_in_its_evidence() -> None:
 
     row = verdicts(gym_on("speed"), gym_on("kernels"), separated("gym")).loc["cross-cpg-rg"]
     assert row["verdict"] == HOLDS
+    assert row["reason"] == "significant for CMA/CPG best in 2 of 2 columns, 2 needed"
     assert row["evidence"].count("CMA/CPG vs") == 4 and "p_corr = " in row["evidence"]
 
 

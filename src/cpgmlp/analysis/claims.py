@@ -365,7 +365,7 @@ def _tally(wins: int, losses: int, total: int, least: int, what: str) -> tuple[s
     """The verdict of "at least ``least`` of ``total`` columns": ``wins`` significant for the
     claim, ``losses`` significant against it."""
     if wins >= least:
-        return HOLDS, ""
+        return HOLDS, f"significant for {what} in {wins} of {total} columns, {least} needed"
     if losses > total - least:
         return FAILS, f"significantly against {what} in {losses} of {total} columns"
     return NOT_SHOWN, f"significant for {what} in {wins} of {total} columns, {least} needed"
@@ -436,14 +436,15 @@ def gain(name: str, low: str, high: str, paper: float) -> Callable[[Evidence], F
                 f"(95 % interval {lo:+.1%} to {hi:+.1%}; paper {paper:+.0%}) with "
                 f"{factor:.3g}× the parameters")
         band = (paper - GAIN_TOLERANCE, paper + GAIN_TOLERANCE)
+        band_text = (f"the paper's {paper:+.0%} ± {GAIN_TOLERANCE * 100:.0f} points "
+                     f"({band[0]:+.0%} to {band[1]:+.0%})")
         if not np.isfinite([lo, hi]).all():
             return text, NOT_SHOWN, "no interval: too few distinct values"
         if band[0] <= lo and hi <= band[1]:
             return text, HOLDS, ""
         if hi < band[0] or lo > band[1]:
-            return text, FAILS, f"the interval lies outside the paper's ± {GAIN_TOLERANCE:.0%}"
-        return text, NOT_SHOWN, (f"the interval overlaps but exceeds the paper's ± "
-                                 f"{GAIN_TOLERANCE:.0%}")
+            return text, FAILS, f"the interval lies outside {band_text}"
+        return text, NOT_SHOWN, f"the interval reaches beyond {band_text}"
     return on_medians([(name, [low, high])], judge)
 
 
@@ -665,7 +666,8 @@ CLAIMS: tuple[Claim, ...] = (
           "the performance of the smaller ones (Spearman over runs of parameters)",
           trend(PPO_MLP, "kernels", "params", -1)),
     Claim("ppo-below-cma", "§4.1", "The performance of PPO is lower than that of CMA-ES on R_g "
-          "and R_k (medians of the champions)", cma_above_ppo(["R_g", "R_k"], 2)),
+          "and R_k (the better CMA-ES group's champion significantly above PPO/MLP's on both)",
+          cma_above_ppo(["R_g", "R_k"], 2)),
     Claim("rg-perceptrons", "§4.1", "The gymnasium-based reward led to a dominance of pure "
           "perceptrons (m0_0) in both MLP groups",
           champion_in(["R_g"], [CMA_MLP, PPO_MLP], lambda arch: arch == "mlp-0-0",
@@ -678,15 +680,16 @@ CLAIMS: tuple[Claim, ...] = (
           "efficiency of the CPG's", on_medians([("R_s", [CPG, PPO_MLP]), ("I_s", [CPG, PPO_MLP])],
                                        _impact_below_half)),
     Claim("cross-cpg-best", "§4.3", "Overall, CPGs seem to perform better across the board "
-          "(best median in at least half of the cross-performance columns)",
+          "(CMA/CPG significantly above both MLP groups in at least half of the cross-performance "
+          "columns)",
           best_group([c.name for c in CROSS_COLUMNS], CPG, 3)),
-    Claim("cross-cpg-rg", "§4.3", "… especially with respect to R_g (best median in Rg/Rs and "
-          "Rg/Rk)", best_group(["Rg/Rs", "Rg/Rk"], CPG, 2)),
+    Claim("cross-cpg-rg", "§4.3", "… especially with respect to R_g (CMA/CPG significantly "
+          "above both MLP groups in Rg/Rs and Rg/Rk)", best_group(["Rg/Rs", "Rg/Rk"], CPG, 2)),
     Claim("cpg-often-significant", "§4.3", "CPGs often statistically outperform MLPs with either "
           f"CMA or PPO training (in at least {OFTEN:.0%} of the tests over Table 2's columns)",
           cpg_often_better),
     Claim("cma-all-around", "§5", "CMA-ES had better all-around outcomes (the better CMA-ES "
-          "group's median above PPO's in at least 2 of R_s, R_g, R_k)",
+          "group's champion significantly above PPO/MLP's in at least 2 of R_s, R_g, R_k)",
           cma_above_ppo(R_COLUMNS, 2)),
     Claim("mlp-shallow", "§5", "MLP champion architectures use between 0 and 16 hidden neurons "
           "(R_s, R_g, R_k, both MLP groups)",
