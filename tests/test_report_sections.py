@@ -84,6 +84,8 @@ def test_the_claims_caption_states_the_bound_of_the_configs_seeds_as_a_ceiling()
     caption = claims(table, 10)
     assert "With all 10 seeds of the config in both cells" in caption and "0.000548" in caption
     assert "fewer finished seeds allows less" in caption
+    assert "a difference can reach p &lt; 0.001, of the paper's levels 0.05, 0.01, 0.001" in caption
+    assert "a difference can reach p &lt; 0.05," in claims(table, 5)  # 3 × 0.012 = 0.036
     assert "a difference cannot reach p &lt; 0.05" in claims(table, 3)
 
 

@@ -149,10 +149,11 @@ def _table2_again(anchor: str, title: str, comparison: pd.DataFrame | None, capt
 
 def claims(table: pd.DataFrame, seeds: int) -> str:
     """The paper's claims against our evidence, with the smallest p this config's seeds allow."""
-    from cpgmlp.analysis.claims import ALPHA, EQUIVALENCE, min_p, verdict_counts
+    from cpgmlp.analysis.claims import ALPHA, EQUIVALENCE, LEVELS, min_p, verdict_counts
 
     smallest = {m: min_p(seeds, seeds, m, pairs=3) for m in ("asymptotic", "exact")}
-    reach = "can" if smallest["asymptotic"] < ALPHA else "cannot"
+    reachable = [level for level in LEVELS if smallest["asymptotic"] < level]
+    reach = f"can reach p < {reachable[-1]:g}" if reachable else f"cannot reach p < {ALPHA:g}"
     counts = verdict_counts(table["verdict"])
     return report.table_html(
         table, "claims", artefacts.title("claims"),
@@ -162,7 +163,8 @@ def claims(table: pd.DataFrame, seeds: int) -> str:
         "Mann–Whitney p possible, Bonferroni-corrected over 3 pairs, is "
         f"{smallest['asymptotic']:.3g} (asymptotic with continuity correction, the paper's "
         f"method, used for the verdicts) and {smallest['exact']:.3g} (exact): a difference "
-        f"{reach} reach p < {ALPHA:g}; a cell with fewer finished seeds allows less, and a "
+        f"{reach}, of the paper's levels {', '.join(f'{level:g}' for level in LEVELS)}; a "
+        "cell with fewer finished seeds allows less, and a "
         "claim's reason gives the bound its cells' seeds allow. Beside each test's corrected "
         "p, Â12 is the effect size (Vargha–Delaney): the probability that a run of the group "
         "named first beats one of the other, ties counting half. Holds: "

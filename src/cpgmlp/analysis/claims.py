@@ -53,6 +53,8 @@ from cpgmlp.rewards import REWARDS
 
 ALPHA = 0.05
 """Level of every claim that states none."""
+LEVELS = (ALPHA, 0.01, 0.001)
+"""The significance levels of the paper's claims, loosest first."""
 HOLDS, FAILS, NOT_SHOWN, UNDECIDABLE, NOT_COMPARABLE = (
     "holds", "does not hold", "not shown", "not decidable", "not comparable")
 VERDICTS = (HOLDS, FAILS, NOT_SHOWN, UNDECIDABLE, NOT_COMPARABLE)
