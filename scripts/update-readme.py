@@ -63,7 +63,8 @@ def claims_block(root: Path = ROOT) -> str:
     champions = summary[(summary["table"] == "summary") & summary["group"].isin(GROUPS)
                         & summary["column"].isin(trained)]
     fewest, most = int(champions["n"].min()), int(champions["n"].max())
-    have = f"{fewest} seed(s) each" if fewest == most else f"{fewest} to {most} seeds"
+    have = f"{fewest} seed{'s' * (fewest != 1)} each" if fewest == most else (
+        f"{fewest} to {most} seeds")
     present = set(zip(champions["group"], champions["column"], strict=True))
     missing = [f"{group} {column}" for group in GROUPS for column in trained
                if (group, column) not in present]
@@ -72,12 +73,14 @@ def claims_block(root: Path = ROOT) -> str:
                      for _, cells in champions.groupby("column")
                      for pair in combinations(sorted(cells["n"].astype(int), reverse=True), 2)})
     (best, (a, b)), (worst, (c, d)) = bounds[0], bounds[-1]
+    allow = (f"{best:.3g}, with {a} vs {b} seeds in every pair" if (a, b) == (c, d) else
+             f"{best:.3g} in the best-seeded pair ({a} vs {b} seeds) and {worst:.3g} in the "
+             f"least-seeded ({c} vs {d})")
     return (f"{table.to_markdown(index=False)}\n\nIn all: {counts}. Of the paper's "
             f"{len(GROUPS) * len(trained)} champion cells, {len(present)} have runs, with {have}"
-            f"{unrun}. Between two groups on one reward the seeds allow no corrected p below "
-            f"{best:.3g} in the best-seeded pair ({a} vs {b} seeds) and {worst:.3g} in the "
-            f"least-seeded ({c} vs {d}) (asymptotic Mann-Whitney, ×3 Bonferroni). Each "
-            f"verdict is at α = {ALPHA:g} on its own, not corrected across the claims.\n")
+            f"{unrun}. Between two groups on one reward the seeds allow no corrected p "
+            f"(asymptotic Mann-Whitney, ×3 Bonferroni) below {allow}. Each verdict is at "
+            f"α = {ALPHA:g} on its own, not corrected across the claims.\n")
 
 
 def untrained_block(root: Path = ROOT) -> str:
