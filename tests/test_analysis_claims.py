@@ -288,3 +288,13 @@ def test_too_few_seeds_names_only_the_pairs_that_cannot_reach_the_level() -> Non
     assert "7 vs 5" not in reason
     assert f"is {min_p(3, 4, 'asymptotic', 3):.3g} and {min_p(3, 3, 'asymptotic', 3):.3g}," \
         in reason
+
+
+def test_cpg_often_significant_lists_each_significant_test_and_counts_what_it_needs() -> None:
+    row = verdicts(separated("gym", order=("PPO/MLP", "CMA/MLP", "CMA/CPG"))).loc[
+        "cpg-often-significant"]
+    # R_g separates CMA/CPG from both MLP groups; its cross columns (all runs 0) separate none
+    assert row["verdict"] == HOLDS
+    assert row["reason"] == "significant in 2 of 6 comparisons, 2 needed"
+    assert row["evidence"].endswith(": R_g vs CMA/MLP (p_corr = 0.000548, Â12 = 1.00); "
+                                    "R_g vs PPO/MLP (p_corr = 0.000548, Â12 = 1.00)")

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from math import comb, sqrt
+from math import ceil, comb, sqrt
 
 import numpy as np
 import pandas as pd
@@ -303,17 +303,18 @@ def cpg_often_better(ev: Evidence) -> Finding:
     if tests.empty:
         return _undecidable("no tests of CMA/CPG against an MLP group")
     better = tests[(tests["p_corrected"] <= ALPHA) & (tests["a12"] > 0.5)]
+    listed = "; ".join(f"{t['column']} vs {t['group_b']} ({_test_text(t, CPG)})"
+                       for _, t in better.iterrows())
     text = (f"CMA/CPG above an MLP group at corrected p ≤ {ALPHA:g} in {len(better)} of "
             f"{len(tests)} comparisons over {len(names)} columns"
-            + (f" ({', '.join(f'{t.column} vs {t.group_b}' for t in better.itertuples())})"
-               if len(better) else ""))
+            + (f": {listed}" if listed else ""))
     pairs = max(ev.pairs(name) for name in names)
     too_few = _too_few(_sizes(tests), ev.method, pairs, ALPHA)
     if too_few:
         return _undecidable(too_few, text)
-    if len(better) >= OFTEN * len(tests):
-        return Finding(text, HOLDS)
-    return Finding(text, NOT_SHOWN, f"significant in fewer than {OFTEN:.0%} of the comparisons")
+    tally = (f"significant in {len(better)} of {len(tests)} comparisons, "
+             f"{ceil(OFTEN * len(tests))} needed")
+    return Finding(text, HOLDS if len(better) >= OFTEN * len(tests) else NOT_SHOWN, tally)
 
 
 # ----------------------------------------------------------------------- medians of groups
