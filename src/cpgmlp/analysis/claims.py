@@ -63,7 +63,8 @@ EQUIVALENCE = (0.29, 0.71)
 (Vargha and Delaney's threshold 0.71, and its mirror)."""
 CLAIM_COLUMNS = ("id", "section", "statement", "evidence", "verdict", "reason")
 """One row per claim: the paper's ``statement`` and its ``section``, our ``evidence`` (what we
-compute, with the numbers), the ``verdict`` and, unless it holds, the ``reason``."""
+compute, with the numbers), the ``verdict`` and its ``reason`` (always unless it holds; for
+a count of significant columns or comparisons, also when it holds)."""
 PCA_TOLERANCE = 0.05
 """Absolute tolerance on each explained variance ratio (5 percentage points)."""
 GAIN_TOLERANCE = 0.10
@@ -321,7 +322,7 @@ def cpg_often_better(ev: Evidence) -> Finding:
 
 
 Judge = Callable[[Evidence], tuple[str, str, str]]
-"""From the evidence: (what we find, the verdict, why it is not "holds")."""
+"""From the evidence: (what we find, the verdict, its reason)."""
 
 
 def _holds_if(holds: bool, reason: str) -> tuple[str, str]:
