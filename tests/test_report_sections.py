@@ -140,3 +140,18 @@ def test_every_section_showing_parameter_impact_says_it_is_off_the_papers_scale(
     for section, body in re.findall(r'<section id="([^"]+)">(.*?)</section>', marked):
         assert (IMPACT_SCALE in body) == (section in showing and "<table" in body), section
     assert with_impact_scale(page, grid) == page  # the whole grid: the paper's scale
+
+
+def test_uncertainty_says_when_no_champion_choice_can_be_held_out():
+    from cpgmlp.report_sections import NOTHING_HELD_OUT, uncertainty
+
+    columns = ["selection", "column", "group_a", "arch_a", "median_a", "n_a", "group_b",
+               "arch_b", "median_b", "n_b", "p_corrected", "stars"]
+    cells = pd.DataFrame([{"group": "CMA/CPG", "column": "R_s", "median": 0.5}])
+    pairs = pd.DataFrame([{"group_a": "CMA/CPG", "group_b": "CMA/MLP", "p_improvement": 0.5}])
+    empty = uncertainty(cells, pairs, pd.DataFrame(columns=columns))
+    assert NOTHING_HELD_OUT in empty
+    row = dict(zip(columns, ["held out", "R_s", "CMA/CPG", "c6", 0.5, 5, "CMA/MLP", "m2_8",
+                             0.9, 5, 0.04, "*"], strict=True))
+    shown = uncertainty(cells, pairs, pd.DataFrame([row]))
+    assert NOTHING_HELD_OUT not in shown and "m2_8" in shown

@@ -180,6 +180,10 @@ def claims(table: pd.DataFrame, seeds: int) -> str:
         "by the physics checks (docs/methods.md §10).")
 
 
+NOTHING_HELD_OUT = ("<p>No column of this config has two groups with two architectures or "
+                    "more each: there is no choice of champion to hold out.</p>")
+
+
 def uncertainty(cells: pd.DataFrame, pairs: pd.DataFrame, held_out: pd.DataFrame) -> str:
     """Table 2's medians with bootstrap intervals, the probabilities of improvement and the
     champions chosen on held-out seeds, in one section."""
@@ -205,7 +209,8 @@ def uncertainty(cells: pd.DataFrame, pairs: pd.DataFrame, held_out: pd.DataFrame
         "<h3>Probability of improvement between the groups' champions</h3>"
         f"{_plain(pairs)}<p>p_improvement: the probability that a run of group A beats one of "
         f"group B, ties counting half (Vargha–Delaney Â12), with {bootstrap}.</p>"
-        f"<h3>Champion selection on held-out seeds</h3>{_plain(held)}"
+        f"<h3>Champion selection on held-out seeds</h3>"
+        f"{_plain(held) if len(held) else NOTHING_HELD_OUT}"
         "<p>The paper picks each group's best of 4, 14 or 17 architectures by median and "
         "reports that median and its tests on the same seeds, which favours architectures "
         "that were lucky on them. Held out: the champion is chosen on the odd seeds, its "
