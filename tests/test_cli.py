@@ -175,7 +175,7 @@ def test_an_internal_error_keeps_its_traceback_and_exits_1(tmp_path):
     assert main(["train", "--reward", "speed", "--trainer", "cma", "--arch", "cpg-0",
                  "--seed", "1", "--budget", "10", "--out", str(out)]) == 0
     script = ("import sys, cpgmlp.trainers.cma as cma\n"
-              "cma._load_genome = lambda path, arch: 1 / 0\n"
+              "cma.load_genome = lambda path, arch: 1 / 0\n"
               "from cpgmlp.cli import main\n"
               f"sys.exit(main(['evaluate', {str(out)!r}]))\n")
     result = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,

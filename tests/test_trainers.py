@@ -14,8 +14,9 @@ from cpgmlp.trainers.base import (
 )
 
 
-def test_the_interface_declares_the_four_functions():
-    assert IMPLEMENTATION_FUNCTIONS == ("train", "save_champion", "load_policy", "replay")
+def test_the_interface_declares_the_five_functions():
+    assert IMPLEMENTATION_FUNCTIONS == ("train", "save_champion", "load_policy", "load_genome",
+                                        "replay")
 
 
 @pytest.mark.parametrize("name", trainers.TRAINERS)
@@ -32,7 +33,7 @@ def test_a_module_missing_functions_is_refused_naming_them(monkeypatch, tmp_path
     monkeypatch.setitem(sys.modules, module.__name__, module)
     trainer = dataclasses.replace(trainers.CMA, module=module.__name__)
     with pytest.raises(TypeError, match=r"'cpgmlp_half_a_trainer' does not define "
-                                        r"load_policy, replay \("):
+                                        r"load_policy, load_genome, replay \("):
         trainer.champion_policy(tmp_path, "cpg-4")
 
 

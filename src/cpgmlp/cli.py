@@ -1,4 +1,5 @@
-"""The ``cpgmlp`` command: write the robot, count parameters, train, evaluate and check."""
+"""The ``cpgmlp`` command: write the robot, count parameters, train, evaluate, check and
+evaluate robustly."""
 
 from __future__ import annotations
 
@@ -197,6 +198,31 @@ def _check(args: argparse.Namespace) -> None:
                   f"m/s, peak {checks['max_step_speed_m_s']:.2f} m/s)")
 
 
+def _robust(args: argparse.Namespace) -> None:
+    from cpgmlp.robust import add_robust_evaluation, evaluate_champion
+    from cpgmlp.run_folder import read_summary, recorded_servo
+
+    for run in args.run_dirs:
+        with _bad_input():
+            summary = read_summary(run)
+            if args.write:
+                block = add_robust_evaluation(run)
+            else:
+                block = evaluate_champion(run, summary["reward"], summary["trainer"],
+                                          summary["arch"], recorded_servo(summary),
+                                          summary["metrics"])
+        reward = summary["reward"]
+        if args.json:
+            print(json.dumps({"run": str(run), **block}))
+        else:
+            stats = block["statistics"]["dt"][reward]
+            kept = block["retention"]
+            print(f"{run}: {reward} recorded {summary['metrics'][reward]:.4g}, robust "
+                  f"{stats['median']:.4g} (quartiles {stats['q1']:.4g} to {stats['q3']:.4g}"
+                  + (f", keeps {kept:.0%}" if kept is not None else "") + "): "
+                  f"{', '.join(block['marks']) or 'robust'}")
+
+
 def _calibration(args: argparse.Namespace) -> None:
     from cpgmlp.analysis import calibration
 
@@ -324,6 +350,16 @@ def _parser() -> argparse.ArgumentParser:
                             "episode, metrics and checks (the replaced metrics are kept)")
     check.add_argument("--json", action="store_true", help="one JSON object per run")
     check.set_defaults(run=_check)
+
+    robust = commands.add_parser(
+        "robust", help="robust evaluation of finished runs' champions: replayed from "
+                       "imperceptibly perturbed spawn states (docs/methods.md §10.2)")
+    robust.add_argument("run_dirs", nargs="+", type=Path, metavar="RUN_DIR")
+    robust.add_argument("--write", action="store_true",
+                        help="write the evaluation into summary.json as 'robust', replacing an "
+                             "older one")
+    robust.add_argument("--json", action="store_true", help="one JSON object per run")
+    robust.set_defaults(run=_robust)
 
     calibrate = commands.add_parser(
         "calibration", help="the servo identification: each setting's runs tested against the "

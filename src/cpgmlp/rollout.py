@@ -17,7 +17,6 @@ from cpgmlp.episode import (
     EPISODE_STEPS,
     FEET,
     NUM_HINGES,
-    SUBSTEPS,
     EpisodeRecord,
 )
 from cpgmlp.physics import SpiderSim, clip_action, observation, servo_targets
@@ -92,6 +91,7 @@ def rollout_many(
     workers: int = 1,
     steps: int = EPISODE_STEPS,
     contact: bool = True,
+    spawn_offsets: np.ndarray | None = None,
 ) -> list[EpisodeRecord]:
     """One episode each for a population, stepped as one ``mujoco.batch.Batch``.
 
@@ -108,6 +108,8 @@ def rollout_many(
         contact: whether to compute the contact term (only the gym reward reads it; it costs a
             copy of each simulation's MjData per step). Without it the records' ``contact`` is
             None, and the gym reward of such a record raises instead of reading 0.
+        spawn_offsets: ``(P, nq)`` offsets added to each simulation's spawn ``qpos`` before
+            the reset state is computed (``mj_forward``); None is the deterministic spawn.
     """
     if callable(policy):
         if population is None or population < 1:
@@ -125,7 +127,7 @@ def rollout_many(
     sim = SpiderSim(model)
     batch = _PopulationBatch(sim, population, workers, contact)
     recorder = _PopulationRecorder(population, steps, contact)
-    batch.reset()
+    batch.reset(spawn_offsets)
     batch.read(recorder, 0)
     for k in range(1, steps + 1):
         action = actions[:, k - 1] if actions is not None else policy(batch.observation())
@@ -171,12 +173,19 @@ class _PopulationBatch:
         self._xpos = self.batch.bind("xpos")
         self._site_xpos = self.batch.bind("site_xpos")
 
-    def reset(self) -> None:
+    def reset(self, spawn_offsets: np.ndarray | None = None) -> None:
         self.batch.reset()
+        if spawn_offsets is not None:
+            offsets = np.asarray(spawn_offsets, dtype=float)
+            if offsets.shape != self._qpos.shape:
+                raise ValueError(f"spawn offsets have shape {offsets.shape}, expected "
+                                 f"{self._qpos.shape}")
+            self._qpos += offsets
+            self.batch.forward()
 
     def step(self, action: np.ndarray) -> None:
         self._ctrl[:, self.sim.actuators] = servo_targets(action)
-        self.batch.step(nstep=SUBSTEPS)
+        self.batch.step(nstep=self.sim.substeps)
 
     def observation(self) -> np.ndarray:
         return observation(self._qpos[:, self.sim.qpos_index])

@@ -25,6 +25,7 @@ from cpgmlp.quirks import DEFAULT_QUIRK_SET
 from cpgmlp.quirks import quirk_set as named_quirk_set
 from cpgmlp.rewards import check_reward, episodic_all
 from cpgmlp.robot import DEFAULT_SERVO, servo_set
+from cpgmlp.robust import evaluate_champion, with_robust
 from cpgmlp.run_folder import (
     CURVE,
     FINAL_EPISODE,
@@ -192,12 +193,16 @@ def train_run(spec: RunSpec, out: Path, progress: bool = False,
 def _write_results(spec: RunSpec, result: TrainingResult, partial: Path, seconds: list[float],
                    command: str | None) -> None:
     """The finished files, the summary last (its presence marks the run complete). The physics
-    checks replay the saved champion, so they describe exactly what a reader replays."""
+    checks and the robust evaluation (:mod:`cpgmlp.robust`) replay the saved champion, so they
+    describe exactly what a reader replays."""
     trainer = trainers.get(spec.trainer)
     pd.DataFrame(result.curve).to_csv(partial / CURVE, index=False)
     write_episode(result.final_episode, partial / FINAL_EPISODE)
     trainer.save_champion(result.champion, partial)
-    checks = verified_physics_checks(partial, spec.trainer, spec.arch, spec.servo,
-                                     episodic_all(result.final_episode))
+    metrics = episodic_all(result.final_episode)
+    checks = verified_physics_checks(partial, spec.trainer, spec.arch, spec.servo, metrics)
+    robust = evaluate_champion(partial, spec.reward, spec.trainer, spec.arch, spec.servo,
+                               metrics, workers=spec.workers)
     (partial / ATTEMPTS).unlink()
-    write_json_atomic(partial / SUMMARY, run_summary(spec, result, seconds, checks, command))
+    summary = run_summary(spec, result, seconds, checks, command)
+    write_json_atomic(partial / SUMMARY, with_robust(summary, robust))

@@ -112,6 +112,10 @@ class TrainerImplementation(Protocol):
     def load_policy(self, path: Path, arch: str) -> Any:
         """The champion saved at ``path`` as :func:`cpgmlp.rollout.rollout` takes it."""
 
+    def load_genome(self, path: Path, arch: str) -> np.ndarray:
+        """The champion saved at ``path`` as a genome of ``arch``'s controller
+        (:func:`cpgmlp.controllers.architecture`), which replays it as :meth:`replay` does."""
+
     def replay(self, path: Path, arch: str, model: Any) -> EpisodeRecord:
         """The episode of the champion saved at ``path`` on the MjModel ``model``, on the
         trainer's own engine."""
@@ -222,6 +226,11 @@ class Trainer:
         """The champion of the run folder ``folder``; :class:`MissingChampionError` naming the
         file if it is not there."""
         return self.implementation.load_policy(self._champion_path(folder), arch)
+
+    def champion_genome(self, folder: Path, arch: str) -> np.ndarray:
+        """The run folder's champion as a genome of ``arch``'s controller (a PPO policy: its
+        Gaussian mean's MLP), for evaluating it on the batch engine."""
+        return self.implementation.load_genome(self._champion_path(folder), arch)
 
     def champion_episode(self, folder: Path, arch: str, model: Any) -> EpisodeRecord:
         """The episode of the run folder's champion on ``model``, as the trainer evaluates it."""

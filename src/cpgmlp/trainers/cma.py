@@ -161,7 +161,9 @@ def save_champion(genome: np.ndarray, path: Path) -> None:
     np.save(path, genome)
 
 
-def _load_genome(path: Path, arch: str) -> np.ndarray:
+def load_genome(path: Path, arch: str) -> np.ndarray:
+    """The genome saved at ``path``; ``ValueError`` naming the file if its shape is not
+    ``arch``'s."""
     genome = np.load(path, allow_pickle=False)
     expected = (architecture(arch).num_params,)
     if genome.shape != expected:
@@ -172,10 +174,10 @@ def _load_genome(path: Path, arch: str) -> np.ndarray:
 
 def load_policy(path: Path, arch: str) -> np.ndarray | Controller:
     """The genome saved at ``path`` as :func:`cpgmlp.rollout.rollout` runs it."""
-    return genome_policy(arch, _load_genome(path, arch))
+    return genome_policy(arch, load_genome(path, arch))
 
 
 def replay(path: Path, arch: str, model: mujoco.MjModel) -> EpisodeRecord:
     """The episode of the genome saved at ``path``, on the batch engine CMA-ES evaluates with."""
-    return evaluate_genomes(architecture(arch), _load_genome(path, arch), model)[0]
+    return evaluate_genomes(architecture(arch), load_genome(path, arch), model)[0]
 

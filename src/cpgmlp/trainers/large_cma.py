@@ -27,6 +27,7 @@ also switches off active CMA and lets the sampler adapt the step size)."""
 
 save_champion = cma.save_champion
 load_policy = cma.load_policy
+load_genome = cma.load_genome
 replay = cma.replay
 
 

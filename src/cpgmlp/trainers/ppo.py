@@ -317,6 +317,12 @@ def load_policy(path: Path, arch: str) -> Controller:
     return deterministic_policy(load_champion(path), arch)
 
 
+def load_genome(path: Path, arch: str) -> np.ndarray:
+    """The actor of the model saved at ``path`` as the genome of the MLP ``arch``
+    (:func:`actor_genome`): its deterministic controller is ``architecture(arch).policy`` of it."""
+    return actor_genome(load_champion(path), arch)
+
+
 def replay(path: Path, arch: str, model: Any) -> EpisodeRecord:
     """The episode of the model saved at ``path``, on the env's simulation PPO trains on."""
     return rollout(load_policy(path, arch), SpiderSim(model))

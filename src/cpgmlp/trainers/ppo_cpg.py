@@ -27,12 +27,12 @@ from cpgmlp.episode import EpisodeRecord
 from cpgmlp.physics import SpiderSim
 from cpgmlp.trainers import cma, ppo
 from cpgmlp.trainers.base import RunSpec, TrainingResult
-from cpgmlp.trainers.cma import load_policy, replay, save_champion
+from cpgmlp.trainers.cma import load_genome, load_policy, replay, save_champion
 from cpgmlp.trainers.ppo_cpg_policy import CPGPolicy, StepObservation, policy_kwargs
 from cpgmlp.trainers.ppo_policy import HYPERPARAMETERS
 
-__all__ = ["champion_genome", "genome_episode", "load_policy", "make_env", "make_model", "replay",
-           "save_champion", "train"]
+__all__ = ["champion_genome", "genome_episode", "load_genome", "load_policy", "make_env",
+           "make_model", "replay", "save_champion", "train"]
 
 
 def make_env(spec: RunSpec) -> DummyVecEnv:
