@@ -1,12 +1,11 @@
 """The CMA-ES trainer on tiny budgets."""
 
-import pickle
-
 import cma as pycma
 import numpy as np
 import pytest
 
 from cpgmlp import trainers
+from cpgmlp.checkpoint import read_state
 from cpgmlp.controllers import architecture
 from cpgmlp.quirks import quirk_set
 from cpgmlp.rewards import episodic, episodic_all
@@ -95,7 +94,7 @@ def test_resume_after_interruption_gives_the_same_champion(tmp_path, interrupt):
     interrupt.at_evaluation(4)
     with pytest.raises(KeyboardInterrupt):
         cma.train(spec(budget=50, checkpoint_every=2), tmp_path / "killed")
-    state = pickle.loads((tmp_path / "killed" / cma.CHECKPOINT).read_bytes())
+    state = read_state(tmp_path / "killed" / cma.CHECKPOINT)
     assert state.es.countiter == 2  # the last checkpoint before the kill
     interrupt.off()
     np.random.seed(12345)  # a fresh process would not share the killed one's random state

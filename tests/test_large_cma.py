@@ -1,12 +1,11 @@
 """The large-scale CMA-ES trainers (sep-CMA-ES, VkD-CMA-ES) on tiny budgets."""
 
-import pickle
-
 import numpy as np
 import pytest
 from cma.restricted_gaussian_sampler import GaussVkDSampler
 
 from cpgmlp import champion, run_folder, trainers, training
+from cpgmlp.checkpoint import read_state
 from cpgmlp.conditions import CMA_EXCLUDED, LARGE_CMA, parse_condition
 from cpgmlp.controllers import architecture
 from cpgmlp.env import SpiderEnv
@@ -37,7 +36,7 @@ def test_a_run_folder_is_complete_and_replays_to_its_metrics(trainer, tmp_path):
 @pytest.mark.parametrize("trainer", VARIANTS)
 def test_pycma_runs_the_variants_covariance_model(trainer, tmp_path):
     large_cma.train(spec(trainer, budget=15), tmp_path)
-    state = pickle.loads((tmp_path / cma.CHECKPOINT).read_bytes())
+    state = read_state(tmp_path / cma.CHECKPOINT)
     options = state.es.opts
     assert options["tolfun"] == 0 and options["tolflatfitness"] == 10  # the paper's options
     assert state.es.sigma0 == cma.SIGMA0 and np.all(state.es.x0 == cma.X0)

@@ -15,7 +15,7 @@ import pytest
 import yaml
 from snakemake.utils import validate
 
-from cpgmlp import artefacts, report
+from cpgmlp import artefacts, report, training
 from cpgmlp import workflow as wf  # not "workflow": snakemake.utils.validate reads that global
 from cpgmlp.analysis import GROUPS, SUBGROUPS, align_gait, cross_performance_matrix
 from cpgmlp.analysis.labels import BEYOND_GROUPS
@@ -361,6 +361,40 @@ def test_interrupted_workflow_resumes_without_redoing_or_keeping_half_runs(tmp_p
     assert f"Missing output files: {other}" in result.stderr
     summary = json.loads((other / "summary.json").read_text())
     assert summary["budget"] == CHECKPOINTED_BUDGET and summary["condition"] == "cma-cpg-0"
+
+
+def test_a_run_whose_checkpoint_is_damaged_is_finished_by_its_one_job(tmp_path, interrupt):
+    """A ``.partial`` folder whose checkpoint was cut short (a copied or half-synced folder, a
+    failing disk): the run's job sets the checkpoint aside, saying so in one line of its
+    notebook, trains the run from its beginning and succeeds at its first attempt, with the
+    metrics of an uninterrupted run."""
+    config = tiny_config(tmp_path, budgets={"cma": CHECKPOINTED_BUDGET, "ppo": 2048}, seeds=[1])
+    settings = yaml.safe_load(config.read_text())
+    spec = training.make_spec("speed", "cma", "cpg-0", 1, CHECKPOINTED_BUDGET,
+                              settings["quirk_set"], settings["servo"])
+    reference = training.train_run(spec, tmp_path / "reference")
+    run = tmp_path / "data" / "runs" / "speed" / "cma-cpg-0" / "seed-1"
+    interrupt.at_evaluation(11)  # after the checkpoint of generation 10
+    with pytest.raises(KeyboardInterrupt):
+        training.train_run(spec, run)
+    interrupt.off()
+    checkpoint = run.with_name("seed-1.partial") / "checkpoint.pkl"
+    checkpoint.write_bytes(checkpoint.read_bytes()[:1000])
+
+    result = snakemake("--configfile", str(config), "--cores", "1", "runs", cwd=tmp_path,
+                       timeout=900)
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert job_counts(result.stderr)["train_cma"] == 1 and "Trying to restart" not in result.stderr
+    notebook = nbformat.read(run / "train.ipynb", as_version=4)
+    lines = [line for cell in notebook.cells for output in cell.get("outputs", [])
+             if output.get("name") == "stderr" for line in output["text"].splitlines()]
+    (line,) = [line for line in lines if line.startswith("cpgmlp:")]
+    assert line.startswith(f"cpgmlp: set aside the checkpoint {checkpoint}: damaged (truncated: ")
+    assert line.endswith("kept as checkpoint.damaged.pkl, the run trains from its beginning")
+    assert (run / "checkpoint.damaged.pkl").stat().st_size == 1000
+    summaries = [json.loads((folder / "summary.json").read_text()) for folder in (reference, run)]
+    assert summaries[1]["metrics"] == summaries[0]["metrics"]
+    assert summaries[1]["attempts"] == 2  # the stopped attempt, then the job's
 
 
 # --------------------------------------------------------------------------------- helpers

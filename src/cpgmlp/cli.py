@@ -243,6 +243,7 @@ def _calibration(args: argparse.Namespace) -> None:
 
 def _train(args: argparse.Namespace) -> None:
     from cpgmlp.claim import RunClaimedError
+    from cpgmlp.run_folder import RunFolderError
     from cpgmlp.training import prepare_run, train_run
 
     with _bad_input():
@@ -252,7 +253,7 @@ def _train(args: argparse.Namespace) -> None:
     progress = sys.stderr.isatty() if args.progress is None else args.progress
     try:
         out = train_run(spec, out, progress=progress)
-    except RunClaimedError as error:
+    except (RunClaimedError, RunFolderError) as error:  # a folder's file, named with what to do
         raise UsageError(str(error)) from None
     print(f"finished {out}")
 

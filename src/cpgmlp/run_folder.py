@@ -5,12 +5,19 @@ A run folder is complete or absent. Training works in ``<run>.partial/`` (checkp
 there, so a killed run resumes); the finished files are written there and the folder is then
 renamed to ``<run>/`` in one step. A folder with ``summary.json`` is a finished run. The one
 process training it holds its claim (:mod:`cpgmlp.claim`).
+
+A file of a run folder that cannot be read is named, with what to do about it
+(:class:`RunFolderError`); one that training can do without (a checkpoint, the record of the
+attempts) is set aside instead (:func:`set_aside`), so that a damaged or outdated folder never
+stops a study.
 """
 
 from __future__ import annotations
 
+import io
 import json
 import os
+import sys
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -30,6 +37,41 @@ FINAL_EPISODE = "final_episode.csv"
 
 class RunExistsError(ValueError):
     """The output folder already holds a finished run."""
+
+
+class RunFolderError(ValueError):
+    """A file of a run folder that cannot be used; the message names it and what to do."""
+
+
+REPAIR = ("copy the run folder again from where it was trained, or move it away and train the "
+          "run again")
+"""What to do about a damaged file of a finished run."""
+
+
+def damaged(path: Path, problem: object) -> RunFolderError:
+    """The error of the finished run's file ``path`` that cannot be read for ``problem``."""
+    return RunFolderError(f"cannot read {str(path)!r}: {_one_line(problem)}; {REPAIR}")
+
+
+def _one_line(text: object) -> str:
+    return " ".join(str(text).split())
+
+
+def set_aside(path: Path, what: str, why: str, reason: str, then: str) -> Path:
+    """Move the unreadable ``what`` (a checkpoint, ...) at ``path`` aside in its folder, as
+    ``<stem>.<why><suffix>`` (``checkpoint.damaged.pkl``; numbered if that is taken), and say so
+    in one line on stderr naming the file, the ``reason`` and what happens ``then``. Nothing is
+    deleted: a later look can still tell what it was."""
+    path = Path(path)
+    target = path.with_name(f"{path.stem}.{why}{path.suffix}")
+    number = 2
+    while target.exists():
+        target = path.with_name(f"{path.stem}.{why}-{number}{path.suffix}")
+        number += 1
+    os.replace(path, target)
+    print(f"cpgmlp: set aside the {what} {path}: {_one_line(reason)}; kept as {target.name}, "
+          f"{then}", file=sys.stderr, flush=True)
+    return target
 
 
 def run_dir(root: Path, reward: str, trainer: str, arch: str, seed: int) -> Path:
@@ -72,8 +114,8 @@ def read_summary(out: Path) -> dict[str, Any]:
         return json.loads(path.read_text())
     except FileNotFoundError:
         raise ValueError(f"no finished run at {str(out)!r}: {SUMMARY} is missing") from None
-    except json.JSONDecodeError as error:
-        raise ValueError(f"corrupt {str(path)!r}: {error}") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as error:
+        raise RunFolderError(f"corrupt {str(path)!r}: {_one_line(error)}; {REPAIR}") from None
 
 
 def used(summary: Mapping[str, Any]) -> int:
@@ -116,10 +158,16 @@ def read_episode(path: Path) -> EpisodeRecord:
     path = Path(path)
     if path.is_dir():
         path = path / FINAL_EPISODE
-    frame = pd.read_csv(path)
+    text = path.read_bytes()
+    if not text.endswith(b"\n"):  # every line written ends with one
+        raise damaged(path, "it is cut short in its last line")
+    try:
+        frame = pd.read_csv(io.BytesIO(text))
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as error:
+        raise damaged(path, error) from None
     missing = set(episode_columns()) - set(frame.columns)
     if missing:
-        raise ValueError(f"{str(path)!r} lacks columns {sorted(missing)}")
+        raise damaged(path, f"it lacks the columns {sorted(missing)}")
     actions = [f"action_{name}" for name in hinge_names()]
     feet = [f"foot_{leg}_{axis}" for leg in FEET for axis in "xyz"]
     return EpisodeRecord(

@@ -36,6 +36,7 @@ from cpgmlp.run_folder import (
     is_json,
     partial_dir,
     run_dir,
+    set_aside,
     write_episode,
 )
 from cpgmlp.trainers.base import RunSpec, TrainingResult, check_seed
@@ -144,14 +145,32 @@ def _killed_attempt_seconds(started: float, partial: Path) -> float:
     return max(0.0, max(written, default=started) - started)
 
 
+def _attempt_seconds(ledger: Path, partial: Path) -> list[float]:
+    """The seconds of every earlier attempt the ledger records; a ledger that cannot be read is
+    set aside (:func:`~cpgmlp.run_folder.set_aside`) and its attempts are not counted."""
+    if not ledger.is_file():
+        return []
+    try:
+        entries = json.loads(ledger.read_text())
+        if not isinstance(entries, list):
+            raise TypeError("not a list of attempts")
+        return [float(entry) if isinstance(entry, float | int)
+                else _killed_attempt_seconds(float(entry["started"]), partial)
+                for entry in entries]
+    except (ValueError, TypeError, KeyError) as error:
+        reason = (f"not valid JSON ({error})" if isinstance(error, json.JSONDecodeError)
+                  else f"not a list of attempts ({type(error).__name__}: {error})")
+        set_aside(ledger, "record of attempts", "damaged", f"damaged, {reason}",
+                  "the wall time of the run's earlier attempts is not counted")
+        return []
+
+
 @contextmanager
 def _timed_attempt(partial: Path) -> Iterator[list[float]]:
     """Time one attempt at a run into ``partial``'s ledger, also when it fails, is interrupted
     or is killed; yield the seconds of every attempt, this one last."""
     ledger = partial / ATTEMPTS
-    entries = json.loads(ledger.read_text()) if ledger.is_file() else []
-    seconds = [entry if isinstance(entry, float | int)
-               else _killed_attempt_seconds(entry["started"], partial) for entry in entries]
+    seconds = _attempt_seconds(ledger, partial)
     write_json_atomic(ledger, [*seconds, {"started": time.time()}])
     seconds.append(0.0)
     start = time.perf_counter()
@@ -169,7 +188,10 @@ def train_run(spec: RunSpec, out: Path, progress: bool = False,
     ``command`` is what made the run, for its summary (default: this process's command line).
     The summary's wall time sums every attempt. A failure to write (read-only folder, full
     disk) raises ``OSError`` naming the folder; the run is then not published, and its
-    checkpoints stay for a later attempt. One process trains a folder at a time
+    checkpoints stay for a later attempt. A checkpoint that cannot be loaded is set aside and the
+    run trains from its beginning (:mod:`cpgmlp.checkpoint`), a record of attempts that cannot
+    be read is set aside and its attempts are not counted; a checkpoint of another run raises
+    :class:`~cpgmlp.run_folder.RunFolderError` naming it. One process trains a folder at a time
     (:func:`~cpgmlp.claim.claimed`): a second one raises
     :class:`~cpgmlp.claim.RunClaimedError` naming the first, and touches nothing.
     """

@@ -10,9 +10,8 @@ change any result.
 
 from __future__ import annotations
 
-import pickle
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
@@ -21,12 +20,13 @@ import mujoco
 import numpy as np
 from tqdm.auto import tqdm
 
-from cpgmlp.atomic import write_bytes_atomic
+from cpgmlp.checkpoint import load_checkpoint, save_checkpoint
 from cpgmlp.controllers import CPG, MLP, architecture
 from cpgmlp.episode import EpisodeRecord
 from cpgmlp.rewards import episodic, needs_contact
 from cpgmlp.robot import build_model
 from cpgmlp.rollout import Controller, rollout_many
+from cpgmlp.run_folder import damaged
 from cpgmlp.trainers.base import RunSpec, TrainingResult
 
 X0 = 0.5
@@ -53,9 +53,9 @@ def evaluate_genomes(
 
 @dataclass
 class _State:
-    """Everything needed to continue a run exactly: pickled as the checkpoint."""
+    """Everything needed to continue a run exactly: pickled as the checkpoint of the run
+    :func:`_run_key` names (:mod:`cpgmlp.checkpoint`)."""
 
-    key: dict[str, Any]
     es: cma.CMAEvolutionStrategy
     numpy_random: tuple
     champion: np.ndarray | None = None
@@ -71,20 +71,27 @@ def _run_key(spec: RunSpec) -> dict[str, Any]:
 def _fresh(spec: RunSpec, num_params: int, variant: Mapping[str, Any]) -> _State:
     options = {**OPTIONS, **variant, **QUIET, "seed": spec.seed}
     es = cma.CMAEvolutionStrategy(np.full(num_params, X0), SIGMA0, options)
-    return _State(key=_run_key(spec), es=es, numpy_random=np.random.get_state())
+    return _State(es=es, numpy_random=np.random.get_state())
 
 
-def _save(state: _State, path: Path) -> None:
+def _save(spec: RunSpec, state: _State, path: Path) -> None:
     state.numpy_random = np.random.get_state()
-    write_bytes_atomic(path, pickle.dumps(state))
+    save_checkpoint(path, _run_key(spec), state)
 
 
 def _load(spec: RunSpec, path: Path) -> _State | None:
-    if not path.is_file():
-        return None
-    state: _State = pickle.loads(path.read_bytes())
-    if state.key != _run_key(spec):
-        raise ValueError(f"checkpoint {str(path)!r} belongs to another run: {state.key}")
+    """The state checkpointed at ``path``, numpy's random state restored; None if there is
+    none, or if it could not be loaded and was set aside (:func:`load_checkpoint`)."""
+    return load_checkpoint(path, _run_key(spec), _restored)
+
+
+def _restored(state: Any) -> _State:
+    """``state`` if it is a whole :class:`_State`, with numpy's random state set from it."""
+    if not isinstance(state, _State):
+        raise TypeError(f"the state is a {type(state).__name__}, not a CMA-ES state")
+    missing = [item.name for item in fields(_State) if not hasattr(state, item.name)]
+    if missing:
+        raise TypeError(f"the CMA-ES state lacks {', '.join(missing)}")
     np.random.set_state(state.numpy_random)
     return state
 
@@ -134,9 +141,9 @@ def train(spec: RunSpec, workdir: Path, progress: bool = False,
         })
         bar.update(len(genomes))
         if es.countiter % spec.checkpoint_every == 0:
-            _save(state, checkpoint)
+            _save(spec, state, checkpoint)
     bar.close()
-    _save(state, checkpoint)
+    _save(spec, state, checkpoint)
     final = evaluate_genomes(controller, state.champion, model)[0]
     return TrainingResult(
         champion=state.champion,
@@ -162,13 +169,18 @@ def save_champion(genome: np.ndarray, path: Path) -> None:
 
 
 def load_genome(path: Path, arch: str) -> np.ndarray:
-    """The genome saved at ``path``; ``ValueError`` naming the file if its shape is not
-    ``arch``'s."""
-    genome = np.load(path, allow_pickle=False)
+    """The genome saved at ``path``; :class:`~cpgmlp.run_folder.RunFolderError` naming the file
+    and what to do if it cannot be read or its shape is not ``arch``'s."""
+    try:
+        genome = np.load(path, allow_pickle=False)
+    except FileNotFoundError:
+        raise
+    except (OSError, ValueError, EOFError) as error:  # truncated, or not an .npy file
+        raise damaged(path, f"not a whole genome ({error})") from None
     expected = (architecture(arch).num_params,)
     if genome.shape != expected:
-        raise ValueError(f"genome in {str(path)!r} has shape {genome.shape}, expected {expected} "
-                         f"for {arch}")
+        raise damaged(path, f"the genome has shape {genome.shape}, expected {expected} for "
+                            f"{arch}")
     return genome
 
 

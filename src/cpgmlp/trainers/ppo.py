@@ -16,6 +16,8 @@ Resume: ``checkpoint.pkl`` holds, in one file written atomically, the run's iden
 curve, the model (with its optimiser), the 8 training environments as they are (simulations,
 episode steps, quirk states, monitors) and the state of every random generator (Python's,
 numpy's, torch's). :func:`train` continues it to the budget, bit for bit as an uninterrupted run.
+A checkpoint that cannot be loaded (damaged, or written by another version) is set aside and
+the run trains from its beginning (:mod:`cpgmlp.checkpoint`).
 """
 
 from __future__ import annotations
@@ -23,7 +25,6 @@ from __future__ import annotations
 import functools
 import io
 import json
-import pickle
 import random
 from collections.abc import Callable
 from dataclasses import asdict
@@ -40,13 +41,15 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 from tqdm import tqdm
 
 from cpgmlp import trainers
-from cpgmlp.atomic import write_atomic, write_bytes_atomic
+from cpgmlp.atomic import write_atomic
+from cpgmlp.checkpoint import load_checkpoint, save_checkpoint
 from cpgmlp.controllers import MLP
 from cpgmlp.env import SpiderEnv
 from cpgmlp.episode import EpisodeRecord
 from cpgmlp.physics import SpiderSim
 from cpgmlp.rewards import episodic_all
 from cpgmlp.rollout import Controller, rollout
+from cpgmlp.run_folder import damaged
 from cpgmlp.trainers.base import RunSpec, TrainingResult
 from cpgmlp.trainers.ppo_policy import HYPERPARAMETERS, ppo_policy_kwargs
 
@@ -122,11 +125,16 @@ def deterministic_episode(model: PPO, arch: str, sim: SpiderSim) -> EpisodeRecor
 
 
 def load_champion(path: Path | str) -> PPO:
-    """The PPO model saved at ``path`` (a ``model.zip``), on the CPU, without environments."""
+    """The PPO model saved at ``path`` (a ``model.zip``), on the CPU, without environments;
+    :class:`~cpgmlp.run_folder.RunFolderError` naming the file and what to do if it cannot be
+    read."""
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"no PPO model at {str(path)!r}")
-    return PPO.load(path, device="cpu")
+    try:
+        return PPO.load(path, device="cpu")
+    except Exception as error:  # truncated or garbled: BadZipFile, KeyError, EOFError, ...
+        raise damaged(path, f"not a whole PPO model ({type(error).__name__}: {error})") from None
 
 
 def evaluation_points(budget: int, rollout_size: int = HYPERPARAMETERS.rollout_size) -> list[int]:
@@ -192,8 +200,8 @@ class _CurveCheckpoint(BaseCallback):
         record = self.episode()
         self.curve.append({"timesteps": steps, **episodic_all(record)})
         write_atomic(self.workdir / MODEL_FILE, self.model.save)
-        checkpoint = _checkpoint(self.spec, self.model, self.curve)
-        write_bytes_atomic(self.workdir / CHECKPOINT_FILE, checkpoint)
+        save_checkpoint(self.workdir / CHECKPOINT_FILE, _identity(self.spec),
+                        _state(self.model, self.curve))
 
 
 class _ProgressBar(BaseCallback):
@@ -237,31 +245,30 @@ def _set_random_states(states: dict[str, Any]) -> None:
     torch.set_rng_state(states["torch"])
 
 
-def _checkpoint(spec: RunSpec, model: PPO, curve: list[dict[str, float]]) -> bytes:
-    """Everything :func:`_resume` needs to continue ``model``'s training exactly."""
+def _state(model: PPO, curve: list[dict[str, float]]) -> dict[str, Any]:
+    """Everything :func:`_resume` needs to continue ``model``'s training exactly, checkpointed
+    as the state of the run :func:`_identity` names (:mod:`cpgmlp.checkpoint`)."""
     archive = io.BytesIO()
     model.save(archive)
-    return pickle.dumps({"run": _identity(spec), "timesteps": model.num_timesteps,
-                         "curve": curve, "model": archive.getvalue(),
-                         "envs": model.get_env(), "random": _random_states()})
+    return {"timesteps": model.num_timesteps, "curve": curve, "model": archive.getvalue(),
+            "envs": model.get_env(), "random": _random_states()}
 
 
 def _resume(spec: RunSpec, workdir: Path) -> tuple[PPO, list[dict[str, float]]] | None:
     """The checkpointed model (with its environments and random states restored) and curve in
-    ``workdir``, if any; ``ValueError`` if it is of another run."""
-    path = workdir / CHECKPOINT_FILE
-    if not path.is_file():
-        return None
-    state = pickle.loads(path.read_bytes())
-    if state["run"] != _identity(spec):
-        raise ValueError(
-            f"{str(workdir)!r} holds a checkpoint of another run: {state['run']} "
-            f"instead of {_identity(spec)}"
-        )
+    ``workdir``, if any: None if there is none, or if it could not be loaded and was set aside
+    (:func:`~cpgmlp.checkpoint.load_checkpoint`); ``ValueError`` if it is of another run."""
+    return load_checkpoint(workdir / CHECKPOINT_FILE, _identity(spec), _restored)
+
+
+def _restored(state: Any) -> tuple[PPO, list[dict[str, float]]]:
+    """The model (on its environments) and curve of the checkpointed ``state``, the random
+    generators set from it."""
     model = PPO.load(io.BytesIO(state["model"]), env=state["envs"], device="cpu",
                      force_reset=False)
+    curve = list(state["curve"])
     _set_random_states(state["random"])
-    return model, state["curve"]
+    return model, curve
 
 
 def train(spec: RunSpec, workdir: Path, progress: bool = False, *,
