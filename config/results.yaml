@@ -24,3 +24,5 @@ data_root: results/paper
 report_root: report/results
 train: false
 calibration_root: results/calibration
+# the same nine cells on the other documented servo settings: which verdicts depend on the robot
+other_settings: [config/legacy.yaml, config/early.yaml]

@@ -108,6 +108,17 @@ properties:
       whose comparison with the paper the report then shows
     type: string
     minLength: 1
+  other_settings:
+    description: >
+      optional: config files of the same study on other servo settings, training nothing
+      (config/legacy.yaml, ...), whose finished runs the report sets beside this config's: the
+      nine champion cells against the paper's and every claim's verdict on each setting
+    type: array
+    minItems: 1
+    uniqueItems: true
+    items:
+      type: string
+      minLength: 1
 $defs:
   condition_list:
     type: array

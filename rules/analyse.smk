@@ -76,6 +76,36 @@ if config.get("calibration_root"):
             "--transfer-table {params.tables_dir:q} > {log:q} 2>&1"
 
 
+if config.get("other_settings"):
+
+    rule robots:
+        """Which verdicts depend on the robot: the nine champion cells of this config and of the
+        configs of other_settings (the same study on other servo settings) against the paper's
+        on each setting, each setting's outcome, and every claim decided on each setting's runs
+        alone, side by side (cpgmlp.analysis.robots)."""
+        input:
+            notebook=notebook("robots"),
+            runs=f"{DATA}/aggregate/runs.csv",
+            others=other_setting_runs(),
+        output:
+            tables(*artefacts.names("table", "robots", config)),
+            reported_figures(*artefacts.names("figure", "robots", config),
+                             category="Servo settings"),
+            notebook=executed("robots"),
+        log:
+            stage_log("robots"),
+        params:
+            python=PYTHON,
+            papermill=PAPERMILL,
+            parameters=lambda wildcards, input: analysis_parameters(
+                tables=True, figures=True, other_runs=list(input.others)
+            ),
+        conda:
+            "envs/cpgmlp.yaml"
+        shell:
+            ANALYSIS_SHELL
+
+
 rule cross_performance:
     """Every condition's median of each metric, per reward it was trained on."""
     input:

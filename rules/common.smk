@@ -6,6 +6,8 @@ import os
 import sys
 from pathlib import Path
 
+import yaml
+
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import min_version, validate
 
@@ -101,6 +103,18 @@ def calibration_summaries():
     if not root:
         return []
     return sorted(str(path) for path in Path(root).glob("*/runs/*/*/seed-*/summary.json"))
+
+
+def other_setting_runs():
+    """The finished run folders of every config of ``other_settings`` (none without it): the
+    same study on other servo settings, which the report's claims-by-setting map reads."""
+    folders = []
+    for path in config.get("other_settings", []):
+        other = yaml.safe_load(Path(path).read_text())
+        validate(other, "../config/schema.yaml")
+        runs = wf.finished_runs(wf.check_config(other), other["data_root"])
+        folders += [str(run.folder(other["data_root"])) for run in runs]
+    return folders
 
 
 def finished_benchmarks():

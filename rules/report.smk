@@ -9,7 +9,7 @@ rule report:
         runs=f"{DATA}/aggregate/runs.csv",
         provenance=f"{DATA}/aggregate/provenance.json",
         tables=tables(*artefacts.names("table", None, config)),
-        figures=figures(*artefacts.names("figure")),
+        figures=figures(*artefacts.names("figure", None, config)),
         gaits=f"{REPORT}/gaits",
         calibration=calibration_summaries(),
         benchmarks=finished_benchmarks(),

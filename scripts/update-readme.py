@@ -21,9 +21,10 @@ from pathlib import Path
 import pandas as pd
 
 from cpgmlp.analysis.calibration import load_calibration_runs, markdown
-from cpgmlp.analysis.claims import ALPHA, min_p, verdict_counts
+from cpgmlp.analysis.claims import ALPHA, ROBUST_VERDICT, min_p, verdict_counts
 from cpgmlp.analysis.columns import PERFORMANCE_COLUMNS
 from cpgmlp.analysis.labels import GROUPS, STILL
+from cpgmlp.analysis.robots import SAME
 from cpgmlp.analysis.untrained import LEGEND
 from cpgmlp.run_folder import SUMMARY, read_summary, used
 
@@ -52,12 +53,14 @@ def identification_block(root: Path = ROOT) -> str:
 
 
 def claims_block(root: Path = ROOT) -> str:
-    """Each claim's statement and verdict in the report on the committed runs, with and
-    without the physics-flagged runs, the seeds its cells have and the smallest corrected p
+    """Each claim's statement and verdicts in the report on the committed runs, on the robust
+    values and on the recorded metrics, the seeds its cells have and the smallest corrected p
     that the best- and the least-seeded pair of groups on one reward allow."""
     claims = pd.read_csv(root / "report" / "results" / "tables" / "claims.csv")
-    table = claims[["id", "section", "statement", "verdict", "verdict without flagged runs"]]
-    counts = verdict_counts(claims["verdict"])
+    table = claims[["id", "section", "statement", ROBUST_VERDICT, "verdict"]].rename(
+        columns={"verdict": "recorded verdict"})
+    counts = (f"robust {verdict_counts(claims[ROBUST_VERDICT])}; recorded "
+              f"{verdict_counts(claims['verdict'])}")
     summary = pd.read_csv(root / "report" / "results" / "tables" / "table2_summary.csv")
     trained = [column.name for column in PERFORMANCE_COLUMNS]
     champions = summary[(summary["table"] == "summary") & summary["group"].isin(GROUPS)
@@ -69,7 +72,7 @@ def claims_block(root: Path = ROOT) -> str:
     missing = [f"{group} {column}" for group in GROUPS for column in trained
                if (group, column) not in present]
     unrun = f"; not run yet: {', '.join(missing)}" if missing else ""
-    bounds = sorted({(min_p(*pair, "asymptotic", pairs=3), pair)
+    bounds = sorted({(min_p(*pair, "exact", pairs=3), pair)
                      for _, cells in champions.groupby("column")
                      for pair in combinations(sorted(cells["n"].astype(int), reverse=True), 2)})
     (best, (a, b)), (worst, (c, d)) = bounds[0], bounds[-1]
@@ -79,8 +82,30 @@ def claims_block(root: Path = ROOT) -> str:
     return (f"{table.to_markdown(index=False)}\n\nIn all: {counts}. Of the paper's "
             f"{len(GROUPS) * len(trained)} champion cells, {len(present)} have runs, with {have}"
             f"{unrun}. Between two groups on one reward the seeds allow no corrected p "
-            f"(asymptotic Mann-Whitney, ×3 Bonferroni) below {allow}. Each verdict is at "
+            f"(exact Mann-Whitney, ×3 Bonferroni) below {allow}. Each verdict is at "
             f"α = {ALPHA:g} on its own, not corrected across the claims.\n")
+
+
+def robots_block(root: Path = ROOT) -> str:
+    """Which verdicts hold on every servo setting: each setting's outcome against the paper's
+    nine cells and the claims whose robust verdict is the same on every setting, from the
+    report on the committed runs."""
+    tables = root / "report" / "results" / "tables"
+    outcomes = pd.read_csv(tables / "robot_outcomes.csv")
+    by_setting = pd.read_csv(tables / "claims_by_setting.csv")
+    robust = outcomes[outcomes["number"] == "robust"]
+    settings = "; ".join(f"`{row['servo']}`: {row['outcome']} (cells off the paper's: "
+                         f"{row['cells off']})" for row in robust.to_dict("records"))
+    column = "on every setting (robust)"
+    same = by_setting[by_setting[column].str.startswith(SAME)]
+    listed = ", ".join(f"`{row['id']}` ({row[column].split(': ', 1)[1]})"
+                       for row in same.to_dict("records")) or "none"
+    depends = ", ".join(f"`{claim}`" for claim in
+                        by_setting.loc[~by_setting.index.isin(same.index), "id"]) or "none"
+    return (f"Against the paper's nine champion cells (robust values): {settings}. Robust "
+            f"verdicts the same on all {len(robust)} settings ({len(same)} of "
+            f"{len(by_setting)} claims): {listed}. Depending on the robot (or on a setting's "
+            f"fewer seeds): {depends}.\n")
 
 
 def untrained_block(root: Path = ROOT) -> str:
@@ -101,8 +126,9 @@ def untrained_block(root: Path = ROOT) -> str:
 
 
 def runs_block(root: Path = ROOT) -> str:
-    """One row per committed run: where it is, what it trained, its budget used, its metrics,
-    its training minutes, its physics flags and its commit."""
+    """One row per committed run: where it is, what it trained, its budget used, its recorded
+    metrics, the robust value of the trained one and its marks (docs/methods.md §10.4), its
+    training minutes, its physics flags and its commit."""
     results = root / "results"
     rows = []
     for path in sorted(results.glob(f"**/{SUMMARY}")):
@@ -115,6 +141,9 @@ def runs_block(root: Path = ROOT) -> str:
             "used": f'{used(summary):,} {summary["budget_unit"]}',
             "stop": summary["stop_reason"], "R_s": f"{metrics['speed']:.3f}",
             "R_g": f"{metrics['gym']:.2f}", "R_k": f"{metrics['kernels']:.2f}",
+            "robust (trained)": (f"{summary['robust']['metrics'][summary['reward']]:.3g}"
+                                 if "robust" in summary else "–"),
+            "marks": ", ".join(summary.get("robust", {}).get("marks", [])) or "–",
             "minutes": round(summary["wall_time_s"] / 60),
             "physics flags": ", ".join(summary["physics_checks"]["flags"]) or "–",
             "commit": str(summary["git_commit"])[:7]})
@@ -122,11 +151,12 @@ def runs_block(root: Path = ROOT) -> str:
 
 
 BLOCKS = {"cpgmlp calibration": calibration_block, "identification": identification_block,
-          "claims": claims_block, "untrained": untrained_block, "runs": runs_block}
+          "claims": claims_block, "robots": robots_block, "untrained": untrained_block,
+          "runs": runs_block}
 """Each generated block and what writes it."""
 
-FILES = {"README.md": ("identification", "claims"),
-         "docs/results.md": ("cpgmlp calibration", "claims", "untrained"),
+FILES = {"README.md": ("identification", "claims", "robots"),
+         "docs/results.md": ("cpgmlp calibration", "claims", "robots", "untrained"),
          "results/README.md": ("runs",)}
 """Each file with generated blocks (relative to the repository) and the blocks it holds."""
 

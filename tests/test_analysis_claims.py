@@ -4,6 +4,7 @@ known outcomes, and the smallest Mann–Whitney p against scipy."""
 from __future__ import annotations
 
 from collections.abc import Sequence
+from math import comb
 
 import numpy as np
 import pandas as pd
@@ -18,19 +19,33 @@ from cpgmlp.analysis import (
     group_tests,
     paper_numbers,
 )
+from cpgmlp.analysis import claims as claims_module
 from cpgmlp.analysis.claims import (
     CLAIM_COLUMNS,
     CLAIMS,
+    EQUIVALENCE,
     FAILS,
     HOLDS,
     NOT_COMPARABLE,
     NOT_SHOWN,
+    ROBUST_EVIDENCE,
+    ROBUST_REASON,
+    ROBUST_VERDICT,
     UNDECIDABLE,
     VERDICTS,
+    _too_few,
+    claim_table,
     claims,
+    gain_interval,
+    identical_interval,
     min_p,
+    paper_champions,
     verdict_counts,
 )
+from cpgmlp.analysis.labels import RANDOM, STILL
+from cpgmlp.analysis.paper import paper_table2
+from cpgmlp.analysis.stats import EXACT_IF_NO_TIES
+from cpgmlp.analysis.untrained import FLOOR_COLUMNS, LEARNED, NOT_LEARNED
 from cpgmlp.conditions import GRID
 
 TRAINER = {"CMA/CPG": "cma", "CMA/MLP": "cma", "PPO/MLP": "ppo"}
@@ -40,10 +55,10 @@ SEEDS = 10
 
 def runs_of(group: str, arch: str, values: Sequence[float], reward: str,
             params: int = 10) -> list[dict]:
-    """One run per value (seeds 1, 2, …), the value in the trained reward."""
+    """One run per value (seeds 1, 2, …), the value in the trained reward, on servo set "a"."""
     return [{"reward": reward, "trainer": TRAINER[group], "arch": arch, "group": group,
              "seed": seed, "params": params, "speed": 0.0, "gym": 0.0, "kernels": 0.0,
-             reward: float(value), "run": f"{reward}/{group}/{arch}/{seed}"}
+             reward: float(value), "servo": "a", "run": f"{reward}/{group}/{arch}/{seed}"}
             for seed, value in enumerate(values, start=1)]
 
 
@@ -54,10 +69,11 @@ def separated(reward: str, n: int = SEEDS, order: Sequence[str] = GROUPS) -> lis
             for row in runs_of(group, arch[group], 100 * rank + np.arange(n), reward)]
 
 
-def verdicts(*rows: list[dict], pca: GaitPCA | None = None) -> pd.DataFrame:
+def verdicts(*rows: list[dict], pca: GaitPCA | None = None, method: str = EXACT_IF_NO_TIES,
+             floors: pd.DataFrame | None = None) -> pd.DataFrame:
     runs = add_impact(pd.DataFrame([row for part in rows for row in part]))
-    tests = group_tests(runs, (*SUMMARY_COLUMNS, *CROSS_COLUMNS))
-    return claims(runs, tests, pca).set_index("id")
+    tests = group_tests(runs, (*SUMMARY_COLUMNS, *CROSS_COLUMNS), method)
+    return claims(runs, tests, pca, floors, method).set_index("id")
 
 
 @pytest.mark.parametrize("method", ["asymptotic", "exact"])
@@ -73,6 +89,12 @@ def test_min_p_of_the_paper_seeds_allows_three_but_not_four_stars() -> None:
     assert min_p(10, 10, "asymptotic", 3) == pytest.approx(5.5e-4, rel=0.01)
     assert min_p(10, 10, "exact", 3) == pytest.approx(3 * 2 / 184756)
     assert min_p(2, 2, "exact", 3) == 1.0
+
+
+def test_min_p_if_no_ties_is_the_exact_one_the_extreme_arrangement_has_no_ties() -> None:
+    assert min_p(7, 10, EXACT_IF_NO_TIES, 3) == min_p(7, 10, "exact", 3)
+    assert min_p(7, 10, "exact", 3) == pytest.approx(3 * 2 / comb(17, 7))  # 3.1e-4
+    assert min_p(7, 10, "asymptotic", 3) == pytest.approx(0.00228, rel=0.01)
 
 
 def test_every_claim_is_one_row_with_a_known_verdict() -> None:
@@ -108,7 +130,7 @@ def test_rg_ppo_below_with_two_seeds_is_not_decidable_and_says_the_smallest_p() 
     row = verdicts(separated("gym", n=2, order=("PPO/MLP", "CMA/MLP", "CMA/CPG"))).loc[
         "rg-ppo-below"]
     assert row["verdict"] == UNDECIDABLE
-    assert f"{min_p(2, 2, 'asymptotic', 3):.3g}" in row["reason"]
+    assert "the smallest p possible (exact, ×3 Bonferroni) is 1," in row["reason"]
     assert row["evidence"].count("p_corr") == 2  # both relations, not only the first
 
 
@@ -118,28 +140,87 @@ def test_rg_ppo_below_names_each_short_pair_once_with_its_own_bound() -> None:
             *runs_of("CMA/CPG", "cpg-4", 200 + np.arange(4), "gym")]
     reason = verdicts(rows).loc["rg-ppo-below", "reason"]
     assert reason.count("too few seeds") == 1
-    bounds = " and ".join(f"{min_p(*pair, 'asymptotic', 3):.3g}" for pair in ((4, 2), (3, 2)))
-    assert reason.startswith("too few seeds: with n = 4 vs 2 and 3 vs 2 the smallest p")
+    bounds = " and ".join(f"{min_p(*pair, 'exact', 3):.3g}" for pair in ((4, 2), (3, 2)))
+    assert reason.startswith("too few seeds: with n = 4 vs 2 and 3 vs 2 the smallest p "
+                             "possible (exact, ×3 Bonferroni)")
     assert f"is {bounds}, not below 0.001" in reason
 
 
-def test_no_difference_holds_only_inside_the_equivalence_margin() -> None:
-    def same(n: int) -> list[dict]:
-        return [row for group in GROUPS
-                for row in runs_of(group, "cpg-4" if group == "CMA/CPG" else "mlp-0-0",
-                                   np.arange(n), "speed")]
-    # Identical groups of 10 seeds: no difference is significant, but Â12's interval is too
-    # wide to exclude a large effect; with 60 seeds it is not.
+def seven_against_ten(ppo: Sequence[float]) -> list[dict]:
+    """R_g: PPO/MLP's runs ``ppo``, both CMA groups' 10 runs wholly above them."""
+    return [*runs_of("PPO/MLP", "mlp-0-0", ppo, "gym"),
+            *runs_of("CMA/MLP", "mlp-0-0", 100 + np.arange(SEEDS), "gym"),
+            *runs_of("CMA/CPG", "cpg-4", 200 + np.arange(SEEDS), "gym")]
+
+
+def test_seven_against_ten_seeds_decide_p_below_0001_on_the_exact_test_only() -> None:
+    rows = seven_against_ten(np.arange(7))
+    exact = verdicts(rows).loc["rg-ppo-below"]
+    assert exact["verdict"] == HOLDS
+    assert exact["evidence"].count(f"p_corr = {3 * 2 / comb(17, 7):.3g}") == 2  # 0.000309
+    asymptotic = verdicts(rows, method="asymptotic").loc["rg-ppo-below"]
+    assert asymptotic["verdict"] == UNDECIDABLE
+    assert asymptotic["reason"] == ("too few seeds: with n = 10 vs 7 the smallest p possible "
+                                    "(asymptotic, ×3 Bonferroni) is 0.00228, not below 0.001")
+
+
+def test_a_tie_in_the_pooled_sample_makes_the_test_and_its_bound_asymptotic() -> None:
+    tied = verdicts(seven_against_ten([0, 1, 2, 3, 4, 5, 5])).loc["rg-ppo-below"]
+    assert tied["verdict"] == UNDECIDABLE
+    assert "(asymptotic, ×3 Bonferroni) is 0.00228" in tied["reason"]
+    # a tie inside CMA/CPG only: its test with PPO/MLP is asymptotic, CMA/MLP's stays exact
+    rows = [{**row, "gym": 200.0} if row["group"] == "CMA/CPG" and row["seed"] == 2 else row
+            for row in seven_against_ten(np.arange(7))]
+    tests = group_tests(pd.DataFrame(rows), SUMMARY_COLUMNS[1:2], EXACT_IF_NO_TIES)
+    assert tests.set_index(["group_a", "group_b"])["method"].to_dict() == {
+        ("CMA/CPG", "CMA/MLP"): "asymptotic", ("CMA/CPG", "PPO/MLP"): "asymptotic",
+        ("CMA/MLP", "PPO/MLP"): "exact"}
+    assert verdicts(rows).loc["rg-ppo-below", "reason"] == (
+        "too few seeds: with n = 10 vs 7 the smallest p possible (asymptotic, ×3 Bonferroni) "
+        "is 0.00228, not below 0.001")
+
+
+def same(n: int, shifts: Sequence[float] = (0, 0, 0)) -> list[dict]:
+    """R_s: every group's runs 0, 1, …, n − 1, each group's shifted by its ``shifts``."""
+    return [row for group, shift in zip(GROUPS, shifts, strict=True)
+            for row in runs_of(group, "cpg-4" if group == "CMA/CPG" else "mlp-0-0",
+                               np.arange(n) + shift, "speed")]
+
+
+def test_two_identical_samples_of_ten_seeds_cannot_show_an_equivalence() -> None:
+    low, high = identical_interval(10, 10)
+    assert (low, high) == pytest.approx((0.28, 0.715))
+    assert low < EQUIVALENCE[0]
+    assert EQUIVALENCE[0] <= identical_interval(60, 60)[0] <= identical_interval(60, 60)[1] \
+        <= EQUIVALENCE[1]
+
+
+def test_no_difference_is_not_shown_where_the_seeds_cannot_reach_the_margin() -> None:
     ten = verdicts(same(SEEDS)).loc["rs-no-difference"]
-    assert ten["verdict"] == NOT_SHOWN and "equivalence margin" in ten["reason"]
-    assert ten["reason"].count(" vs ") == 3  # each pair whose interval reaches beyond it
+    assert ten["verdict"] == NOT_SHOWN
+    assert ten["reason"] == ("no difference found; equivalence cannot be shown with n = 10 vs "
+                             "10 seeds (two identical samples give an Â12 interval of [0.28, "
+                             "0.715], the margin is [0.29, 0.71])")
     assert ten["evidence"].count("Â12 = 0.50") == 3
+
+
+def test_no_difference_holds_only_inside_the_equivalence_margin() -> None:
     assert verdicts(same(60)).loc["rs-no-difference", "verdict"] == HOLDS
+    # 30 seeds could show it, but PPO/MLP 4 above CMA/CPG is not significant and not small
+    apart = verdicts(same(30, (0, 2, 4))).loc["rs-no-difference"]
+    assert apart["verdict"] == NOT_SHOWN
+    assert apart["reason"] == ("no pair differs significantly, but Â12 intervals reach beyond "
+                               "the equivalence margin (0.29, 0.71): CMA/CPG vs PPO/MLP "
+                               "[0.26, 0.50]")
+
+
+def test_no_difference_does_not_hold_where_a_pair_differs() -> None:
     apart = verdicts(separated("speed")).loc["rs-no-difference"]
     assert apart["verdict"] == FAILS
     assert apart["reason"] == ("differ at corrected p ≤ 0.05: CMA/CPG vs CMA/MLP, CMA/CPG vs "
                                "PPO/MLP, CMA/MLP vs PPO/MLP")
-    assert "CMA/CPG vs CMA/MLP: p_corr = 0.000548, Â12 = 0.00" in apart["evidence"]
+    assert f"CMA/CPG vs CMA/MLP: p_corr = {3 * 2 / comb(20, 10):.3g}, Â12 = 0.00" \
+        in apart["evidence"]
     assert verdicts(separated("speed", n=2)).loc["rs-no-difference", "verdict"] == UNDECIDABLE
 
 
@@ -241,8 +322,9 @@ def test_bootstrap_verdicts_need_five_runs_a_group() -> None:
     five = verdicts(far[:-4] + runs_of("PPO/MLP", "mlp-2-64", 0.10 + np.arange(5) / 1000,
                                        "speed", params=10065)).loc["rs-gain-3pct"]
     assert five["verdict"] == FAILS
-    assert five["reason"] == ("the interval lies outside the paper's +3% ± 10 points "
-                              "(-7% to +13%)")
+    assert five["reason"] == ("the 95% interval of our gain less the paper's sampling error "
+                              "(its 10-seed medians, modelled by resampling ours) lies outside "
+                              "the paper's +3% ± 10 points (-7% to +13%)")
     alike = (runs_of("CMA/CPG", "cpg-6", np.arange(SEEDS), "kernels")
              + runs_of("CMA/MLP", "mlp-1-16", np.arange(SEEDS), "kernels")
              + runs_of("PPO/MLP", "mlp-2-8", [0, 3, 6, 9], "kernels"))
@@ -263,31 +345,185 @@ def test_cross_cpg_rg_holds_with_each_test_in_its_evidence() -> None:
     assert row["evidence"].count("CMA/CPG vs") == 4 and "p_corr = " in row["evidence"]
 
 
-def test_claim_table_decides_again_without_the_flagged_runs_and_says_why() -> None:
-    from cpgmlp.analysis.claims import WITHOUT_FLAGGED, WITHOUT_FLAGGED_REASON, claim_table
+def gains(spread: float) -> list[dict]:
+    """R_s: CMA/MLP m2_8 0.90 + spread·(0…9), PPO/MLP m2_64 0.927 + the same: a gain of about
+    +3 %."""
+    return (runs_of("CMA/CPG", "cpg-6", 0.60 + np.arange(SEEDS) / 1000, "speed", params=36)
+            + runs_of("CMA/MLP", "mlp-2-8", 0.90 + spread * np.arange(SEEDS), "speed",
+                      params=216)
+            + runs_of("PPO/MLP", "mlp-2-64", 0.927 + spread * np.arange(SEEDS), "speed",
+                      params=10065))
 
-    runs = add_impact(pd.DataFrame(separated("gym", order=("PPO/MLP", "CMA/MLP", "CMA/CPG"))))
-    table = claim_table(runs).set_index("id")
+
+def test_a_gain_counts_the_paper_own_sampling_error() -> None:
+    # our interval alone (-5.1 % to +11.2 %) lies inside the paper's band (-7 % to +13 %);
+    # less the sampling error of the paper's 10-seed medians it reaches beyond both bounds
+    rows = pd.DataFrame(gains(0.02))
+    low = rows.loc[rows["group"] == "CMA/MLP", "speed"].to_numpy()
+    high = rows.loc[rows["group"] == "PPO/MLP", "speed"].to_numpy()
+    ours = [bound - 1 for bound in claims_module.interval(
+        [high, low], claims_module._ratio_of_medians)]
+    assert -0.07 < ours[0] < ours[1] < 0.13
+    lo, hi = gain_interval(high, low)
+    assert lo < -0.07 and hi > 0.13
+    assert gain_interval(high, low) == (lo, hi)  # seeded: the same every time
+    row = verdicts(gains(0.02)).loc["rs-gain-3pct"]
+    assert row["verdict"] == NOT_SHOWN
+    assert row["reason"] == ("the 95% interval of our gain less the paper's sampling error (its "
+                             "10-seed medians, modelled by resampling ours) reaches beyond the "
+                             "paper's +3% ± 10 points (-7% to +13%)")
+    assert f"{lo:+.1%} to {hi:+.1%}" in row["evidence"]
+    assert verdicts(gains(0.004)).loc["rs-gain-3pct", "verdict"] == HOLDS
+
+
+def test_a_resample_of_non_positive_median_counts_as_a_gain_of_minus_100_percent() -> None:
+    rows = gains(0.001)
+    far = [{**row, "speed": (-0.5 if row["seed"] == 1 else 0.05 + row["seed"] / 100)}
+           if row["group"] == "PPO/MLP" else row for row in rows]  # one run below 0: −91 %
+    high = np.array([row["speed"] for row in far if row["group"] == "PPO/MLP"])
+    low = np.array([row["speed"] for row in far if row["group"] == "CMA/MLP"])
+    lo, hi = gain_interval(high, low)
+    assert -1 < lo < hi < -0.8  # a few resamples have a median ≤ 0, fewer than the tail
+    assert verdicts(far).loc["rs-gain-3pct", "verdict"] == FAILS
+    below = [{**row, "speed": -row["speed"]} if row["group"] == "PPO/MLP" else row for row in rows]
+    row = verdicts(below).loc["rs-gain-3pct"]
+    assert row["verdict"] == NOT_SHOWN
+    assert row["reason"] == "PPO/MLP's median is not positive: no ratio of medians to compare"
+
+
+def width(bounds: Sequence[float]) -> float:
+    return bounds[1] - bounds[0]
+
+
+def test_the_paper_sampling_error_is_that_of_ten_seeds_whatever_ours() -> None:
+    # 40 seeds a group narrow our own error, not the paper's: counting both, the interval is
+    # twice as wide as ours alone (at most √2 times if the paper's had our 40 seeds)
+    for n, factor in ((SEEDS, 1.3), (40, 1.9)):
+        x = np.linspace(0.9, 1.1, n)
+        ours = claims_module.interval([1.03 * x, x], claims_module._ratio_of_medians)
+        assert width(gain_interval(1.03 * x, x)) > factor * width(ours), n
+
+
+def floors_of(*cells: tuple[str, str, float, float, float, float, float]) -> pd.DataFrame:
+    """A floors table: per (group, column, median, still, random, p_still, p_random) a row,
+    its verdict by the rule."""
+    return pd.DataFrame([{"group": group, "column": column, "arch": "mlp-0-0", "n": SEEDS,
+                          "median": median, "still": still, "random": random,
+                          "p_still": p_still, "p_random": p_random,
+                          "verdict": LEARNED if max(p_still, p_random) <= 0.05 else NOT_LEARNED}
+                         for group, column, median, still, random, p_still, p_random in cells],
+                        columns=list(FLOOR_COLUMNS))
+
+
+def test_a_claim_says_which_of_its_cells_did_not_learn_whatever_its_verdict() -> None:
+    rows = separated("gym", order=("PPO/MLP", "CMA/MLP", "CMA/CPG"))
+    floors = floors_of(("PPO/MLP", "R_g", 4.5, 4.0, 5.0, 0.01, 0.98),
+                       ("PPO/MLP", "R_k", 5.15, 5.02, 3.0, 0.13, 0.001),
+                       ("CMA/CPG", "R_g", 200.0, 4.0, 5.0, 0.001, 0.04))
+    table = verdicts(rows, floors=floors)
+    note = "PPO/MLP did not learn here on R_g: median 4.5, random actions 5, p = 0.98"
+    assert table.loc["rg-ppo-below", "verdict"] == HOLDS  # the verdict stays
+    assert table.loc["rg-ppo-below", "reason"] == note
+    assert table.loc["ppo-below-cma", "reason"].endswith(
+        f"{note}; PPO/MLP did not learn here on R_k: median 5.15, standing still 5.02, "
+        "p = 0.13")
+    assert "did not learn" not in table.loc["rs-no-difference", "reason"]  # not its cell
+    assert "did not learn" not in table.loc["cpg-bigger-better-gym", "reason"]  # learned
+    both = verdicts(rows, floors=floors_of(("PPO/MLP", "R_g", 4.5, 4.6, 5.0, 0.7, 0.98)))
+    assert both.loc["rg-ppo-below", "reason"] == (
+        "PPO/MLP did not learn here on R_g: median 4.5, standing still 4.6, p = 0.7 and random "
+        "actions 5, p = 0.98")
+    assert verdicts(rows).loc["rg-ppo-below", "reason"] == ""  # no floors table
+
+
+def test_paper_tables_apply_the_champion_rules_to_the_paper_own_table() -> None:
+    table = verdicts(separated("gym", n=2))
+    assert table.loc["mlp-shallow", "paper_tables"] == (
+        "in the paper's own Table 2, the PPO/MLP R_s champion is m2_64 (128 hidden neurons), "
+        "not at most 16 hidden neurons")
+    small = table.loc["cma-small-mlps", "paper_tables"]
+    assert small.startswith("in the paper's own Table 2, the CMA/MLP R_s champion m2_8 has 216 "
+                            "parameters, more than the median 120 of the group's 14 "
+                            "architectures; the CMA/MLP R_k champion m1_16 has 280")
+    assert small.endswith("; the statement quotes m1_2 for CMA/MLP R_k, the paper's Table 2 has "
+                          "m1_16")
+    for claim in ("cpg-fully-connected", "cpg-c4-c6", "rg-perceptrons", "cma-mlp-bell",
+                  "rs-gain-3pct", "rs-no-difference"):
+        assert table.loc[claim, "paper_tables"] == "", claim
+
+
+def test_paper_tables_are_computed_from_the_paper_table(monkeypatch: pytest.MonkeyPatch
+                                                        ) -> None:
+    paper = paper_table2()
+    cell = (paper["group"] == "PPO/MLP") & (paper["column"] == "R_s")
+    monkeypatch.setattr(claims_module, "paper_table2",
+                        lambda: paper.assign(arch=paper["arch"].mask(cell, "m2_8")))
+    assert paper_champions()["R_s", "PPO/MLP"] == "mlp-2-8"
+    table = verdicts(separated("gym", n=2))
+    assert table.loc["mlp-shallow", "paper_tables"] == ""
+    assert table.loc["rs-gain-3pct", "paper_tables"] == ("the statement quotes m2_64 for PPO/MLP "
+                                                         "R_s, the paper's Table 2 has m2_8")
+
+
+def robust(rows: list[dict], shifts: dict[str, float] | None = None) -> pd.DataFrame:
+    """``rows`` with robust values: the recorded ones, or seed − 1 + the group's ``shifts``."""
+    runs = pd.DataFrame(rows)
+    for reward in ("speed", "gym", "kernels"):
+        runs[f"robust_{reward}"] = (runs["seed"] - 1 + runs["group"].map(shifts) if shifts
+                                    else runs[reward])
+    return add_impact(runs)
+
+
+def test_claim_table_decides_on_the_recorded_and_on_the_robust_values() -> None:
+    rows = separated("gym", order=("PPO/MLP", "CMA/MLP", "CMA/CPG"))
+    table = claim_table(robust(rows)).set_index("id")
+    assert list(table.reset_index().columns) == [*CLAIM_COLUMNS, ROBUST_VERDICT, ROBUST_REASON,
+                                                   ROBUST_EVIDENCE]
     assert table.loc["rg-ppo-below", "verdict"] == HOLDS
-    assert table.loc["rg-ppo-below", WITHOUT_FLAGGED] == HOLDS  # nothing flagged: the same
-    # eight of PPO/MLP's ten runs flagged: 2 seeds against 10 allow no p below 0.001
-    flags = np.where((runs["group"] == "PPO/MLP") & (runs["seed"] > 2), "timestep", "")
-    table = claim_table(runs.assign(flags=flags)).set_index("id")
+    assert table.loc["rg-ppo-below", ROBUST_VERDICT] == HOLDS
+    # robust values alike in every group: the recorded verdict stays, the robust one is not
+    # shown
+    table = claim_table(robust(rows, dict.fromkeys(GROUPS, 0.0))).set_index("id")
     assert table.loc["rg-ppo-below", "verdict"] == HOLDS
-    assert table.loc["rg-ppo-below", WITHOUT_FLAGGED] == UNDECIDABLE
-    assert "with n = 10 vs 2" in table.loc["rg-ppo-below", WITHOUT_FLAGGED_REASON]
-    assert table.loc["rg-ppo-below", "reason"] == ""
+    assert table.loc["rg-ppo-below", ROBUST_VERDICT] == NOT_SHOWN
+    assert "not significant" in table.loc["rg-ppo-below", ROBUST_REASON]
+    # flagged runs are dropped from neither
+    flags = np.where((np.array([row["group"] for row in rows]) == "PPO/MLP")
+                     & (np.array([row["seed"] for row in rows]) > 2), "timestep", "")
+    table = claim_table(robust(rows).assign(flags=flags)).set_index("id")
+    assert table.loc["rg-ppo-below", ["verdict", ROBUST_VERDICT]].tolist() == [HOLDS, HOLDS]
+
+
+def test_claim_table_reads_floors_from_the_baselines_for_each_view() -> None:
+    # PPO/MLP 0…9 on R_g, robustly 50…59
+    rows = separated("gym", order=("PPO/MLP", "CMA/MLP", "CMA/CPG"))
+    baselines = pd.DataFrame([{"baseline": name, "servo": "a", "speed": -1.0, "gym": gym,
+                               "kernels": -1.0} for name, gym in ((STILL, 4.0), (RANDOM, -1.0))])
+    table = claim_table(robust(rows), baselines=baselines).set_index("id")
+    assert table.loc["rg-ppo-below", "verdict"] == HOLDS
+    assert table.loc["rg-ppo-below", "reason"].startswith(
+        "PPO/MLP did not learn here on R_g: median 4.5, standing still 4, p = ")
+    assert table.loc["rg-ppo-below", ROBUST_REASON] == table.loc["rg-ppo-below", "reason"]
+    lifted = robust(rows, {"PPO/MLP": 50.0, "CMA/MLP": 100.0, "CMA/CPG": 200.0})
+    table = claim_table(lifted, baselines=baselines).set_index("id")
+    assert "did not learn" in table.loc["rg-ppo-below", "reason"]
+    assert "did not learn" not in table.loc["rg-ppo-below", ROBUST_REASON]
 
 
 def test_too_few_seeds_names_only_the_pairs_that_cannot_reach_the_level() -> None:
-    from cpgmlp.analysis.claims import _too_few
-
-    assert _too_few([(7, 5), (7, 7)], "asymptotic", 3, 0.05) == ""
-    reason = _too_few([(7, 5), (3, 4), (3, 3)], "asymptotic", 3, 0.05)
+    asymptotic = [(7, 5, "asymptotic"), (3, 4, "asymptotic"), (3, 3, "asymptotic")]
+    assert _too_few([asymptotic[0], (7, 7, "asymptotic")], 3, 0.05) == ""
+    reason = _too_few(asymptotic, 3, 0.05)
     assert reason.startswith("too few seeds: with n = 3 vs 4 and 3 vs 3 the smallest p")
     assert "7 vs 5" not in reason
     assert f"is {min_p(3, 4, 'asymptotic', 3):.3g} and {min_p(3, 3, 'asymptotic', 3):.3g}," \
         in reason
+
+
+def test_too_few_seeds_gives_each_test_its_own_method_where_they_differ() -> None:
+    reason = _too_few([(7, 10, "asymptotic"), (7, 10, "exact"), (3, 3, "exact")], 3, 0.001)
+    assert reason == ("too few seeds: with n = 7 vs 10 (asymptotic) and 3 vs 3 (exact) the "
+                      "smallest p possible (×3 Bonferroni) is 0.00228 and 0.3, not below 0.001")
 
 
 def test_cpg_often_significant_lists_each_significant_test_and_counts_what_it_needs() -> None:
@@ -296,5 +532,5 @@ def test_cpg_often_significant_lists_each_significant_test_and_counts_what_it_ne
     # R_g separates CMA/CPG from both MLP groups; its cross columns (all runs 0) separate none
     assert row["verdict"] == HOLDS
     assert row["reason"] == "significant in 2 of 6 comparisons, 2 needed"
-    assert row["evidence"].endswith(": R_g vs CMA/MLP (p_corr = 0.000548, Â12 = 1.00); "
-                                    "R_g vs PPO/MLP (p_corr = 0.000548, Â12 = 1.00)")
+    assert row["evidence"].endswith(": R_g vs CMA/MLP (p_corr = 3.25e-05, Â12 = 1.00); "
+                                    "R_g vs PPO/MLP (p_corr = 3.25e-05, Â12 = 1.00)")

@@ -1,13 +1,24 @@
-"""Two-sample statistics of cpgmlp.analysis.stats against cases worked out by hand."""
+"""Two-sample statistics of cpgmlp.analysis.stats, and the method each test of
+cpgmlp.analysis.significance applies, against cases worked out by hand."""
 
 from __future__ import annotations
 
 import math
 
 import numpy as np
+import pandas as pd
 import pytest
 
-from cpgmlp.analysis.stats import bonferroni, mann_whitney, stars, vargha_delaney
+from cpgmlp.analysis.columns import SUMMARY_COLUMNS
+from cpgmlp.analysis.significance import group_tests
+from cpgmlp.analysis.stats import (
+    EXACT_IF_NO_TIES,
+    applied_method,
+    bonferroni,
+    mann_whitney,
+    stars,
+    vargha_delaney,
+)
 
 
 def pair_count(a: list[float], b: list[float]) -> float:
@@ -76,3 +87,43 @@ def test_vargha_delaney() -> None:
 )
 def test_stars(p: float, mark: str) -> None:
     assert stars(p) == mark
+
+
+def test_exact_if_no_ties_is_exact_without_ties_and_asymptotic_with_them() -> None:
+    assert applied_method([4, 5, 6], [1, 2, 3], EXACT_IF_NO_TIES) == "exact"
+    assert mann_whitney([4, 5, 6], [1, 2, 3], EXACT_IF_NO_TIES)[1] == pytest.approx(0.1)
+    tied = ([1, 2, 2], [2, 3])  # a tie across the samples
+    assert applied_method(*tied, EXACT_IF_NO_TIES) == "asymptotic"
+    assert mann_whitney(*tied, EXACT_IF_NO_TIES) == mann_whitney(*tied, "asymptotic")
+    within = ([1, 1, 5], [2, 3])  # a tie inside one sample: the pooled sample has it
+    assert applied_method(*within, EXACT_IF_NO_TIES) == "asymptotic"
+    assert [applied_method([1], [2], method) for method in ("asymptotic", "exact")] == [
+        "asymptotic", "exact"]
+
+
+def test_seven_against_ten_separated_reach_p_below_0001_exactly_not_asymptotically() -> None:
+    a, b = np.arange(7.0), np.arange(10) + 7.0
+    assert 3 * mann_whitney(a, b, EXACT_IF_NO_TIES)[1] == pytest.approx(3 * 2 / math.comb(17, 7))
+    assert 3 * mann_whitney(a, b)[1] == pytest.approx(0.00228, rel=0.01)
+
+
+def column_tests_of(values: dict[str, list[float]], method: str) -> pd.DataFrame:
+    """The tests of R_s between groups of one architecture each, with ``values``."""
+    runs = pd.DataFrame([{"reward": "speed", "group": group, "arch": arch, "params": 10,
+                          "speed": value}
+                         for (group, samples), arch in zip(values.items(),
+                                                           ("cpg-4", "mlp-0-0", "mlp-1-1"),
+                                                           strict=True)
+                         for value in samples])
+    return group_tests(runs, SUMMARY_COLUMNS[:1], method).set_index(["group_a", "group_b"])
+
+
+def test_each_test_row_names_the_method_it_applied() -> None:
+    values = {"CMA/CPG": [1.0, 2.0, 3.0], "CMA/MLP": [4.0, 5.0, 6.0], "PPO/MLP": [6.0, 7.0, 8.0]}
+    tests = column_tests_of(values, EXACT_IF_NO_TIES)
+    assert tests["method"].to_dict() == {("CMA/CPG", "CMA/MLP"): "exact",
+                                         ("CMA/CPG", "PPO/MLP"): "exact",
+                                         ("CMA/MLP", "PPO/MLP"): "asymptotic"}  # 6 in both
+    assert tests.loc[("CMA/CPG", "CMA/MLP"), "p_raw"] == pytest.approx(0.1)
+    assert set(column_tests_of(values, "asymptotic")["method"]) == {"asymptotic"}
+    assert set(column_tests_of(values, "exact")["method"]) == {"exact"}

@@ -308,8 +308,8 @@ def test_table2_counts_flagged_runs_and_without_them_chooses_again() -> None:
     clean = table2(runs[~flagged(runs)]).set_index(["column", "group"]).loc[("R_s", "CMA/MLP")]
     assert (clean["arch"], clean["value"], clean["flagged"]) == ("mlp-0-0", 0.8, 0)
     frame = side_by_side(compare_with_paper(table2(runs)), "summary")
-    assert frame.loc[("CMA/MLP", "median"), ("R_s", "ours")].endswith(FLAG_MARK + "</b>")
-    assert frame.loc[("CMA/MLP", "n"), ("R_s", "ours")] == "3 (2 flagged)"
+    assert frame.loc[("CMA/MLP", "median"), ("R_s", "recorded")].endswith(FLAG_MARK + "</b>")
+    assert frame.loc[("CMA/MLP", "n"), ("R_s", "recorded")] == "3 (2 flagged)"
 
 
 def test_a_missing_impact_column_is_named() -> None:

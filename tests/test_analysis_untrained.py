@@ -1,5 +1,5 @@
-"""Table 2's champions against the untrained robot (cpgmlp.analysis.untrained), on run and
-baseline tables made by hand."""
+"""Table 2's champions against the untrained robot (cpgmlp.analysis.untrained): counts below
+the baselines and the one-sided tests against them, on run and baseline tables made by hand."""
 
 from __future__ import annotations
 
@@ -7,7 +7,14 @@ import pandas as pd
 import pytest
 
 from cpgmlp.analysis.labels import RANDOM, STILL
-from cpgmlp.analysis.untrained import COLUMNS, against_untrained
+from cpgmlp.analysis.untrained import (
+    COLUMNS,
+    FLOOR_COLUMNS,
+    LEARNED,
+    NOT_LEARNED,
+    against_untrained,
+    floors,
+)
 
 TRAINER = {"CMA/CPG": "cma", "PPO/MLP": "ppo"}
 
@@ -59,3 +66,53 @@ def test_a_servo_set_without_baselines_is_named() -> None:
     runs = pd.DataFrame([run("PPO/MLP", "mlp-0-0", 1, -2.0, servo="kp9")])
     with pytest.raises(ValueError, match="kp9"):
         against_untrained(runs, baselines(a=(-1.0, -3.0)))
+
+
+def test_floors_test_each_cell_one_sided_against_both_baselines() -> None:
+    runs = pd.DataFrame([run("CMA/CPG", "cpg-4", seed, 10.0 + seed) for seed in range(1, 11)]
+                        + [run("PPO/MLP", "mlp-0-0", seed, gym)
+                           for seed, gym in enumerate((-0.5, -1.6, -0.8), start=1)])
+    table = floors(runs, baselines(a=(-1.0, -3.0)))
+    assert list(table.columns) == list(FLOOR_COLUMNS)
+    gym = table[table["column"] == "R_g"].set_index("group")
+    # ten runs all above both floors: exact signed-rank p = 1 / 2¹⁰
+    assert gym.loc["CMA/CPG", ["n", "median", "still", "random"]].tolist() == [
+        10, 15.5, -1.0, -3.0]
+    assert gym.loc["CMA/CPG", ["p_still", "p_random"]].tolist() == pytest.approx(
+        [1 / 1024, 1 / 1024])
+    assert gym.loc["CMA/CPG", "verdict"] == LEARNED
+    # each floor raised by R_g's margin of 4 (20 % of 20): all three below both, p = 1
+    assert gym.loc["PPO/MLP", ["p_still", "p_random"]].tolist() == pytest.approx([1.0, 1.0])
+    assert gym.loc["PPO/MLP", "verdict"] == NOT_LEARNED
+
+
+def test_a_cell_learned_only_above_both_floors() -> None:
+    runs = pd.DataFrame([run("CMA/CPG", "cpg-4", seed, 10.0 + seed) for seed in range(1, 11)])
+    gym = floors(runs, baselines(a=(0.0, 20.0))).set_index("column").loc["R_g"]
+    assert gym["p_still"] == pytest.approx(1 / 1024)
+    assert gym["p_random"] == pytest.approx(1.0)
+    assert gym["verdict"] == NOT_LEARNED
+
+
+def test_a_cell_just_above_standing_still_has_not_learned_to_walk() -> None:
+    # R_k: standing still scores 5.02; a cell a hair above it (the margin is 20 % of 5.02)
+    runs = pd.DataFrame([{**run("PPO/MLP", "mlp-2-8", seed, 0.0), "reward": "kernels",
+                          "kernels": 5.05 + seed / 50} for seed in range(1, 11)])
+    untrained = baselines(a=(0.0, 0.0)).assign(kernels=[5.02, 4.94])
+    table = floors(runs, untrained).set_index("column")
+    assert table.loc["R_k", "p_still"] == pytest.approx(1.0)
+    assert table.loc["R_k", "verdict"] == NOT_LEARNED
+
+
+def test_floors_cover_the_cross_columns_and_each_run_own_servo_set() -> None:
+    runs = pd.DataFrame([run("PPO/MLP", "mlp-0-0", seed, -2.0, servo=servo)
+                         for seed, servo in ((1, "a"), (2, "b"), (3, "b"))])
+    table = floors(runs, baselines(a=(-3.0, -4.0), b=(-1.0, -4.0))).set_index("column")
+    # the runs trained on R_g: R_g, and the speed and kernels they reach (Rs/Rg, Rk/Rg)
+    assert list(table.index) == ["R_g", "Rs/Rg", "Rk/Rg"]
+    assert table.loc["R_g", "still"] == -1.0  # median of -3, -1, -1
+    # speed and kernels 0 like their baselines: no difference at all, p = 1
+    assert table.loc["Rs/Rg", ["p_still", "p_random", "verdict"]].tolist() == [
+        1.0, 1.0, NOT_LEARNED]
+    with pytest.raises(ValueError, match="'b'"):
+        floors(runs, baselines(a=(-1.0, -3.0)))

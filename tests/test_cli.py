@@ -3,6 +3,7 @@
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -182,3 +183,13 @@ def test_an_internal_error_keeps_its_traceback_and_exits_1(tmp_path):
                             check=False)
     assert result.returncode == 1
     assert "Traceback" in result.stderr and "ZeroDivisionError" in result.stderr
+
+
+def test_robust_evaluates_a_committed_champion_and_names_a_bad_run(capsys, tmp_path):
+    run = Path(__file__).resolve().parents[1] / "results/paper/runs/speed/cma-cpg-6/seed-2"
+    assert main(["robust", str(run)]) == 0
+    line = capsys.readouterr().out
+    assert line.startswith(f"{run}: speed recorded 0.6163, robust ") and line.strip().endswith(
+        "robust")
+    assert main(["robust", str(tmp_path / "nowhere")]) == 2
+    assert "nowhere" in capsys.readouterr().err

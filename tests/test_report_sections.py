@@ -52,10 +52,9 @@ def test_table_2_names_the_fitted_runs_from_the_data_and_shows_the_fresh_ones_al
     assert fitted_runs_text(runs.assign(fitted=runs["seed"] == 1)) == "CMA/CPG c6 on R_s seed 1"
     comparison = compare_with_paper(table2(runs))
     fresh = compare_with_paper(table2(runs[~runs["fitted"]]))
-    html = table2_html(comparison, comparison, fresh, runs)
+    html = table2_html(comparison, fresh, runs)
     assert 'id="table-2-fresh"' in html and "seeds 1, 2, 3" in html
-    assert "every run is fresh" in table2_html(comparison, comparison, comparison,
-                                               runs.assign(fitted=False))
+    assert "every run is fresh" in table2_html(comparison, comparison, runs.assign(fitted=False))
 
 
 def test_the_wall_time_table_says_which_jobs_timed_only_the_last_attempt_of_a_run(tmp_path):
@@ -80,28 +79,35 @@ def test_the_wall_time_table_says_which_jobs_timed_only_the_last_attempt_of_a_ru
 def test_the_claims_caption_states_the_bound_of_the_configs_seeds_as_a_ceiling():
     from cpgmlp.report_sections import claims
 
-    table = pd.DataFrame([{"id": "x", "verdict": "not decidable"}])
+    table = pd.DataFrame([{"id": "x", "section": "§4", "statement": "s", "verdict": "not decidable",
+                           "reason": "", "evidence": "", "robust verdict": "holds",
+                           "robust reason": "", "robust evidence": ""}])
     caption = claims(table, 10)
-    assert "With all 10 seeds of the config in both cells" in caption and "0.000548" in caption
+    assert "With all 10 seeds of the config in both cells" in caption and "3.25e-05" in caption
+    assert "on the robust values" in caption and "not decidable: 1" in caption
     assert "fewer finished seeds allows less" in caption
     assert "a difference can reach p &lt; 0.001, of the paper's levels 0.05, 0.01, 0.001" in caption
     assert "a difference can reach p &lt; 0.05," in claims(table, 5)  # 3 × 0.012 = 0.036
     assert "a difference cannot reach p &lt; 0.05" in claims(table, 3)
 
 
-def test_table_2_counts_each_flagged_run_once_not_once_per_cell_it_appears_in():
-    from cpgmlp.analysis import add_impact, compare_with_paper, table2
+def test_table_2_leads_with_the_robust_values_and_tallies_their_fit_to_the_paper():
+    from cpgmlp.analysis import add_impact
+    from cpgmlp.analysis.reproduction import comparison_table
     from cpgmlp.report_sections import table2 as table2_html
 
     runs = pd.DataFrame([{"reward": reward, "trainer": "cma", "arch": "cpg-6",
                           "condition": "cma-cpg-6", "group": "CMA/CPG", "subgroup": "CC",
-                          "seed": seed, "params": 6, "speed": 0.4 + seed / 100, "gym": 1.0 + seed,
-                          "kernels": 1.0 + seed, "flags": "timestep" if seed <= 2 else "",
+                          "seed": seed, "params": 6, "speed": 0.6 + seed / 100, "gym": 1.0 + seed,
+                          "kernels": 11.0 + seed / 10, "robust_speed": 0.3 + seed / 100,
+                          "robust_gym": 1.0 + seed, "robust_kernels": 11.0 + seed / 10,
+                          "checkpoint_median": float("nan"), "flags": "", "marks": "",
                           "fitted": False, "run": f"{reward}{seed}"}
-                         for reward in ("speed", "gym") for seed in range(1, 6)])
-    comparison = compare_with_paper(table2(add_impact(runs)))
-    assert comparison["flagged_ours"].sum() > 4
-    assert "without the 4 flagged runs of" in table2_html(comparison, comparison, comparison, runs)
+                         for reward in ("speed", "kernels") for seed in range(1, 6)])
+    comparison = comparison_table(add_impact(runs))
+    html = table2_html(comparison, comparison, runs)
+    assert "robust</th>" in html and "vs paper" in html
+    assert "Robust cells against the paper: " in html and "below" in html
 
 
 def test_the_gait_pca_says_its_ratios_are_not_the_papers_over_a_partial_grid():

@@ -29,6 +29,35 @@ def test_every_committed_champion_replays_bit_for_bit(run):
     assert not (run / "checkpoint.pkl").exists()
 
 
+def test_every_committed_champion_has_its_robust_evaluation():
+    missing = [str(run.relative_to(ROOT)) for run in RUNS if "robust" not in read_summary(run)]
+    assert not missing, f"no robust evaluation (cpgmlp robust --write): {missing}"
+
+
+def _one_run_per_group() -> list[Path]:
+    from cpgmlp.conditions import parse_condition
+
+    chosen: dict[str, Path] = {}
+    for run in RUNS:
+        summary = read_summary(run)
+        chosen.setdefault(parse_condition(summary["condition"]).group, run)
+    return list(chosen.values())
+
+
+@pytest.mark.parametrize("run", _one_run_per_group(),
+                         ids=lambda path: str(path.relative_to(ROOT / "results")))
+def test_a_committed_robust_evaluation_recomputes_exactly(run):
+    from cpgmlp.robust import evaluate_champion
+    from cpgmlp.run_folder import recorded_servo
+
+    summary = read_summary(run)
+    again = evaluate_champion(run, summary["reward"], summary["trainer"], summary["arch"],
+                              recorded_servo(summary), summary["metrics"])
+    stored = summary["robust"]
+    assert again["values"] == stored["values"]
+    assert (again["metrics"], again["marks"]) == (stored["metrics"], stored["marks"])
+
+
 def test_a_fresh_clone_reports_on_the_results_without_training(tmp_path):
     clone = tmp_path / "elsewhere" / "cpgmlp"
     subprocess.run(["git", "clone", "-q", str(ROOT), str(clone)], check=True)
@@ -73,12 +102,13 @@ def test_every_study_runs_all_its_groups_on_the_identifications_one_robot(name):
     assert outcome.study_servo == DEFAULT_SERVO  # what a reviewer's `cpgmlp train` uses
 
 
-def test_the_results_data_root_links_every_identification_run_and_trains_the_others_beside():
+@pytest.mark.parametrize("name", ["results", "legacy", "early"])
+def test_a_report_data_root_links_every_identification_run_and_trains_the_others_beside(name):
     import yaml
 
     from cpgmlp import workflow as wf
 
-    config = yaml.safe_load((ROOT / "config" / "results.yaml").read_text())
+    config = yaml.safe_load((ROOT / "config" / f"{name}.yaml").read_text())
     runs = wf.expand_runs(config["rewards"], config["conditions"], config["seeds"])
     for reward, condition in {(run.reward, run.condition) for run in runs}:
         if condition.trainer != "cma":

@@ -1,4 +1,4 @@
-"""The robust evaluation (cpgmlp.robust, docs/methods.md §10.2): its perturbations, its marks
+"""The robust evaluation (cpgmlp.robust, docs/methods.md §10.4): its perturbations, its marks
 on synthetic values, and a committed champion evaluated on the batch engine."""
 
 from pathlib import Path

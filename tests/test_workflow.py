@@ -466,14 +466,35 @@ def test_side_by_side_sets_ours_beside_the_papers():
          "flagged_ours": 0, "same_arch": False},
     ])
     frame = report.side_by_side(comparison, "summary")
-    assert frame.loc[("CMA/CPG", "median"), ("R_s", "ours")] == "<b>0.50*</b>"
+    assert frame.loc[("CMA/CPG", "median"), ("R_s", "recorded")] == "<b>0.50*</b>"
     assert frame.loc[("CMA/CPG", "arch"), ("R_s", "paper")] == "c6"
-    assert frame.loc[("PPO/MLP", "median"), ("R_s", "ours")] == "not run"
-    assert frame.loc[("PPO/MLP", "n"), ("R_s", "ours")] == "0"
-    assert frame.loc[("CMA/CPG", "n"), ("R_s", "ours")] == "3"
+    assert frame.loc[("PPO/MLP", "median"), ("R_s", "recorded")] == "not run"
+    assert frame.loc[("PPO/MLP", "n"), ("R_s", "recorded")] == "0"
+    assert frame.loc[("CMA/CPG", "n"), ("R_s", "recorded")] == "3"
     assert frame.loc[("CMA/CPG", "n"), ("R_s", "paper")] == "10"
     assert frame.loc[("PPO/MLP", "median"), ("R_s", "paper")] == "<b>0.93*</b>"
     assert list(frame.columns.get_level_values(0).unique()) == ["R_s"]
+
+
+
+
+def test_side_by_side_leads_with_the_robust_value_and_gives_each_number_s_fit():
+    cell = {"table": "summary", "group": "CMA/MLP", "column": "R_s", "value_ours": 1.2,
+            "arch_ours": "m2_8", "bold_ours": True, "star_ours": False, "value_paper": 0.9,
+            "arch_paper": "m2_8", "bold_paper": True, "star_paper": False, "n_ours": 10,
+            "flagged_ours": 2, "same_arch": True, "value_robust": 0.6, "arch_robust": "m2_8",
+            "bold_robust": False, "star_robust": False, "n_robust": 10, "flagged_robust": 2,
+            "scale_ours": "ratio", "estimate_ours": 1.33, "low_ours": 0.9, "high_ours": 1.9,
+            "fit_ours": "not shown", "scale_robust": "ratio", "estimate_robust": 0.67,
+            "low_robust": 0.5, "high_robust": 0.9, "fit_robust": "below",
+            "checkpoint_median": float("nan")}
+    frame = report.side_by_side(pd.DataFrame([cell]), "summary")
+    assert list(frame.columns.get_level_values(1)) == ["robust", "recorded", "paper"]
+    assert frame.loc[("CMA/MLP", "median"), ("R_s", "robust")] == f"0.60{report.FLAG_MARK}"
+    assert frame.loc[("CMA/MLP", "vs paper"), ("R_s", "robust")] == "×0.67 (0.50–0.90) below"
+    assert frame.loc[("CMA/MLP", "vs paper"), ("R_s", "recorded")] == \
+        "×1.33 (0.90–1.90) not shown"
+    assert ("CMA/MLP", "last checkpoints") not in frame.index
 
 
 def toy_runs():

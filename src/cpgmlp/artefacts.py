@@ -56,11 +56,9 @@ ARTEFACTS: tuple[Artefact, ...] = (
     Artefact("table2_cross", "table", "stats", "table-2-right", "Table 2, right",
              "Table 2's right half as computed: the cross-performance of the champions."),
     Artefact("paper_comparison", "table", "stats", "table-2-left", "Table 2 beside the paper's",
-             "Every cell of Table 2, ours beside the paper's.", shows_impact=True),
-    Artefact("paper_comparison_unflagged", "table", "stats", "table-2-unflagged",
-             "Table 2 without the physics-flagged runs",
-             "Table 2 beside the paper's, without the runs whose champions fail a physics "
-             "check.", shows_impact=True),
+             "Every cell of Table 2, ours beside the paper's: on the robust values and on the "
+             "recorded metrics, each with its ratio to the paper's median, the interval of that "
+             "ratio and whether the cell reproduces (docs/methods.md §7.9).", shows_impact=True),
     Artefact("paper_comparison_fresh", "table", "stats", "table-2-fresh",
              "Table 2 on the fresh runs only",
              "Table 2 beside the paper's, without the servo identification's runs.",
@@ -70,12 +68,21 @@ ARTEFACTS: tuple[Artefact, ...] = (
              shows_impact=True),
     Artefact("tests_exact", "table", "stats", "table-tests", "Mann–Whitney tests, exact",
              "The same tests, exact.", shows_impact=True),
+    Artefact("tests_robust", "table", "stats", "table-tests",
+             "Mann–Whitney tests on the robust values",
+             "The same tests on each champion's robust value (docs/methods.md §10.4).",
+             shows_impact=True),
     Artefact("baselines", "table", "baselines", "baselines", "Untrained baselines",
              "The metrics of the robot standing still and under random actions."),
     Artefact("against_untrained", "table", "stats", "baselines",
              "Table 2's champions against the untrained robot",
              "Per performance cell of Table 2, how many of the champion's runs score below the "
              "untrained baselines and its median margin over the robot standing still."),
+    Artefact("floors", "table", "stats", "baselines",
+             "Did each cell learn? Table 2 against its floors",
+             "Per performance cell of Table 2 and number (recorded, robust), the champion's runs "
+             "tested one-sided against the robot standing still and under random actions "
+             "(docs/methods.md §7.8): learned, or did not learn here."),
     Artefact("claims", "table", "stats", "claims", "Claims against evidence",
              "Every quantitative claim of the paper with its test and verdict."),
     Artefact("uncertainty", "table", "stats", "uncertainty", "Uncertainty of each cell",
@@ -93,6 +100,21 @@ ARTEFACTS: tuple[Artefact, ...] = (
              "The final episode of each servo-identification champion replayed on each "
              "documented servo set: the median over seeds of the reward it was trained on.",
              needs="calibration_root"),
+    Artefact("robot_cells", "table", "robots", "robots",
+             "The nine champion cells on each servo setting",
+             "Each group's champion cell of R_s, R_g and R_k on every servo setting, recorded "
+             "and robust, against the paper's median (docs/methods.md §7.9, §11.5).",
+             needs="other_settings"),
+    Artefact("robot_outcomes", "table", "robots", "robots",
+             "Each servo setting against the paper's nine cells",
+             "Per servo setting and number, each group's cells consistent with the paper's or "
+             "not, and the setting's outcome named for what it is (docs/methods.md §11.5).",
+             needs="other_settings"),
+    Artefact("claims_by_setting", "table", "robots", "robots",
+             "Every claim's verdict on each servo setting",
+             "Every claim decided on each setting's runs alone (recorded and robust), and "
+             "whether its verdict is the same on every setting or depends on the robot.",
+             needs="other_settings"),
     Artefact("cross_performance", "table", "cross_performance", "table-cross-performance",
              "Cross-performance of every condition",
              "Every condition's median of each metric, per reward it was trained on."),
@@ -101,6 +123,14 @@ ARTEFACTS: tuple[Artefact, ...] = (
              "The gait PCA's explained variance and loadings."),
     Artefact("gait_fits", "table", "diversity", "table-gait-fits", "Gait fits kept and rejected",
              "Per group the feet whose sinusoid fits were kept and rejected, and why."),
+    Artefact("robot_medians", "figure", "robots", "fig-robot-medians",
+             "The nine champion cells on each servo setting beside the paper's",
+             "One panel per champion cell of Table 2 (rows: groups, columns: rewards): per "
+             "servo setting our median over seeds (filled: robust, hollow: recorded) with the "
+             "95 % interval of its fit to the paper's median, which counts the paper's median "
+             "as a 10-seed estimate (docs/methods.md §7.9); dashed: the paper's median. Each "
+             "setting's runs are its own robot: the panels set medians side by side, no test "
+             "compares groups across settings.", needs="other_settings"),
     Artefact("robot", "figure", "robot", "fig-robot", "The robot: spider45",
              "The paper's Figure 1, rendered offscreen by MuJoCo (cpgmlp render)."),
     Artefact("performance_vs_params", "figure", "figures", "fig-performance",

@@ -239,6 +239,34 @@ def _calibration(args: argparse.Namespace) -> None:
             from cpgmlp.analysis import write_table
 
             write_table(transfer, args.transfer_table, "calibration_transfer")
+    if args.study:
+        _nine_cells(args.study)
+
+
+def _nine_cells(config_path: Path) -> None:
+    """The nine champion cells of a study config and of its ``other_settings`` against the
+    paper's, per servo setting, with each setting's outcome (docs/methods.md §11.5)."""
+    import yaml
+
+    from cpgmlp import workflow
+    from cpgmlp.analysis import collect_runs
+    from cpgmlp.analysis.labels import GROUPS
+    from cpgmlp.analysis.robots import cell_fits, setting_outcomes
+
+    with _bad_input():
+        folders = []
+        for path in [config_path, *yaml.safe_load(config_path.read_text()).get(
+                "other_settings", [])]:
+            config = yaml.safe_load(Path(path).read_text())
+            runs = workflow.finished_runs(workflow.check_config(config), config["data_root"])
+            folders += [run.folder(config["data_root"]) for run in runs]
+        runs = collect_runs(folders)
+    fits = cell_fits(runs[runs["group"].isin(GROUPS)])
+    print()
+    print("The paper's nine champion cells on each servo setting (docs/methods.md §11.5):")
+    print(fits.drop(columns=["scale"]).to_markdown(index=False, floatfmt=".3g"))
+    print()
+    print(setting_outcomes(fits).to_markdown(index=False))
 
 
 def _train(args: argparse.Namespace) -> None:
@@ -354,7 +382,7 @@ def _parser() -> argparse.ArgumentParser:
 
     robust = commands.add_parser(
         "robust", help="robust evaluation of finished runs' champions: replayed from "
-                       "imperceptibly perturbed spawn states (docs/methods.md §10.2)")
+                       "imperceptibly perturbed spawn states (docs/methods.md §10.4)")
     robust.add_argument("run_dirs", nargs="+", type=Path, metavar="RUN_DIR")
     robust.add_argument("--write", action="store_true",
                         help="write the evaluation into summary.json as 'robust', replacing an "
@@ -371,6 +399,10 @@ def _parser() -> argparse.ArgumentParser:
                            help="also replay every champion on every servo set (seconds per run)")
     calibrate.add_argument("--transfer-table", type=Path, metavar="DIR",
                            help="also write that table to DIR/calibration_transfer.csv and .tex")
+    calibrate.add_argument("--study", type=Path, metavar="CONFIG",
+                           help="also the paper's nine champion cells of CONFIG's runs and of "
+                                "its other_settings' on each servo setting, with each setting's "
+                                "outcome (e.g. config/results.yaml)")
     calibrate.set_defaults(run=_calibration)
     return parser
 

@@ -19,7 +19,7 @@ from typing import Any
 import pandas as pd
 
 from cpgmlp import artefacts
-from cpgmlp.analysis.aggregate import UNCHECKED
+from cpgmlp.analysis.aggregate import UNCHECKED, marked
 from cpgmlp.analysis.aggregate import flagged as is_flagged
 from cpgmlp.analysis.labels import present
 from cpgmlp.training import default_budget
@@ -38,14 +38,20 @@ def report_sections(config: Mapping[str, Any] | None = None) -> tuple[str, ...]:
 
 
 def physics_check_summary(runs: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """Per group, how many runs' champions raise a physics flag (or were never checked), and
-    the flagged runs themselves."""
-    flagged = is_flagged(runs)
-    counts = runs.assign(flagged=flagged, unchecked=runs["flags"].eq(UNCHECKED)).groupby(
-        "group", sort=False).agg(runs=("run", "size"), flagged=("flagged", "sum"),
-                                 unchecked=("unchecked", "sum")).reset_index()
-    columns = ["reward", "group", "arch", "seed", "speed", "gym", "kernels", "flags"]
-    return counts, runs.loc[flagged, columns].reset_index(drop=True)
+    """Per group, how many runs' champions raise a physics flag (or were never checked) and
+    how many carry each robust evaluation's mark (docs/methods.md §10.4), and the flagged or
+    marked runs themselves with their recorded and robust values."""
+    flagged, marks = is_flagged(runs), runs["marks"].fillna("").str.split(";")
+    names = sorted({mark for found in marks for mark in found if mark})
+    counts = runs.assign(flagged=flagged, unchecked=runs["flags"].eq(UNCHECKED),
+                         **{mark: marks.map(lambda found, m=mark: m in found) for mark in names}
+                         ).groupby("group", sort=False).agg(
+        runs=("run", "size"), flagged=("flagged", "sum"), unchecked=("unchecked", "sum"),
+        **{mark: (mark, "sum") for mark in names}).reset_index()
+    columns = ["reward", "group", "arch", "seed", "speed", "gym", "kernels", "robust_speed",
+               "robust_gym", "robust_kernels", "flags", "marks"]
+    listed = flagged | marked(runs)
+    return counts, runs.loc[listed, columns].reset_index(drop=True)
 
 
 def report_files(report_root: str | Path,
@@ -56,7 +62,8 @@ def report_files(report_root: str | Path,
     return [root / "index.html", root / METHODS_PAGE,
             *(root / "tables" / f"{name}{suffix}" for name in artefacts.names("table", None, config)
               for suffix in (".csv", ".tex")),
-            *(root / "figures" / f"{name}{suffix}" for name in artefacts.names("figure")
+            *(root / "figures" / f"{name}{suffix}"
+              for name in artefacts.names("figure", None, config)
               for suffix in (".png", ".pdf")),
             *gait_files(root)]
 
@@ -127,37 +134,79 @@ FLAG_MARK = "†"
 def side_by_side(comparison: pd.DataFrame, table: str, digits: int = 2) -> pd.DataFrame:
     """One half of Table 2 with each cell ours beside the paper's, for the report (HTML).
 
-    ``comparison`` is :func:`cpgmlp.analysis.compare_with_paper`. Rows: per group ``median``,
-    ``arch`` and ``n`` (our runs; the paper's 10 seeds); columns: per Table 2 column ``ours`` and
-    ``paper``. A bold cell is ``<b>…</b>``, a starred median ends in ``*``, a cell we have no
-    run of says ``not run``, a median whose runs include physics-flagged ones ends in
-    :data:`FLAG_MARK` and its ``n`` says how many.
+    ``comparison`` is :func:`cpgmlp.analysis.reproduction.comparison_table` (or
+    :func:`cpgmlp.analysis.compare_with_paper`, which has no robust or fit columns). Columns: per
+    Table 2 column ``robust`` (if there are robust values), ``recorded`` and ``paper``. Rows: per
+    group ``median``, ``arch`` and ``n`` (our runs; the paper's 10 seeds), then, where the
+    comparison has them, ``vs paper`` (our median over the paper's with its interval and the
+    fit verdict, docs/methods.md §7.9) and ``last checkpoints`` (a PPO cell's median of its
+    runs' last checkpoint evaluations). A bold cell is ``<b>…</b>``, a starred median ends in
+    ``*``, a cell we have no run of says ``not run``, a median whose runs include
+    physics-flagged ones ends in :data:`FLAG_MARK` and its ``n`` says how many.
     """
     part = comparison[comparison["table"] == table]
     columns = list(dict.fromkeys(part["column"]))
     groups = list(dict.fromkeys(part["group"]))
-    index = pd.MultiIndex.from_product([groups, ["median", "arch", "n"]])
-    header = pd.MultiIndex.from_product([columns, ["ours", "paper"]])
+    sides = {"robust": "robust", "recorded": "ours"} if "value_robust" in part else {
+        "recorded": "ours"}
+    rows = ["median", "arch", "n"]
+    if "fit_ours" in part:
+        rows.append("vs paper")
+    if "checkpoint_median" in part and part["checkpoint_median"].notna().any():
+        rows.append("last checkpoints")
+    index = pd.MultiIndex.from_product([groups, rows])
+    header = pd.MultiIndex.from_product([columns, [*sides, "paper"]])
     frame = pd.DataFrame("–", index=index, columns=header)
     for cell in part.itertuples():
         frame.loc[(cell.group, "n"), (cell.column, "paper")] = str(len(PAPER_SEEDS))
-        frame.loc[(cell.group, "n"), (cell.column, "ours")] = (
-            f"{cell.n_ours} ({cell.flagged_ours} flagged)" if cell.flagged_ours
-            else str(cell.n_ours))
-        if not cell.n_ours:
-            frame.loc[(cell.group, "median"), (cell.column, "ours")] = "not run"
-        for side in ("ours", "paper"):
-            value = getattr(cell, f"value_{side}")
-            if value is None or (isinstance(value, float) and math.isnan(value)):
-                continue
-            bold = bool(getattr(cell, f"bold_{side}"))
-            star = "*" if bool(getattr(cell, f"star_{side}")) else ""
-            mark = FLAG_MARK if side == "ours" and cell.flagged_ours else ""
-            frame.loc[(cell.group, "median"), (cell.column, side)] = \
-                _bold(f"{value:.{digits}f}{star}{mark}", bold)
-            frame.loc[(cell.group, "arch"), (cell.column, side)] = \
-                _bold(str(getattr(cell, f"arch_{side}")), bold)
+        for name, suffix in sides.items():
+            _our_cell(frame, cell, name, suffix, digits)
+        if not _missing(cell.value_paper):
+            frame.loc[(cell.group, "median"), (cell.column, "paper")] = _bold(
+                f"{cell.value_paper:.{digits}f}{'*' if cell.star_paper else ''}",
+                bool(cell.bold_paper))
+            frame.loc[(cell.group, "arch"), (cell.column, "paper")] = _bold(
+                str(cell.arch_paper), bool(cell.bold_paper))
+        if "last checkpoints" in rows and not _missing(cell.checkpoint_median):
+            frame.loc[(cell.group, "last checkpoints"), (cell.column, "recorded")] = \
+                f"{cell.checkpoint_median:.{digits}f}"
     return frame
+
+
+def _missing(value: Any) -> bool:
+    return value is None or value is pd.NA or (isinstance(value, float) and math.isnan(value))
+
+
+def _our_cell(frame: pd.DataFrame, cell: Any, name: str, suffix: str, digits: int) -> None:
+    """Fill one of our sides (recorded ``ours`` or ``robust``) of a Table 2 cell."""
+    n, flagged = getattr(cell, f"n_{suffix}"), getattr(cell, f"flagged_{suffix}")
+    frame.loc[(cell.group, "n"), (cell.column, name)] = (
+        f"{n} ({flagged} flagged)" if flagged else str(n))
+    value = getattr(cell, f"value_{suffix}")
+    if not n or _missing(value):
+        frame.loc[(cell.group, "median"), (cell.column, name)] = "not run" if not n else "–"
+        return
+    bold = bool(getattr(cell, f"bold_{suffix}"))
+    star = "*" if bool(getattr(cell, f"star_{suffix}")) else ""
+    mark = FLAG_MARK if flagged else ""
+    frame.loc[(cell.group, "median"), (cell.column, name)] = \
+        _bold(f"{value:.{digits}f}{star}{mark}", bold)
+    frame.loc[(cell.group, "arch"), (cell.column, name)] = \
+        _bold(str(getattr(cell, f"arch_{suffix}")), bold)
+    fit = getattr(cell, f"fit_{suffix}", None)
+    if isinstance(fit, str) and fit:
+        frame.loc[(cell.group, "vs paper"), (cell.column, name)] = fit_text(
+            getattr(cell, f"scale_{suffix}"), getattr(cell, f"estimate_{suffix}"),
+            getattr(cell, f"low_{suffix}"), getattr(cell, f"high_{suffix}"), fit)
+
+
+def fit_text(scale: str, estimate: float, low: float, high: float, fit: str) -> str:
+    """A cell's fit to the paper's median in words: ``×0.84 (0.68–1.04) not shown``."""
+    if _missing(estimate):
+        return fit
+    if scale == "ratio":
+        return f"×{estimate:.2f} ({low:.2f}–{high:.2f}) {fit}"
+    return f"{estimate:+.3g} ({low:+.3g} to {high:+.3g}) {fit}"
 
 
 def table_html(frame: pd.DataFrame, section: str, title: str, caption: str = "",
@@ -208,7 +257,7 @@ def files_html(config: Mapping[str, Any] | None = None) -> str:
     tables = "".join(f"<li>{file_links('tables', a.name)}: {html.escape(a.about)}</li>"
                      for a in artefacts.of_kind("table", None, config))
     figures = "".join(f"<li>{file_links('figures', a.name)}: {html.escape(a.title)}</li>"
-                      for a in artefacts.of_kind("figure"))
+                      for a in artefacts.of_kind("figure", None, config))
     return ('<section id="files"><h2>Files of this report</h2><p>Tables (tidy CSV at full '
             f"precision, LaTeX as typeset):</p><ul>{tables}</ul><p>Figures (PNG, PDF):</p>"
             f"<ul>{figures}</ul></section>")

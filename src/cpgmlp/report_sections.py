@@ -19,7 +19,6 @@ import pandas as pd
 from cpgmlp import artefacts, report, workflow
 from cpgmlp.analysis import paper_numbers
 from cpgmlp.analysis.aggregate import fresh
-from cpgmlp.analysis.columns import PERFORMANCE_COLUMNS
 from cpgmlp.analysis.impact import is_whole_grid
 from cpgmlp.analysis.labels import GROUPS, REWARD_SUFFIX, display_label, present
 from cpgmlp.analysis.stats import TEST_METHOD
@@ -83,11 +82,11 @@ def fitted_runs_text(runs: pd.DataFrame) -> str:
     return "; ".join(cells)
 
 
-def table2(comparison: pd.DataFrame, unflagged: pd.DataFrame, fresh_only: pd.DataFrame,
-           runs: pd.DataFrame) -> str:
-    """Both halves of Table 2, ours beside the paper's, again without the runs whose champions
-    fail a physics check when there are any, and again on the fresh runs only (without the
-    servo identification's)."""
+def table2(comparison: pd.DataFrame, fresh_only: pd.DataFrame, runs: pd.DataFrame) -> str:
+    """Both halves of Table 2, the robust and the recorded numbers beside the paper's with each
+    cell's fit to it, and again on the fresh runs only (without the servo identification's)."""
+    from cpgmlp.analysis.reproduction import BAND
+
     same = comparison.groupby("table")["same_arch"].agg(["sum", "size"])
     fitted = fitted_runs_text(runs)
     provenance = (f" Fitted, not fresh: {fitted} (and the cross cells of the same runs) were "
@@ -95,44 +94,45 @@ def table2(comparison: pd.DataFrame, unflagged: pd.DataFrame, fresh_only: pd.Dat
                   "match the paper is no independent evidence; every other run is fresh "
                   "(Table 2 on the fresh runs only is below)." if fitted
                   else " No run here was used to choose the servo setting: every run is fresh.")
-    legend = ("Each cell: ours beside the paper's (median over seeds of the group's best "
-              "architecture, and that architecture; n: its runs). Bold: the best group of the "
-              f"column; *: better than both other groups, {TEST_METHOD}, corrected p ≤ 0.05; "
-              f"{report.FLAG_MARK}: the cell's runs include champions flagged by the physics "
-              "checks (docs/methods.md §10), counted beside n.")
+    fits = comparison.get("fit_robust", pd.Series(dtype=object)).dropna()
+    tally = ", ".join(f"{count} {verdict}" for verdict, count in
+                      fits.value_counts().items()) or "none"
+    legend = ("Each cell: robust, the median over seeds of each champion's robust value (its "
+              "median over 12 imperceptibly perturbed replays, what the controller does, "
+              "docs/methods.md §10.4); recorded, the median of the metrics each champion scored "
+              "in its one final episode (the paper's protocol); the paper's; with the group's "
+              "best architecture and n, its runs. Bold: the best group of the column; *: better "
+              f"than both other groups, {TEST_METHOD}, corrected p ≤ 0.05; {report.FLAG_MARK}: "
+              "the cell's runs include champions flagged by the physics checks "
+              "(docs/methods.md §10), counted beside n. vs paper: our median over the paper's, "
+              "with a 95 % interval that counts the paper's median as a 10-seed estimate, and "
+              f"whether the cell reproduces (interval inside ×{BAND[0]}–×{BAND[1]}), lies below "
+              "or above the paper, or neither is shown (docs/methods.md §7.9); a difference "
+              "where a median is not positive. last checkpoints: for PPO, the median over the "
+              "cell's runs of each run's median over its last 5 checkpoint evaluations (float32, "
+              "as trained), beside its final model's number: how much of that number is "
+              "evaluation noise.")
     left = report.table_html(
         report.side_by_side(comparison, "summary"), "table-2-left",
         "Table 2, left: performance R and Parameter Impact I of the runs trained on each reward",
-        f'{legend} Same architecture as the paper in {same.loc["summary", "sum"]} of '
-        f'{same.loc["summary", "size"]} cells.{provenance}', index=True, escape=False)
+        f"{legend} Robust cells against the paper: {tally} (R and cross columns; Parameter "
+        f'Impact has no fit). Same architecture as the paper in {same.loc["summary", "sum"]} of '
+        f'{same.loc["summary", "size"]} cells (recorded).{provenance}', index=True,
+        escape=False)
     right = report.table_html(
         report.side_by_side(comparison, "cross"), "table-2-right",
         "Table 2, right: cross-performance, column A/B = metric A of the runs trained on B",
         "The paper's caption says the reverse; its numbers are this way. Bold: the highest "
         f'median of the column. Same architecture as the paper in {same.loc["cross", "sum"]} of '
         f'{same.loc["cross", "size"]} cells.', index=True, escape=False)
-    # Each run counts once: in the R column of the reward it was trained on (its I and cross
-    # cells repeat it).
-    trained = comparison[(comparison["table"] == "summary") & comparison["column"].isin(
-        [column.name for column in PERFORMANCE_COLUMNS])]
-    flagged = int(trained["flagged_ours"].sum())
-    if flagged:
-        runs_word = "run" if flagged == 1 else "runs"
-        caption = (f"Table 2 computed again without the {flagged} flagged {runs_word} of its cells "
-                   "(docs/methods.md §10): champions, medians, bold and stars re-chosen from "
-                   "the remaining runs.")
-    else:
-        caption = "No run of Table 2's cells is flagged: the table is the same."
     if fitted:
-        fresh_caption = (f"Table 2 computed again on the fresh runs only, without the servo "
-                         f"identification's ({fitted}): how well these cells match the paper is "
-                         "independent evidence, a replication of the paper's values on runs "
-                         f"that chose nothing. {report.FLAG_MARK} as above.")
+        fresh_caption = (f"Table 2 (recorded metrics) computed again on the fresh runs only, "
+                         f"without the servo identification's ({fitted}): how well these cells "
+                         "match the paper is independent evidence, a replication of the paper's "
+                         f"values on runs that chose nothing. {report.FLAG_MARK} as above.")
     else:
         fresh_caption = "Every run is fresh: the table is the same."
     return (left + right
-            + _table2_again("table-2-unflagged", artefacts.title("paper_comparison_unflagged"),
-                            unflagged if flagged else None, caption)
             + _table2_again("table-2-fresh", artefacts.title("paper_comparison_fresh"),
                             fresh_only if fitted else None, fresh_caption))
 
@@ -148,36 +148,57 @@ def _table2_again(anchor: str, title: str, comparison: pd.DataFrame | None, capt
 
 
 def claims(table: pd.DataFrame, seeds: int) -> str:
-    """The paper's claims against our evidence, with the smallest p this config's seeds allow."""
-    from cpgmlp.analysis.claims import ALPHA, EQUIVALENCE, LEVELS, min_p, verdict_counts
+    """The paper's claims against our evidence, decided on the robust values and on the
+    recorded metrics, with the smallest p this config's seeds allow."""
+    from cpgmlp.analysis.claims import (
+        ALPHA,
+        EQUIVALENCE,
+        LEVELS,
+        ROBUST_EVIDENCE,
+        ROBUST_REASON,
+        ROBUST_VERDICT,
+        min_p,
+        verdict_counts,
+    )
 
     smallest = {m: min_p(seeds, seeds, m, pairs=3) for m in ("asymptotic", "exact")}
-    reachable = [level for level in LEVELS if smallest["asymptotic"] < level]
+    reachable = [level for level in LEVELS if smallest["exact"] < level]
     reach = f"can reach p < {reachable[-1]:g}" if reachable else f"cannot reach p < {ALPHA:g}"
-    counts = verdict_counts(table["verdict"])
+    leading = ["id", "section", "statement", ROBUST_VERDICT, ROBUST_REASON, ROBUST_EVIDENCE,
+               "verdict", "reason", "evidence"]
+    ordered = table[[*leading, *(c for c in table.columns if c not in leading)]]
     return report.table_html(
-        table, "claims", artefacts.title("claims"),
+        ordered, "claims", artefacts.title("claims"),
         "Every quantitative claim of the paper's results (§4) and discussion (§5), what we "
-        f"compute and a verdict computed from this config's tables (docs/methods.md §7.8): "
-        f"{counts}. With all {seeds} seeds of the config in both cells the smallest two-sided "
-        "Mann–Whitney p possible, Bonferroni-corrected over 3 pairs, is "
-        f"{smallest['asymptotic']:.3g} (asymptotic with continuity correction, the paper's "
-        f"method, used for the verdicts) and {smallest['exact']:.3g} (exact): a difference "
-        f"{reach}, of the paper's levels {', '.join(f'{level:g}' for level in LEVELS)}; a "
-        "cell with fewer finished seeds allows less, and a "
-        "claim's reason gives the bound its cells' seeds allow. Beside each test's corrected "
-        "p, Â12 is the effect size (Vargha–Delaney): the probability that a run of the group "
-        "named first beats one of the other, ties counting half. Holds: "
-        "the test shows the claim (a claim of no difference only inside the equivalence "
-        f"margin of Â12, {EQUIVALENCE[0]}–{EQUIVALENCE[1]}); does not hold: the test shows the "
-        "contrary; not shown: neither (p > 0.05 is absence of evidence, not evidence of "
-        "absence); not decidable: a group or architecture is missing, or no arrangement of the "
-        "seeds could reach the claim's level; not comparable: the claim is on the scale of the "
-        "paper's whole grid (Parameter Impact, the gait PCA) and these runs are not it. Each "
-        "verdict's level is per claim (Bonferroni over its column's 3 pairs, as the paper), "
-        "not corrected across the claims. The "
-        "last two columns decide each claim again, with the reason, without the runs flagged "
-        "by the physics checks (docs/methods.md §10).")
+        "compute and a verdict computed from this config's tables (docs/methods.md §7.8), "
+        "twice: on the robust values, what each champion's controller does over imperceptibly "
+        f"perturbed replays (docs/methods.md §10.4; {verdict_counts(table[ROBUST_VERDICT])}), "
+        "and on the recorded metrics, the paper's protocol of one final episode "
+        f"({verdict_counts(table['verdict'])}); every run counts in both, flagged ones marked "
+        "in the tables. The verdicts use the exact two-sided Mann–Whitney test where a test's "
+        "samples have no ties, the asymptotic test with continuity correction (the paper's "
+        "method) where they have, each test naming its method. With all "
+        f"{seeds} seeds of the config in both cells the smallest p possible, Bonferroni-"
+        f"corrected over 3 pairs, is {smallest['exact']:.3g} (exact; asymptotic "
+        f"{smallest['asymptotic']:.3g}): a difference {reach}, of the paper's levels "
+        f"{', '.join(f'{level:g}' for level in LEVELS)}; a cell with fewer finished seeds "
+        "allows less, and a claim's reason gives the bound its cells' seeds allow. Beside "
+        "each test's corrected p, Â12 is the effect size (Vargha–Delaney): the probability "
+        "that a run of the group named first beats one of the other, ties counting half. "
+        "Holds: the test shows the claim (a claim of no difference only with every Â12 "
+        f"interval inside the equivalence margin {EQUIVALENCE[0]}–{EQUIVALENCE[1]}, which "
+        "the reason says when the seeds cannot reach it even for identical samples); does not "
+        "hold: the test shows the contrary; not shown: neither (p > 0.05 is absence of "
+        "evidence, not evidence of absence); not decidable: a group or architecture is "
+        "missing, or no arrangement of the seeds could reach the claim's level; not "
+        "comparable: the claim is on the scale of the paper's whole grid (Parameter Impact, "
+        "the gait PCA) and these runs are not it. A stated gain is compared with the paper's "
+        "counting the paper's medians as 10-seed estimates. A reason names every cell the "
+        "claim rests on whose group did not beat the robot standing still or under random "
+        "actions there (did not learn here, docs/methods.md §7.8), and paper_tables says "
+        "where the paper's own Table 2 contradicts the claim. Each verdict's level is per "
+        "claim (Bonferroni over its column's 3 pairs, as the paper), not corrected across the "
+        "claims.")
 
 
 NOTHING_HELD_OUT = ("<p>No column of this config has two groups with two architectures or "
@@ -253,9 +274,14 @@ def beyond_paper(table: pd.DataFrame, expected: Sequence[workflow.Run] = ()) -> 
         "its tests, bold or stars above.", index=True)
 
 
-def baselines(table: pd.DataFrame, champions: pd.DataFrame) -> str:
-    """The untrained baselines, then Table 2's champions against them."""
-    from cpgmlp.analysis.untrained import LEGEND
+def baselines(table: pd.DataFrame, champions: pd.DataFrame, floors: pd.DataFrame) -> str:
+    """The untrained baselines, Table 2's champions against them and whether each cell beats
+    them at all (its floors)."""
+    from cpgmlp.analysis.untrained import FLOOR_LEGEND, LEGEND, NOT_LEARNED
+
+    unlearned = floors[floors["verdict"] == NOT_LEARNED]
+    named = "; ".join(f"{row.group} on {row.column} ({row.number})"
+                      for row in unlearned.itertuples()) or "none"
 
     return report.table_html(
         table, "baselines", artefacts.title("baselines"),
@@ -264,35 +290,50 @@ def baselines(table: pd.DataFrame, champions: pd.DataFrame) -> str:
         "them is no gait at all (a PPO policy that stands still scores the first row's R_k).",
         more=(f"<h3>{artefacts.title('against_untrained')}</h3>"
               f"{report.plain_table(champions)}<p>Per performance cell of Table 2, the "
-              f"champion of each group. {LEGEND} (physics checks: docs/methods.md §10).</p>"))
+              f"champion of each group. {LEGEND} (physics checks: docs/methods.md §10).</p>"
+              + _subtable(artefacts.title("floors"), floors,
+                          f"{FLOOR_LEGEND}. Cells whose group did not learn here: {named}. A "
+                          "claim resting on such a cell says so in its reason.")))
 
 
-def tests(asymptotic: pd.DataFrame, exact: pd.DataFrame) -> str:
-    """Every Mann–Whitney test, the paper's method beside the exact test."""
-    merged = asymptotic.merge(exact[["column", "group_a", "group_b", "p_corrected"]],
-                              on=["column", "group_a", "group_b"], suffixes=("", "_exact"))
+def tests(asymptotic: pd.DataFrame, exact: pd.DataFrame, robust: pd.DataFrame) -> str:
+    """Every Mann–Whitney test, the paper's method beside the exact test, and on the robust
+    values."""
+    keys = ["column", "group_a", "group_b"]
+    merged = asymptotic.merge(exact[[*keys, "p_corrected"]], on=keys, suffixes=("", "_exact"))
+    merged = merged.merge(robust[[*keys, "p_corrected", "a12"]].rename(
+        columns={"p_corrected": "p_corrected_robust", "a12": "a12_robust"}), on=keys, how="left")
     columns = ["column", "group_a", "arch_a", "group_b", "arch_b", "n_a", "n_b", "u", "p_raw",
-               "p_corrected", "stars", "a12", "p_corrected_exact"]
+               "p_corrected", "stars", "a12", "p_corrected_exact", "p_corrected_robust",
+               "a12_robust"]
     return report.table_html(
         merged[columns], "table-tests",
         "Mann–Whitney U tests between the groups' best architectures",
         f"{TEST_METHOD[0].upper()}{TEST_METHOD[1:]}; p_raw, p_corrected: that test; a12: "
         "Vargha–Delaney Â12 of group A over B; p_corrected_exact: the exact test, "
-        "Bonferroni-corrected.")
+        "Bonferroni-corrected; p_corrected_robust, a12_robust: the paper's test on the robust "
+        "values (docs/methods.md §10.4) of the same groups' champions.")
 
 
 def physics_checks(runs: pd.DataFrame) -> str:
-    """How many champions per group raise a physics flag, and which."""
+    """How many champions per group raise a physics flag or carry a robust evaluation's mark,
+    and which."""
     counts, flagged = report.physics_check_summary(runs)
     return report.table_html(
-        counts, "physics-checks", "Physics checks of every champion",
+        counts, "physics-checks", "Physics checks and robust marks of every champion",
         "Each champion's final episode is replayed one physics step at a time, and again with "
         "the physics timestep halved and quartered (cpgmlp.diagnostics): MuJoCo's warnings, "
         "the deepest contact penetration, the robot's self-contacts, the core's highest point, "
         "its fastest and mean horizontal speed, and the share of its speed it keeps at a finer "
         "timestep, against bounds derived from the robot's geometry (docs/methods.md §10). A "
         "flagged champion moves in a way the robot cannot without exploiting the simulation; "
-        "its numbers count in every table, as in the paper, marked, and are listed here.",
+        "its numbers count in every table, as in the paper, marked, and are listed here. "
+        "Beside the flags, the robust evaluation's marks (docs/methods.md §10.4): fragile, the "
+        "median over 12 imperceptibly perturbed replays lies more than 20 % from the recorded "
+        "value (the number belongs to one trajectory, not to the controller); integrator, a "
+        "finer timestep moves the replays further than the perturbations do. A mark is not an "
+        "exploit, and a flag is not fragility: the listed runs show both, with the recorded "
+        "and robust values.",
         more=report.plain_table(flagged) if len(flagged) else "")
 
 
@@ -328,16 +369,53 @@ def calibration(root: str | Path, transfer: pd.DataFrame) -> str:
         "evidence that the study matches the paper.", more=verdict + per_setting + transfer)
 
 
+def robots(outcomes: pd.DataFrame, cells: pd.DataFrame, by_setting: pd.DataFrame,
+           study_servo: str) -> str:
+    """Which verdicts depend on the robot: each servo setting against the paper's nine cells,
+    every claim's verdict on each setting, and the cells themselves (docs/methods.md §11.5)."""
+    from cpgmlp.analysis.robots import SAME
+
+    settings = list(dict.fromkeys(outcomes["servo"]))
+    robust = outcomes[outcomes["number"] == "robust"].set_index("servo")["outcome"]
+    named = "; ".join(f"{servo}{' (the study’s)' if servo == study_servo else ''}: "
+                      f"{robust.get(servo, 'no robust values')}" for servo in settings)
+    same = by_setting[by_setting["on every setting (robust)"].str.startswith(SAME)]
+    claims = _subtable(
+        artefacts.title("claims_by_setting"), by_setting,
+        "Every claim decided on each setting's runs alone (as the claims section decides it on "
+        "the study's, without the floors' notes and the gait PCA), recorded and robust; the "
+        "last columns say whether the verdict is the same on every setting or depends on the "
+        f"robot. Robust verdicts the same on all {len(settings)} settings: {len(same)} of "
+        f"{len(by_setting)}. A setting with fewer seeds decides less (its verdicts are more "
+        "often not decidable), so a verdict that depends on the robot may depend on the seeds.")
+    per_cell = _subtable(
+        artefacts.title("robot_cells"), cells.drop(columns=["scale"]),
+        "Per setting, number and cell: our runs of the paper's champion architecture, their "
+        "median, the paper's, our median over (or, where a median is not positive, minus) the "
+        "paper's with its 95 % interval counting both medians' sampling spread, and the fit "
+        "(docs/methods.md §7.9).")
+    return report.table_html(
+        outcomes, "robots", "Which verdicts depend on the robot: three servo settings",
+        "The paper does not record its servo constants (docs/methods.md §1.5), so this study's "
+        "robot is a stand-in, and the same nine champion cells were trained on other documented "
+        "settings too, each setting's groups compared with each other only. Per setting and "
+        "number (recorded, robust): each group's three cells against the paper's (consistent: "
+        "every interval holds ×1; inconsistent: a cell lies below or above; incomplete: a cell "
+        f"has too few runs) and the outcome, named for what it is. Robust outcomes: {named}.",
+        more=claims + per_cell)
+
+
 def _subtable(title: str, frame: pd.DataFrame, caption: str) -> str:
     """A further table of a section: its heading, the table and its plain-text caption."""
     return (f"<h3>{title}</h3>{report.plain_table(frame)}"
             f"<p>{escape(caption, quote=False)}</p>")
 
 
-def figures(folder: str | Path) -> str:
-    """Every figure of the report, in its declared order, with its declared caption."""
+def figures(folder: str | Path, config: Mapping[str, Any] | None = None) -> str:
+    """Every figure of a report on ``config``, in its declared order, with its declared
+    caption."""
     return "".join(report.figure_html(Path(folder) / f"{a.name}.png", a.section, a.title,
-                                      a.about) for a in artefacts.of_kind("figure"))
+                                      a.about) for a in artefacts.of_kind("figure", None, config))
 
 
 def declared_tables(tables: Mapping[str, pd.DataFrame], shown: str,
@@ -512,16 +590,18 @@ def page(config: Mapping[str, Any], config_files: Sequence[str], runs: pd.DataFr
     expected = workflow.expand_runs(config["rewards"], config["conditions"], config["seeds"])
     sections = [settings(config, config_files, runs, expected, root),
                 claims(table["claims"], len(config["seeds"])), table1(table["table1"]),
-                table2(table["paper_comparison"], table["paper_comparison_unflagged"],
-                       table["paper_comparison_fresh"], runs),
+                table2(table["paper_comparison"], table["paper_comparison_fresh"], runs),
                 uncertainty(table["uncertainty"], table["improvement"], table["held_out"]),
                 beyond_paper(table["beyond_paper"], expected),
-                baselines(table["baselines"], table["against_untrained"]),
-                tests(table["tests"], table["tests_exact"]),
+                baselines(table["baselines"], table["against_untrained"], table["floors"]),
+                tests(table["tests"], table["tests_exact"], table["tests_robust"]),
                 physics_checks(runs)]
     if config.get("calibration_root"):
         sections.append(calibration(config["calibration_root"], table["calibration_transfer"]))
-    sections += [figures(root / "figures"), gaits(root / "gaits"),
+    if config.get("other_settings"):
+        sections.append(robots(table["robot_outcomes"], table["robot_cells"],
+                               table["claims_by_setting"], config["servo"]))
+    sections += [figures(root / "figures", config), gaits(root / "gaits"),
                  gait_and_cross_performance(table["gait_pca"], table["gait_fits"],
                                             table["cross_performance"], runs),
                  quirks_and_errata(config["quirk_set"]),

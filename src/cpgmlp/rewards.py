@@ -21,6 +21,19 @@ from cpgmlp.quirks import check_quirks
 
 REWARDS = ("speed", "gym", "kernels")
 """Reward names: R_s, R_g, R_k."""
+SCALE = {"speed": 0.1, "gym": 20.0, "kernels": 1.0}
+"""The smallest size of an episodic value that a share is taken of: 0.1 m/s of R_s, the R_g of
+walking at 0.1 m/s for 10 s (200 steps of 0.1 m/s), a twentieth of R_k's maximum of 20; so a
+slow, still or negative value gets a tolerance too (docs/methods.md §10.4)."""
+SHARE = 0.8
+"""Two episodic values agree when they differ by at most 1 − SHARE (20 %) of the first's size
+(:func:`tolerance`)."""
+
+
+def tolerance(reward: str, value: float) -> float:
+    """How far from ``value`` (an episodic value of ``reward``) another may lie and still agree
+    with it: 20 % of its size, or of the metric's :data:`SCALE` if that is larger."""
+    return (1 - SHARE) * max(abs(value), SCALE[reward])
 
 
 @dataclass(frozen=True)

@@ -1,5 +1,5 @@
 """Robust evaluation: a champion replayed from imperceptibly perturbed spawn states
-(docs/methods.md §10.2).
+(docs/methods.md §10.4).
 
 A champion's recorded metric is one floating-point trajectory: the paper's protocol, and for a
 chaotic closed loop a property of that one trajectory as much as of the controller. The
@@ -29,7 +29,7 @@ from cpgmlp.controllers import architecture
 from cpgmlp.episode import NUM_HINGES
 from cpgmlp.physics import SpiderSim
 from cpgmlp.provenance import git_commit
-from cpgmlp.rewards import REWARDS, episodic_all
+from cpgmlp.rewards import REWARDS, SCALE, episodic_all, tolerance
 from cpgmlp.robot import ServoLike, build_model
 from cpgmlp.rollout import rollout_many
 from cpgmlp.run_folder import SUMMARY, read_summary, recorded_servo
@@ -74,13 +74,6 @@ class Ensemble:
 ENSEMBLE = Ensemble()
 """The robust evaluation of every champion."""
 
-SHARE = 0.8
-"""A robust value keeps its recorded value when it differs from it by at most 1 − SHARE (20 %)
-of the recorded value's size (:func:`is_fragile`)."""
-SCALE = {"speed": 0.1, "gym": 20.0, "kernels": 1.0}
-"""The smallest size a metric's 20 % is taken of: 0.1 m/s of R_s, the R_g of walking at
-0.1 m/s for 10 s (200 steps of 0.1 m/s), a twentieth of R_k's maximum of 20; so a slow,
-still or negative champion gets a tolerance too (docs/methods.md §10.2)."""
 FRAGILE = "fragile"
 INTEGRATOR = "integrator"
 MARKS = (FRAGILE, INTEGRATOR)
@@ -91,15 +84,10 @@ def label(refinement: int) -> str:
     return "dt" if refinement == 1 else f"dt/{refinement}"
 
 
-def tolerance(reward: str, value: float) -> float:
-    """How far from ``value`` a value of ``reward`` may lie and still keep it."""
-    return (1 - SHARE) * max(abs(value), SCALE[reward])
-
-
 def is_fragile(reward: str, recorded: float, robust: float) -> bool:
     """Whether the robust value does not keep the recorded one, either way: farther from it
-    than :func:`tolerance` (two-sided, so a champion whose ensemble does better is marked too,
-    and defined for slow and negative champions)."""
+    than :func:`~cpgmlp.rewards.tolerance` (two-sided, so a champion whose ensemble does better
+    is marked too, and defined for slow and negative champions)."""
     return not abs(robust - recorded) <= tolerance(reward, recorded)
 
 

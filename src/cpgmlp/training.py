@@ -25,7 +25,6 @@ from cpgmlp.quirks import DEFAULT_QUIRK_SET
 from cpgmlp.quirks import quirk_set as named_quirk_set
 from cpgmlp.rewards import check_reward, episodic_all
 from cpgmlp.robot import DEFAULT_SERVO, servo_set
-from cpgmlp.robust import evaluate_champion, with_robust
 from cpgmlp.run_folder import (
     CURVE,
     FINAL_EPISODE,
@@ -217,6 +216,8 @@ def _write_results(spec: RunSpec, result: TrainingResult, partial: Path, seconds
     """The finished files, the summary last (its presence marks the run complete). The physics
     checks and the robust evaluation (:mod:`cpgmlp.robust`) replay the saved champion, so they
     describe exactly what a reader replays."""
+    from cpgmlp.robust import evaluate_champion, with_robust
+
     trainer = trainers.get(spec.trainer)
     pd.DataFrame(result.curve).to_csv(partial / CURVE, index=False)
     write_episode(result.final_episode, partial / FINAL_EPISODE)

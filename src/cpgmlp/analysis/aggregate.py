@@ -10,16 +10,20 @@ from typing import Any
 
 import pandas as pd
 
+from cpgmlp.analysis.impact import add_impact
 from cpgmlp.analysis.labels import ALL_GROUPS, ALL_SUBGROUPS, arch_key
 from cpgmlp.conditions import parse_condition
 from cpgmlp.rewards import REWARDS
-from cpgmlp.run_folder import SUMMARY, read_summary, recorded_servo
+from cpgmlp.run_folder import CURVE, SUMMARY, read_summary, recorded_servo
 from cpgmlp.trainers import TRAINERS
 
+ROBUST_COLUMNS = {reward: f"robust_{reward}" for reward in REWARDS}
+"""The robust value of each metric (docs/methods.md §10.4): the median over the champion's
+perturbation ensemble at the recorded timestep."""
 TEXT_COLUMNS = ("reward", "trainer", "arch", "condition", "group", "subgroup", "quirk_set",
-                "servo", "flags", "run")
+                "servo", "flags", "marks", "run")
 INTEGER_COLUMNS = ("seed", "params")
-FLOAT_COLUMNS = (*REWARDS, "wall_time_s")
+FLOAT_COLUMNS = (*REWARDS, *ROBUST_COLUMNS.values(), "checkpoint_median", "wall_time_s")
 BOOL_COLUMNS = ("fitted",)
 
 _ALLOWED = {"reward": REWARDS, "trainer": TRAINERS, "group": ALL_GROUPS, "subgroup": ALL_SUBGROUPS}
@@ -62,10 +66,16 @@ def load_runs(csv: str | Path) -> pd.DataFrame:
 
 
 RUN_COLUMNS = ("reward", "trainer", "arch", "condition", "group", "subgroup", "seed", "params",
-               "speed", "gym", "kernels", "wall_time_s", "quirk_set", "servo", "flags", "fitted",
-               "run")
-"""Columns of ``runs.csv``: one row per finished run. ``fitted``: the run is one of the servo
-identification's (docs/methods.md §11), so its match with the paper is no fresh evidence."""
+               "speed", "gym", "kernels", *ROBUST_COLUMNS.values(), "checkpoint_median",
+               "wall_time_s", "quirk_set", "servo", "flags", "marks", "fitted", "run")
+"""Columns of ``runs.csv``: one row per finished run. ``speed, gym, kernels``: the recorded
+metrics (the paper's protocol); ``robust_*``: the robust values (NaN for a run not evaluated
+robustly); ``checkpoint_median``: for a run with checkpoint evaluations (PPO), the median of
+the trained reward over its last :data:`LAST_CHECKPOINTS`; ``marks``: the robust evaluation's
+marks (``;``-joined); ``fitted``: the run is one of the servo identification's
+(docs/methods.md §11), so its match with the paper is no fresh evidence."""
+LAST_CHECKPOINTS = 5
+"""The checkpoint evaluations of a PPO run whose median stands beside its final model's."""
 
 
 def run_row(out: Path, expected: Mapping[str, Any] | None = None,
@@ -86,12 +96,51 @@ def run_row(out: Path, expected: Mapping[str, Any] | None = None,
             "subgroup": condition.subgroup, "seed": int(summary["seed"]),
             "params": int(summary["params"]),
             **{k: float(summary["metrics"][k]) for k in REWARDS},
+            **robust_values(summary),
+            "checkpoint_median": checkpoint_median(out, summary),
             "wall_time_s": float(summary["wall_time_s"]), "quirk_set": summary["quirk_set"],
             "servo": recorded_servo(summary).name, "flags": physics_flags(summary),
+            "marks": ";".join(summary.get("robust", {}).get("marks", [])),
             "fitted": is_within(out, identification_root), "run": str(out),
         }
     except (KeyError, TypeError, ValueError) as error:
         raise ValueError(f"corrupt {str(Path(out) / SUMMARY)!r}: {error!r}") from None
+
+
+def robust_values(summary: Mapping[str, Any]) -> dict[str, float]:
+    """The robust value of each metric of a run's summary, NaN if it has no robust block."""
+    robust = summary.get("robust")
+    return {column: float(robust["metrics"][reward]) if robust else float("nan")
+            for reward, column in ROBUST_COLUMNS.items()}
+
+
+def checkpoint_median(out: Path, summary: Mapping[str, Any]) -> float:
+    """The median of the trained reward over the last :data:`LAST_CHECKPOINTS` rows of a
+    run's ``curve.csv`` whose rows are checkpoint evaluations (PPO: one per tenth of its
+    budget, with a column per metric); NaN for a curve of another kind (CMA-ES: best so far)."""
+    curve = Path(out) / CURVE
+    if not curve.is_file():
+        return float("nan")
+    rows = pd.read_csv(curve)
+    if summary["reward"] not in rows.columns or "timesteps" not in rows.columns:
+        return float("nan")
+    return float(rows[summary["reward"]].tail(LAST_CHECKPOINTS).median())
+
+
+def robust_view(runs: pd.DataFrame) -> pd.DataFrame:
+    """``runs`` with each metric replaced by its robust value, so that every table computed
+    from it (Table 2, the tests, the claims) is computed on what the controllers do; its
+    Parameter Impact, if it has any, is made again from the robust values."""
+    robust = runs.assign(**{reward: runs[column] for reward, column in ROBUST_COLUMNS.items()})
+    has_impact = any(name.startswith("impact_") for name in runs.columns)
+    return add_impact(robust) if has_impact else robust
+
+
+def marked(runs: pd.DataFrame) -> pd.Series:
+    """Which runs of a run table carry a robust evaluation's mark (fragile, integrator)."""
+    marks = (runs["marks"].astype(object).fillna("") if "marks" in runs
+             else pd.Series("", index=runs.index))
+    return marks.ne("")
 
 
 def is_within(folder: str | Path, root: str | Path | None) -> bool:

@@ -5,31 +5,44 @@ A verdict says no more than its test allows:
 
 - "holds": the test shows what the claim says (a difference significant in the claimed
   direction; for a claim of *no* difference, every pair's interval of Â12 inside the
-  equivalence margin :data:`EQUIVALENCE`; for a stated gain, its bootstrap interval inside the
-  paper's value ± :data:`GAIN_TOLERANCE`);
+  equivalence margin :data:`EQUIVALENCE`; for a stated gain, the interval of our gain less the
+  paper's own sampling error (:func:`gain_interval`) inside the paper's value ±
+  :data:`GAIN_TOLERANCE`);
 - "does not hold": the test shows the contrary (a significant difference against the claim, or
   a gain whose interval excludes the paper's band);
-- "not shown": neither (p > 0.05 is absence of evidence, not evidence of absence);
+- "not shown": neither (p > 0.05 is absence of evidence, not evidence of absence), including a
+  claim of no difference that the seeds could not show even on two identical samples;
 - "not decidable": a group, column or architecture is missing, or the seeds are too few for any
   arrangement of them to reach the claim's level (:func:`min_p`: the smallest two-sided
-  Mann–Whitney p, Bonferroni-corrected over the column's pairs for a claim of significance,
-  uncorrected for a claim on medians), or a verdict that rests on a bootstrap interval has
-  fewer than :data:`~cpgmlp.analysis.uncertainty.MIN_BOOTSTRAP` runs in a group;
+  Mann–Whitney p by the method each test applies, Bonferroni-corrected over the column's pairs
+  for a claim of significance, uncorrected for a claim on medians), or a verdict that rests on
+  a bootstrap interval has fewer than :data:`~cpgmlp.analysis.uncertainty.MIN_BOOTSTRAP` runs
+  in a group;
 - "not comparable": the claim is on a scale set by the whole grid (Parameter Impact's min–max
   normalisation, the gait PCA) and the runs are not the paper's whole grid.
+
+The verdicts are decided on the exact Mann–Whitney test where a test's pooled sample has no
+ties and on the asymptotic one otherwise (:data:`~cpgmlp.analysis.stats.EXACT_IF_NO_TIES`).
+Every claim names the Table 2 cells it rests on; its reason says which of them did not learn
+here (:func:`~cpgmlp.analysis.untrained.floors`), whatever the verdict. ``paper_tables`` says
+where the paper's own Table 2 contradicts a claim on champions, or has another champion than
+its statement quotes. :func:`claim_table` decides every claim on the recorded metrics and again
+on the robust values.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from functools import cache, partial
 from math import ceil, comb, sqrt
 
 import numpy as np
 import pandas as pd
 from scipy.stats import norm, rankdata, spearmanr
 
-from cpgmlp.analysis.aggregate import flagged
+from cpgmlp.analysis import untrained
+from cpgmlp.analysis.aggregate import robust_view
 from cpgmlp.analysis.champions import champion_runs, champions
 from cpgmlp.analysis.columns import (
     CROSS_COLUMNS,
@@ -40,14 +53,19 @@ from cpgmlp.analysis.columns import (
 from cpgmlp.analysis.diversity import GaitPCA
 from cpgmlp.analysis.impact import is_whole_grid
 from cpgmlp.analysis.labels import GROUPS, arch_key, paper_label
-from cpgmlp.analysis.paper import paper_numbers
+from cpgmlp.analysis.paper import paper_numbers, paper_table2
 from cpgmlp.analysis.significance import group_tests
+from cpgmlp.analysis.stats import EXACT, EXACT_IF_NO_TIES, applied_method
 from cpgmlp.analysis.uncertainty import (
+    CONFIDENCE,
     MIN_BOOTSTRAP,
+    N_RESAMPLES,
+    SEED,
     can_resample,
     interval,
     probability_of_improvement,
 )
+from cpgmlp.conditions import GRID
 from cpgmlp.controllers import architecture
 from cpgmlp.rewards import REWARDS
 
@@ -61,19 +79,35 @@ VERDICTS = (HOLDS, FAILS, NOT_SHOWN, UNDECIDABLE, NOT_COMPARABLE)
 EQUIVALENCE = (0.29, 0.71)
 """Equivalence margin of Vargha–Delaney Â12 for a claim of no difference: no large effect
 (Vargha and Delaney's threshold 0.71, and its mirror)."""
-CLAIM_COLUMNS = ("id", "section", "statement", "evidence", "verdict", "reason")
+EQUIVALENCE_CONFIDENCE = 1 - 2 * ALPHA
+"""Confidence of the Â12 intervals against :data:`EQUIVALENCE`: two one-sided tests at
+:data:`ALPHA`."""
+CLAIM_COLUMNS = ("id", "section", "statement", "evidence", "verdict", "reason", "paper_tables")
 """One row per claim: the paper's ``statement`` and its ``section``, our ``evidence`` (what we
 compute, with the numbers), the ``verdict`` and its ``reason`` (always unless it holds; for
-a count of significant columns or comparisons, also when it holds)."""
+a count of significant columns or comparisons, also when it holds; and for every verdict the
+cells the claim rests on that did not learn here), and ``paper_tables``: where the paper's own
+Table 2 contradicts the claim or has another champion than the statement quotes, else ""."""
+ROBUST_VERDICT, ROBUST_REASON, ROBUST_EVIDENCE = "robust verdict", "robust reason", \
+    "robust evidence"
+"""The columns :func:`claim_table` adds: the verdict, its reason and the evidence on the robust
+values."""
 PCA_TOLERANCE = 0.05
 """Absolute tolerance on each explained variance ratio (5 percentage points)."""
 GAIN_TOLERANCE = 0.10
 """Absolute tolerance on a relative gain the paper states (10 percentage points)."""
+PAPER_SEEDS = 10
+"""The seeds of each of the paper's cells."""
 OFTEN = 0.25
 """"Often": in at least a quarter of the comparisons."""
 CPG, CMA_MLP, PPO_MLP = GROUPS
 BY_NAME = {column.name: column for column in (*SUMMARY_COLUMNS, *CROSS_COLUMNS)}
 R_COLUMNS = tuple(column.name for column in PERFORMANCE_COLUMNS)
+R_OF = {column.trained_on: column.name for column in PERFORMANCE_COLUMNS}
+"""The R column of each reward: ``speed`` → ``R_s``."""
+CROSS_NAMES = tuple(column.name for column in CROSS_COLUMNS)
+Cells = tuple[tuple[str, tuple[str, ...]], ...]
+"""Table 2 cells: (column, groups) pairs."""
 
 
 def verdict_counts(verdicts: pd.Series) -> str:
@@ -85,11 +119,11 @@ def verdict_counts(verdicts: pd.Series) -> str:
 
 def min_p(n_a: int, n_b: int, method: str = "asymptotic", pairs: int = 1) -> float:
     """The smallest two-sided Mann–Whitney p of ``n_a`` against ``n_b`` values (one sample
-    wholly above the other, no ties; ``method`` as :func:`~cpgmlp.analysis.stats.mann_whitney`),
-    times ``pairs`` (Bonferroni), capped at 1."""
+    wholly above the other, no ties; ``method`` as :func:`~cpgmlp.analysis.stats.mann_whitney`,
+    so exact for "exact-if-no-ties"), times ``pairs`` (Bonferroni), capped at 1."""
     if min(n_a, n_b) == 0:
         return 1.0
-    if method == "exact":
+    if method in (EXACT, EXACT_IF_NO_TIES):
         p = 2 / comb(n_a + n_b, n_a)
     else:
         z = (n_a * n_b / 2 - 0.5) / sqrt(n_a * n_b * (n_a + n_b + 1) / 12)
@@ -100,15 +134,16 @@ def min_p(n_a: int, n_b: int, method: str = "asymptotic", pairs: int = 1) -> flo
 @dataclass(frozen=True)
 class Evidence:
     """The analysis tables a verdict reads: the runs (with :func:`add_impact`'s columns), the
-    tests of :func:`group_tests` over every column a claim tests, the gait PCA if made."""
+    tests of :func:`group_tests` over every column a claim tests, the gait PCA if made, the
+    floors of :func:`~cpgmlp.analysis.untrained.floors` if made, and the Mann–Whitney
+    ``method`` the tests were asked for (it also decides the comparisons no test row holds:
+    a champion against its group's other architectures)."""
 
     runs: pd.DataFrame
     tests: pd.DataFrame
     pca: GaitPCA | None = None
-
-    @property
-    def method(self) -> str:
-        return str(self.tests["method"].iloc[0]) if len(self.tests) else "asymptotic"
+    floors: pd.DataFrame | None = None
+    method: str = EXACT_IF_NO_TIES
 
     def cells(self, name: str) -> pd.DataFrame:
         """Each group's champion of column ``name``: ``arch, median, n`` indexed by group."""
@@ -125,6 +160,26 @@ class Evidence:
         """The number of pairs tested in column ``name`` (its Bonferroni factor)."""
         return int((self.tests["column"] == name).sum())
 
+    def unlearned(self, cells: Cells) -> str:
+        """Each of ``cells`` that did not learn here by the floors table, with its median and
+        each floor it does not clear; "" if none (or no floors table)."""
+        if self.floors is None:
+            return ""
+        wanted = [(name, group) for name, groups in cells for group in groups]
+        cell = pd.MultiIndex.from_frame(self.floors[["column", "group"]]).isin(wanted)
+        rows = self.floors[cell & (self.floors["verdict"] == untrained.NOT_LEARNED)]
+        return "; ".join(_unlearned_text(row) for _, row in rows.iterrows())
+
+
+def _unlearned_text(row: pd.Series) -> str:
+    """A floors row that did not learn here: ``PPO/MLP did not learn here on R_k: median 5.15,
+    standing still 5.02, p = 0.13``."""
+    floors = [f"{label} {row[key]:.3g}, p = {row[f'p_{key}']:.2g}"
+              for key, label in (("still", "standing still"), ("random", "random actions"))
+              if row[f"p_{key}"] > untrained.FLOOR_LEVEL]
+    return (f"{row['group']} did not learn here on {row['column']}: median {row['median']:.3g}, "
+            + " and ".join(floors))
+
 
 @dataclass(frozen=True)
 class Finding:
@@ -135,13 +190,39 @@ class Finding:
 
 @dataclass(frozen=True)
 class Claim:
-    """A claim of the paper: ``statement`` (quote or paraphrase) in ``section``, and ``decide``,
-    which computes the finding from the evidence."""
+    """A claim of the paper: ``statement`` (quote or paraphrase) in ``section``; ``decide``,
+    which computes the finding from the evidence; ``cells``, the Table 2 cells it rests on;
+    ``quoted``, the champions its statement names, as (column, group, architecture)."""
 
     id: str
     section: str
     statement: str
     decide: Callable[[Evidence], Finding]
+    cells: Cells
+    quoted: tuple[tuple[str, str, str], ...] = ()
+
+    def paper_tables(self, champions: Mapping[tuple[str, str], str]) -> str:
+        """Where the paper's own Table 2 (its ``champions``, :func:`paper_champions`)
+        contradicts the claim's rule on champions, and each champion the statement quotes that
+        the table does not have; "" if neither."""
+        contradicted = (self.decide.on_paper(champions)
+                        if isinstance(self.decide, OnChampions) else "")
+        misquoted = [f"the statement quotes {paper_label(arch)} for {group} {name}, the paper's "
+                     f"Table 2 has {paper_label(champions[name, group])}"
+                     for name, group, arch in self.quoted if champions[name, group] != arch]
+        return "; ".join(filter(None, (contradicted, *misquoted)))
+
+
+def _on(names: Sequence[str], groups: Sequence[str] = GROUPS) -> Cells:
+    """The cells of ``groups`` in each column of ``names``."""
+    return tuple((name, tuple(groups)) for name in names)
+
+
+def paper_champions() -> dict[tuple[str, str], str]:
+    """The champion of each (column, group) of the paper's Table 2, as a project name."""
+    names = {(condition.group, condition.label): condition.arch for condition in GRID}
+    return {(row.column, row.group): names[row.group, row.arch]
+            for row in paper_table2().itertuples()}
 
 
 def _undecidable(reason: str, evidence: str = "") -> Finding:
@@ -162,18 +243,21 @@ def _missing(cells: pd.DataFrame, groups: Sequence[str], name: str) -> str:
     return f"no runs of {', '.join(absent)} for {name}" if absent else ""
 
 
-def _too_few(n: Sequence[tuple[int, int]], method: str, pairs: int, level: float) -> str:
-    """Why seeds ``n`` (pairs of sample sizes) cannot decide at ``level``, naming each pair
-    that cannot reach it with its smallest p, or ""."""
-    bounds = {pair: min_p(*pair, method, pairs) for pair in dict.fromkeys(n)}
-    short = {pair: p for pair, p in bounds.items() if p >= level}
+def _too_few(n: Sequence[tuple[int, int, str]], pairs: int, level: float) -> str:
+    """Why tests ``n`` (each one's sample sizes and the method it applies) cannot decide at
+    ``level``, naming each that cannot reach it with its smallest p, or ""."""
+    bounds = {test: min_p(*test, pairs) for test in dict.fromkeys(n)}
+    short = {test: p for test, p in bounds.items() if p >= level}
     if not short:
         return ""
-    sizes = " and ".join(f"{a} vs {b}" for a, b in short)
+    methods = {method for _, _, method in short}
+    sizes = " and ".join(f"{a} vs {b}" + (f" ({method})" if len(methods) > 1 else "")
+                         for a, b, method in short)
     smallest = " and ".join(f"{p:.3g}" for p in short.values())
     correction = f"×{pairs} Bonferroni" if pairs > 1 else "uncorrected"
-    return (f"too few seeds: with n = {sizes} the smallest p possible ({method}, {correction}) "
-            f"is {smallest}, not below {level:g}")
+    how = f"{methods.pop()}, {correction}" if len(methods) == 1 else correction
+    return (f"too few seeds: with n = {sizes} the smallest p possible ({how}) is {smallest}, "
+            f"not below {level:g}")
 
 
 def _too_few_to_resample(samples: dict[str, np.ndarray]) -> str:
@@ -188,8 +272,13 @@ def _too_few_to_resample(samples: dict[str, np.ndarray]) -> str:
             f"{MIN_BOOTSTRAP}")
 
 
-def _sizes(tests: pd.DataFrame) -> list[tuple[int, int]]:
-    return [(int(a), int(b)) for a, b in zip(tests["n_a"], tests["n_b"], strict=True)]
+def _size(test: pd.Series) -> tuple[int, int, str]:
+    """A test's sample sizes and the method it applied."""
+    return int(test["n_a"]), int(test["n_b"]), str(test["method"])
+
+
+def _sizes(tests: pd.DataFrame) -> list[tuple[int, int, str]]:
+    return [_size(test) for _, test in tests.iterrows()]
 
 
 def _test_text(test: pd.Series, first: str) -> str:
@@ -213,11 +302,36 @@ def _cell_text(cells: pd.DataFrame, group: str) -> str:
 # ------------------------------------------------------------------------ tests between groups
 
 
+def _inside_margin(bounds: tuple[float, float]) -> bool:
+    low, high = bounds
+    return EQUIVALENCE[0] <= low <= high <= EQUIVALENCE[1]
+
+
+@cache
+def identical_interval(n_a: int, n_b: int) -> tuple[float, float]:
+    """The Â12 interval :func:`no_difference` gives two identical samples of ``n_a`` and
+    ``n_b`` values (spread evenly over one range: Â12 = 0.5), the best case the seeds allow."""
+    return interval([np.linspace(0, 1, n_a), np.linspace(0, 1, n_b)],
+                    probability_of_improvement, EQUIVALENCE_CONFIDENCE)
+
+
+def _cannot_show(bounds: dict[tuple[int, int], tuple[float, float]]) -> str:
+    """Why seeds of sizes ``bounds`` (each with :func:`identical_interval`) cannot show an
+    equivalence."""
+    sizes = " and ".join(f"{a} vs {b}" for a, b in bounds)
+    intervals = " and ".join(f"[{low:.3g}, {high:.3g}]" for low, high in bounds.values())
+    some = "an Â12 interval" if len(bounds) == 1 else "Â12 intervals"
+    return (f"no difference found; equivalence cannot be shown with n = {sizes} seeds (two "
+            f"identical samples give {some} of {intervals}, the margin is "
+            f"[{EQUIVALENCE[0]:g}, {EQUIVALENCE[1]:g}])")
+
+
 def no_difference(name: str) -> Callable[[Evidence], Finding]:
-    """No pair of groups differs in column ``name``: every pair's Â12 interval at confidence
-    1 − 2·0.05 (two one-sided tests; all pairs at once by the intersection–union principle,
-    which needs no correction) inside :data:`EQUIVALENCE`; not decidable below
-    :data:`MIN_BOOTSTRAP` runs a group."""
+    """No pair of groups differs in column ``name``: every pair's Â12 interval at
+    :data:`EQUIVALENCE_CONFIDENCE` (two one-sided tests; all pairs at once by the
+    intersection–union principle, which needs no correction) inside :data:`EQUIVALENCE`; not
+    shown if even two identical samples of a pair's sizes would not be
+    (:func:`identical_interval`); not decidable below :data:`MIN_BOOTSTRAP` runs a group."""
     def decide(ev: Evidence) -> Finding:
         if name.startswith("I_") and not is_whole_grid(ev.runs):
             return _not_comparable(f"Parameter Impact {name}")
@@ -225,7 +339,7 @@ def no_difference(name: str) -> Callable[[Evidence], Finding]:
         missing = _missing(ev.cells(name), GROUPS, name)
         if missing:
             return _undecidable(missing)
-        too_few = _too_few(_sizes(tests), ev.method, len(tests), ALPHA)
+        too_few = _too_few(_sizes(tests), len(tests), ALPHA)
         text = "; ".join(f"{t['group_a']} vs {t['group_b']}: {_test_text(t, t['group_a'])}"
                          for _, t in tests.iterrows())
         if too_few:
@@ -238,14 +352,19 @@ def no_difference(name: str) -> Callable[[Evidence], Finding]:
         too_few = _too_few_to_resample(samples)
         if too_few:
             return _undecidable(too_few, text)
-        confidence = 1 - 2 * ALPHA
-        pairs = tests[["group_a", "group_b"]].itertuples(index=False, name=None)
-        bounds = {(a, b): interval([samples[a], samples[b]], probability_of_improvement, confidence)
-                  for a, b in pairs}
-        text += "; Â12 intervals ({:.1%}): {}".format(confidence, ", ".join(
+        tested = list(tests[["group_a", "group_b"]].itertuples(index=False, name=None))
+        bounds = {(a, b): interval([samples[a], samples[b]], probability_of_improvement,
+                                   EQUIVALENCE_CONFIDENCE) for a, b in tested}
+        text += "; Â12 intervals ({:.1%}): {}".format(EQUIVALENCE_CONFIDENCE, ", ".join(
             f"{a} vs {b} [{low:.2f}, {high:.2f}]" for (a, b), (low, high) in bounds.items()))
+        best = {(len(samples[a]), len(samples[b])): identical_interval(len(samples[a]),
+                                                                       len(samples[b]))
+                for a, b in tested}
+        unreachable = {n: bound for n, bound in best.items() if not _inside_margin(bound)}
+        if unreachable:
+            return Finding(text, NOT_SHOWN, _cannot_show(unreachable))
         beyond = [f"{a} vs {b} [{low:.2f}, {high:.2f}]" for (a, b), (low, high) in bounds.items()
-                  if not EQUIVALENCE[0] <= low <= high <= EQUIVALENCE[1]]
+                  if not _inside_margin((low, high))]
         if not beyond:
             return Finding(text, HOLDS)
         return Finding(text, NOT_SHOWN, "no pair differs significantly, but Â12 intervals reach "
@@ -273,10 +392,10 @@ def ordered(name: str, relations: Sequence[tuple[str, str, float]]
         texts = "; ".join(f"{_cell_text(cells, low)} < {_cell_text(cells, high)}: "
                           f"{_test_text(test, low)}"
                           for (low, high, _), test in zip(relations, tests, strict=True))
-        sizes_by_level: dict[float, list[tuple[int, int]]] = {}
+        sizes_by_level: dict[float, list[tuple[int, int, str]]] = {}
         for (_, _, level), test in zip(relations, tests, strict=True):
-            sizes_by_level.setdefault(level, []).append((int(test["n_a"]), int(test["n_b"])))
-        too_few = [_too_few(sizes, ev.method, ev.pairs(name), level)
+            sizes_by_level.setdefault(level, []).append(_size(test))
+        too_few = [_too_few(sizes, ev.pairs(name), level)
                    for level, sizes in sizes_by_level.items()]
         if any(too_few):
             return _undecidable("; ".join(reason for reason in too_few if reason), texts)
@@ -310,7 +429,7 @@ def cpg_often_better(ev: Evidence) -> Finding:
             f"{len(tests)} comparisons over {len(names)} columns"
             + (f": {listed}" if listed else ""))
     pairs = max(ev.pairs(name) for name in names)
-    too_few = _too_few(_sizes(tests), ev.method, pairs, ALPHA)
+    too_few = _too_few(_sizes(tests), pairs, ALPHA)
     if too_few:
         return _undecidable(too_few, text)
     tally = (f"significant in {len(better)} of {len(tests)} comparisons, "
@@ -330,11 +449,13 @@ def _holds_if(holds: bool, reason: str) -> tuple[str, str]:
 
 
 def _separable(ev: Evidence, name: str, groups: Sequence[str]) -> str:
-    """Why the medians of ``groups`` in column ``name`` decide no ordering, or ""."""
-    cells = ev.cells(name)
-    n = [(int(cells.loc[a, "n"]), int(cells.loc[b, "n"]))
-         for i, a in enumerate(groups) for b in groups[i + 1:]]
-    return _too_few(n, ev.method, ev.pairs(name) or 1, ALPHA)
+    """Why the medians of ``groups`` in column ``name`` decide no ordering (the tests between
+    them could not reach significance, or were not made), or ""."""
+    pairs = [(a, b) for i, a in enumerate(groups) for b in groups[i + 1:]]
+    tests = [ev.test(name, a, b) for a, b in pairs]
+    if any(test is None for test in tests):
+        return f"the tests table lacks a pair of {name}"
+    return _too_few([_size(test) for test in tests], ev.pairs(name), ALPHA)
 
 
 def on_medians(columns: Sequence[tuple[str, Sequence[str]]], judge: Judge
@@ -416,39 +537,79 @@ def _ratio_of_medians(a: np.ndarray, b: np.ndarray, axis: int = -1) -> np.ndarra
         return np.median(a, axis=axis) / np.median(b, axis=axis)
 
 
+def _resampled_ratios(rng: np.random.Generator, high: np.ndarray, low: np.ndarray,
+                      n_high: int, n_low: int) -> np.ndarray:
+    """:data:`N_RESAMPLES` ratios of the median of ``n_high`` values drawn from ``high`` to
+    that of ``n_low`` drawn from ``low``, with replacement."""
+    return (np.median(rng.choice(high, (N_RESAMPLES, n_high)), axis=1)
+            / np.median(rng.choice(low, (N_RESAMPLES, n_low)), axis=1))
+
+
+def _log(ratios: np.ndarray | float) -> np.ndarray:
+    """The log of ratios of medians, a ratio ≤ 0 (a gain of −100 % or less) as −∞."""
+    return np.log(np.clip(ratios, 0, None))
+
+
+def gain_interval(high: np.ndarray, low: np.ndarray, confidence: float = CONFIDENCE
+                  ) -> tuple[float, float]:
+    """The percentile interval of our gain median(high) / median(low) − 1 less the sampling
+    error of a gain the paper measured on :data:`PAPER_SEEDS` seeds a group, modelled by ours:
+    on the log scale, log r* − (log r'* − log r̂), r* a resample of our ratio of medians, r'* an
+    independent one whose samples have :data:`PAPER_SEEDS` values each (drawn from ours), r̂
+    our ratio (both medians positive); :data:`N_RESAMPLES` of each, generator seeded
+    :data:`SEED`; back-transformed to a gain. A resampled ratio ≤ 0 is −∞ on the log scale; a
+    resample left undefined (−∞ less −∞) counts as the lowest for the lower bound and as the
+    highest for the upper; the bounds are order statistics, rounded outwards. NaN bounds if
+    every resample gives the same value."""
+    rng = np.random.default_rng(SEED)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ours = _resampled_ratios(rng, high, low, len(high), len(low))
+        paper = _resampled_ratios(rng, high, low, PAPER_SEEDS, PAPER_SEEDS)
+        logs = _log(ours) - _log(paper) + _log(np.median(high) / np.median(low))
+    tail = (1 - confidence) / 2
+    undefined = np.isnan(logs)
+    lower = np.quantile(np.where(undefined, -np.inf, logs), tail, method="lower")
+    upper = np.quantile(np.where(undefined, np.inf, logs), 1 - tail, method="higher")
+    if lower == upper:
+        return np.nan, np.nan
+    return float(np.expm1(lower)), float(np.expm1(upper))
+
+
 def gain(name: str, low: str, high: str, paper: float) -> Callable[[Evidence], Finding]:
-    """The median of ``high`` exceeds that of ``low`` by ``paper`` (relative): holds when the
-    bootstrap interval of our gain lies inside ``paper`` ± :data:`GAIN_TOLERANCE`, does not
-    hold when it lies outside that band; not decidable below :data:`MIN_BOOTSTRAP` runs a
-    group."""
+    """The median of ``high`` exceeds that of ``low`` by ``paper`` (relative): holds when
+    :func:`gain_interval` (our gain less the paper's sampling error) lies inside ``paper`` ±
+    :data:`GAIN_TOLERANCE`, does not hold when it lies outside that band; not shown if a
+    median is not positive; not decidable below :data:`MIN_BOOTSTRAP` runs a group."""
     def judge(ev: Evidence) -> tuple[str, str, str]:
         cells = ev.cells(name)
-        if not cells.loc[low, "median"] > 0:
-            return (_cell_text(cells, low), NOT_SHOWN,
-                    f"{low}'s median is not positive: no relative gain")
+        for group in (low, high):
+            if not cells.loc[group, "median"] > 0:
+                return (_cell_text(cells, group), NOT_SHOWN,
+                        f"{group}'s median is not positive: no ratio of medians to compare")
         samples = champion_values(ev.runs, BY_NAME[name])
         ours = cells.loc[high, "median"] / cells.loc[low, "median"] - 1
         too_few = _too_few_to_resample({group: samples[group] for group in (high, low)})
         if too_few:
             return (f"{_cell_text(cells, high)} over {_cell_text(cells, low)}: {ours:+.1%} "
                     f"(paper {paper:+.0%})", UNDECIDABLE, too_few)
-        lo, hi = (bound - 1 for bound in interval([samples[high], samples[low]],
-                                                  _ratio_of_medians))
+        lo, hi = gain_interval(samples[high], samples[low])
         factor = (_params(ev.runs, high, cells.loc[high, "arch"])
                   / _params(ev.runs, low, cells.loc[low, "arch"]))
+        counted = (f"the {CONFIDENCE:.0%} interval of our gain less the paper's sampling error "
+                   f"(its {PAPER_SEEDS}-seed medians, modelled by resampling ours)")
         text = (f"{_cell_text(cells, high)} over {_cell_text(cells, low)}: {ours:+.1%} "
-                f"(95 % interval {lo:+.1%} to {hi:+.1%}; paper {paper:+.0%}) with "
+                f"({counted}: {lo:+.1%} to {hi:+.1%}; paper {paper:+.0%}) with "
                 f"{factor:.3g}× the parameters")
         band = (paper - GAIN_TOLERANCE, paper + GAIN_TOLERANCE)
         band_text = (f"the paper's {paper:+.0%} ± {GAIN_TOLERANCE * 100:.0f} points "
                      f"({band[0]:+.0%} to {band[1]:+.0%})")
-        if not np.isfinite([lo, hi]).all():
-            return text, NOT_SHOWN, "no interval: too few distinct values"
+        if np.isnan(lo):
+            return text, NOT_SHOWN, "no interval: every resample gives the same gain"
         if band[0] <= lo and hi <= band[1]:
             return text, HOLDS, ""
         if hi < band[0] or lo > band[1]:
-            return text, FAILS, f"the interval lies outside {band_text}"
-        return text, NOT_SHOWN, f"the interval reaches beyond {band_text}"
+            return text, FAILS, f"{counted} lies outside {band_text}"
+        return text, NOT_SHOWN, f"{counted} reaches beyond {band_text}"
     return on_medians([(name, [low, high])], judge)
 
 
@@ -485,6 +646,15 @@ def _params(runs: pd.DataFrame, group: str, arch: str) -> int:
 # ------------------------------------------------------------------ champions within a group
 
 
+Champion = Callable[[str, str], str]
+"""The champion architecture of a column and group."""
+Alternatives = Callable[[str, str], pd.DataFrame]
+"""Per column and group, the group's architectures (index ``arch``, in the order of
+:func:`arch_key`) with ``median, n, params``."""
+ChampionJudge = Callable[[Champion, Alternatives], tuple[str, str, str]]
+"""From a set of champions and their alternatives: (what we find, the verdict, its reason)."""
+
+
 def _alternatives(ev: Evidence, name: str, group: str) -> pd.DataFrame:
     """Per architecture of ``group`` in column ``name``: median, n and parameters."""
     values = column_values(ev.runs, BY_NAME[name])
@@ -492,6 +662,23 @@ def _alternatives(ev: Evidence, name: str, group: str) -> pd.DataFrame:
     table = values.groupby("arch").agg(median=("value", "median"), n=("value", "size"),
                                        params=("params", "max"))
     return table.reindex(sorted(table.index, key=arch_key))
+
+
+def _champion(ev: Evidence, name: str, group: str) -> str:
+    """``group``'s champion of column ``name`` (ties to the first in :func:`arch_key` order)."""
+    return _alternatives(ev, name, group)["median"].idxmax()
+
+
+def _paper_alternatives(champions: Mapping[tuple[str, str], str], name: str, group: str
+                        ) -> pd.DataFrame:
+    """``group``'s architectures of the paper's grid as :func:`_alternatives` gives ours: the
+    paper's champion of column ``name`` (of ``champions``) with median 1, every other 0; the
+    paper's seeds; the parameters as the group trains them."""
+    conditions = sorted((c for c in GRID if c.group == group), key=lambda c: arch_key(c.arch))
+    return pd.DataFrame(
+        {"median": [float(c.arch == champions[name, group]) for c in conditions],
+         "n": PAPER_SEEDS, "params": [c.num_params for c in conditions]},
+        index=pd.Index([c.arch for c in conditions], name="arch"))
 
 
 def _champion_missing(ev: Evidence, name: str, group: str, needed: Sequence[str],
@@ -507,67 +694,97 @@ def _champion_missing(ev: Evidence, name: str, group: str, needed: Sequence[str]
 
 
 def _champion_seeds(ev: Evidence, name: str, group: str) -> str:
-    """Why seeds are too few to tell ``group``'s champion of ``name`` from another, or ""."""
-    table = _alternatives(ev, name, group)
-    champion = table["median"].idxmax()
-    n = [(int(table.loc[champion, "n"]), int(k)) for k in table["n"].drop(champion)]
-    return _too_few(n, ev.method, 1, ALPHA)
+    """Why seeds are too few to tell ``group``'s champion of ``name`` from another (each
+    comparison by the method :attr:`Evidence.method` applies to its two samples), or ""."""
+    values = column_values(ev.runs, BY_NAME[name])
+    runs = {arch: frame["value"].to_numpy()
+            for arch, frame in values[values["group"] == group].groupby("arch")}
+    best = runs.pop(_champion(ev, name, group))
+    n = [(len(best), len(other), applied_method(best, other, ev.method))
+         for other in runs.values()]
+    return _too_few(n, 1, ALPHA)
 
 
-def on_champions(names: Sequence[str], groups: Sequence[str], needed: Sequence[str],
-                 judge: Judge, least: int = 2) -> Callable[[Evidence], Finding]:
-    """A claim on the champions of ``groups`` in columns ``names``: not decidable if an
-    architecture of ``needed`` was not run or fewer than ``least`` were, or if seeds are too
-    few to tell a champion from another architecture; else ``judge``'s verdict."""
-    def decide(ev: Evidence) -> Finding:
-        keys = [(name, group) for name in names for group in groups]
-        missing = next(filter(None, (_champion_missing(ev, *key, needed, least)
+@dataclass(frozen=True)
+class OnChampions:
+    """A claim on the champions of ``groups`` in columns ``names`` (a :class:`Claim`'s
+    ``decide``): not decidable if an architecture of ``needed`` was not run or fewer than
+    ``least`` were, or if seeds are too few to tell a champion from another architecture; else
+    ``judge``'s verdict."""
+
+    names: Sequence[str]
+    groups: Sequence[str]
+    needed: Sequence[str]
+    judge: ChampionJudge
+    least: int = 2
+
+    def __call__(self, ev: Evidence) -> Finding:
+        keys = [(name, group) for name in self.names for group in self.groups]
+        missing = next(filter(None, (_champion_missing(ev, *key, self.needed, self.least)
                                      for key in keys)), "")
         if missing:
             return _undecidable(missing)
-        text, verdict, reason = judge(ev)
+        text, verdict, reason = self.judge(partial(_champion, ev), partial(_alternatives, ev))
         why = next(filter(None, (_champion_seeds(ev, *key) for key in keys)), "")
         return _undecidable(why, text) if why else Finding(text, verdict, reason)
-    return decide
+
+    def on_paper(self, champions: Mapping[tuple[str, str], str]) -> str:
+        """``judge``'s reason on the paper's own Table 2 (its ``champions``) where its verdict
+        there is that the claim does not hold, else ""."""
+        _, verdict, reason = self.judge(lambda name, group: champions[name, group],
+                                        partial(_paper_alternatives, champions))
+        return f"in the paper's own Table 2, {reason}" if verdict == FAILS else ""
 
 
-def _at_most_16_hidden(arch: str) -> bool:
-    """Depth × width ≤ 16: m0_0 to m1_16 and m2_8 (the paper's m2_64 has 128)."""
-    _, depth, width = arch_key(arch)
-    return depth * width <= 16
+def _hidden(arch: str) -> int:
+    """An MLP's hidden neurons, depth × width: m0_0 to m1_16 and m2_8 have at most 16, the
+    paper's m2_64 has 128."""
+    mlp = architecture(arch)
+    return mlp.depth * mlp.width
+
+
+def _with_hidden(arch: str) -> str:
+    return f"{paper_label(arch)} ({_hidden(arch)} hidden neurons)"
 
 
 def champion_in(names: Sequence[str], groups: Sequence[str], allowed: Callable[[str], bool],
-                needed: Sequence[str], what: str) -> Callable[[Evidence], Finding]:
-    """The champion of every group of ``groups`` in every column of ``names`` is ``allowed``;
-    ``needed``: the architectures the claim is about, which must have been run."""
-    def judge(ev: Evidence) -> tuple[str, bool, str]:
-        chosen = {f"{name} {group}": _alternatives(ev, name, group)["median"].idxmax()
-                  for name in names for group in groups}
-        wrong = [key for key, arch in chosen.items() if not allowed(arch)]
-        return ("champions: " + ", ".join(f"{key} {paper_label(arch)}"
-                                          for key, arch in chosen.items()),
-                *_holds_if(not wrong, f"not {what}: {', '.join(wrong)}"))
-    return on_champions(names, groups, needed, judge)
+                needed: Sequence[str], what: str,
+                describe: Callable[[str], str] = paper_label) -> OnChampions:
+    """The champion of every group of ``groups`` in every column of ``names`` is ``allowed``
+    (``what`` says which are; ``describe`` names a champion that is not); ``needed``: the
+    architectures the claim is about, which must have been run."""
+    def judge(champion: Champion, _: Alternatives) -> tuple[str, str, str]:
+        chosen = {(name, group): champion(name, group) for name in names for group in groups}
+        wrong = [f"the {group} {name} champion is {describe(arch)}"
+                 for (name, group), arch in chosen.items() if not allowed(arch)]
+        return ("champions: " + ", ".join(f"{name} {group} {paper_label(arch)}"
+                                          for (name, group), arch in chosen.items()),
+                *_holds_if(not wrong, f"{', '.join(wrong)}, not {what}"))
+    return OnChampions(names, groups, needed, judge)
 
 
-def small_champion(names: Sequence[str], group: str, interior: bool
-                   ) -> Callable[[Evidence], Finding]:
+def small_champion(names: Sequence[str], group: str, interior: bool) -> OnChampions:
     """The champion of ``group`` has at most the median parameter count of the group's
     architectures (``interior``: neither the smallest nor the largest, a bell-shaped curve)."""
-    def judge(ev: Evidence) -> tuple[str, bool, str]:
+    def judge(champion: Champion, alternatives: Alternatives) -> tuple[str, str, str]:
         texts, wrong = [], []
         for name in names:
-            table = _alternatives(ev, name, group)
-            champion = table["median"].idxmax()
-            params = table.loc[champion, "params"]
+            table = alternatives(name, group)
+            label = paper_label(champion(name, group))
+            params = table.loc[champion(name, group), "params"]
             low, high, middle = table["params"].agg(["min", "max", "median"])
-            texts.append(f"{name}: {champion} ({params} of {low:g}–{high:g} parameters, "
+            texts.append(f"{name}: {label} ({params} of {low:g}–{high:g} parameters, "
                          f"median {middle:g})")
-            ok = low < params < high if interior else params <= middle
-            wrong += [] if ok else [name]
-        return "; ".join(texts), *_holds_if(not wrong, f"not so in {', '.join(wrong)}")
-    return on_champions(names, [group], [], judge, least=3 if interior else 2)
+            if interior and not low < params < high:
+                wrong.append(f"the {group} {name} champion {label} is the group's "
+                             f"{'smallest' if params == low else 'largest'} architecture "
+                             f"({params:g} parameters)")
+            elif not interior and params > middle:
+                wrong.append(f"the {group} {name} champion {label} has {params:g} parameters, "
+                             f"more than the median {middle:g} of the group's {len(table)} "
+                             "architectures")
+        return "; ".join(texts), *_holds_if(not wrong, "; ".join(wrong))
+    return OnChampions(names, [group], [], judge, least=3 if interior else 2)
 
 
 def trend(group: str, reward: str, variable: str, sign: int) -> Callable[[Evidence], Finding]:
@@ -638,105 +855,126 @@ def _is_cpg(sizes: set[int]) -> Callable[[str], bool]:
 CLAIMS: tuple[Claim, ...] = (
     Claim("rs-no-difference", "§4.1, footnote",
           "R_s: no significant difference between the groups (Mann–Whitney, Bonferroni)",
-          no_difference("R_s")),
+          no_difference("R_s"), _on(["R_s"])),
     Claim("rg-ppo-below", "§4.1, footnote",
           "R_g: PPO/MLP lower than both CMA/CPG and CMA/MLP with p < 0.001",
-          ordered("R_g", [(PPO_MLP, CPG, 0.001), (PPO_MLP, CMA_MLP, 0.001)])),
-    Claim("rk-no-difference", "§4.1", "R_k: no statistical difference", no_difference("R_k")),
+          ordered("R_g", [(PPO_MLP, CPG, 0.001), (PPO_MLP, CMA_MLP, 0.001)]), _on(["R_g"])),
+    Claim("rk-no-difference", "§4.1", "R_k: no statistical difference", no_difference("R_k"),
+          _on(["R_k"])),
     Claim("is-no-difference", "§4.2", "I_s results in similar scores (no statistical "
-          "difference)", no_difference("I_s")),
+          "difference)", no_difference("I_s"), _on(["I_s"])),
     Claim("ig-order", "§4.2, footnote", "I_g: PPO/MLP < CMA/MLP < CMA/CPG, significant at "
           "p < 0.01", ordered("I_g", [(PPO_MLP, CMA_MLP, 0.01), (CMA_MLP, CPG, 0.01),
-                                      (PPO_MLP, CPG, 0.01)])),
+                                      (PPO_MLP, CPG, 0.01)]), _on(["I_g"])),
     Claim("ik-order", "§4.2, footnote", "I_k: PPO/MLP < CMA/CPG, p < 0.001 and PPO/MLP < "
-          "CMA/MLP, p < 0.05", ordered("I_k", [(PPO_MLP, CPG, 0.001), (PPO_MLP, CMA_MLP, 0.05)])),
+          "CMA/MLP, p < 0.05", ordered("I_k", [(PPO_MLP, CPG, 0.001), (PPO_MLP, CMA_MLP, 0.05)]),
+          _on(["I_k"])),
     *(Claim(f"cpg-bigger-better-{reward}", "§4.1, Figure 4", "CPGs generally benefit from "
             f"having more parameters ({reward}; Spearman over runs of neighbourhood)",
-            trend(CPG, reward, "neighbourhood", +1)) for reward in REWARDS),
+            trend(CPG, reward, "neighbourhood", +1), _on([R_OF[reward]], [CPG]))
+      for reward in REWARDS),
     Claim("cpg-fully-connected", "§4.1", "CPGs, with the exception of R_g, should be used in a "
           "fully connected setting (c6 champion of R_s and R_k)",
-          champion_in(["R_s", "R_k"], [CPG], _is_cpg({6}), ["cpg-6"], "c6")),
+          champion_in(["R_s", "R_k"], [CPG], _is_cpg({6}), ["cpg-6"], "c6"),
+          _on(["R_s", "R_k"], [CPG])),
     Claim("cpg-c4-c6", "§5", "c4 (30 parameters) and c6 (36) outperform loosely connected "
           "alternatives (CMA/CPG champion of R_s, R_g, R_k)",
           champion_in(R_COLUMNS, [CPG], _is_cpg({4, 6}), ["cpg-0", "cpg-2", "cpg-4", "cpg-6"],
-                      "c4 or c6")),
+                      "c4 or c6"), _on(R_COLUMNS, [CPG])),
     Claim("cma-small-mlps", "§4.1", "CMA-ES favours small networks (m2_8 and m1_2 for R_s and "
           "R_k): champion at most the median parameter count of the CMA/MLP architectures",
-          small_champion(["R_s", "R_k"], CMA_MLP, interior=False)),
+          small_champion(["R_s", "R_k"], CMA_MLP, interior=False), _on(["R_s", "R_k"], [CMA_MLP]),
+          quoted=(("R_s", CMA_MLP, "mlp-2-8"), ("R_k", CMA_MLP, "mlp-1-2"))),
     Claim("cma-mlp-bell", "§4.1", "MLPs trained with CMA-ES exhibit a bell-shaped curve for "
           "R_s and R_k (best median neither the smallest nor the largest network)",
-          small_champion(["R_s", "R_k"], CMA_MLP, interior=True)),
+          small_champion(["R_s", "R_k"], CMA_MLP, interior=True), _on(["R_s", "R_k"], [CMA_MLP])),
     Claim("ppo-rk-larger-worse", "§4.1", "With R_k the larger PPO networks do not even reach "
           "the performance of the smaller ones (Spearman over runs of parameters)",
-          trend(PPO_MLP, "kernels", "params", -1)),
+          trend(PPO_MLP, "kernels", "params", -1), _on(["R_k"], [PPO_MLP])),
     Claim("ppo-below-cma", "§4.1", "The performance of PPO is lower than that of CMA-ES on R_g "
           "and R_k (the better CMA-ES group's champion significantly above PPO/MLP's on both)",
-          cma_above_ppo(["R_g", "R_k"], 2)),
+          cma_above_ppo(["R_g", "R_k"], 2), _on(["R_g", "R_k"])),
     Claim("rg-perceptrons", "§4.1", "The gymnasium-based reward led to a dominance of pure "
           "perceptrons (m0_0) in both MLP groups",
           champion_in(["R_g"], [CMA_MLP, PPO_MLP], lambda arch: arch == "mlp-0-0",
-                      ["mlp-0-0"], "m0_0")),
+                      ["mlp-0-0"], "m0_0"), _on(["R_g"], [CMA_MLP, PPO_MLP])),
     Claim("rs-gain-3pct", "§4.1", "Increasing the parameters by a factor of almost 50 (CMA/MLP "
-          "m2_8 to PPO/MLP m2_64) only changed R_s by 3 %", gain("R_s", CMA_MLP, PPO_MLP, 0.03)),
+          "m2_8 to PPO/MLP m2_64) only changed R_s by 3 %", gain("R_s", CMA_MLP, PPO_MLP, 0.03),
+          _on(["R_s"], [CMA_MLP, PPO_MLP]),
+          quoted=(("R_s", CMA_MLP, "mlp-2-8"), ("R_s", PPO_MLP, "mlp-2-64"))),
     Claim("rs-gain-47pct", "§4.2", "The 47 % increase in R_s between CPGs and PPO-trained MLPs "
-          "is made with a parameter increase of 27958 %", gain("R_s", CPG, PPO_MLP, 0.47)),
+          "is made with a parameter increase of 27958 %", gain("R_s", CPG, PPO_MLP, 0.47),
+          _on(["R_s"], [CPG, PPO_MLP])),
     Claim("is-half", "§4.2", "Scaled with I_s, the PPO/MLP R_s champion has less than half the "
           "efficiency of the CPG's", on_medians([("R_s", [CPG, PPO_MLP]), ("I_s", [CPG, PPO_MLP])],
-                                       _impact_below_half)),
+                                       _impact_below_half),
+          _on(["R_s", "I_s"], [CPG, PPO_MLP])),
     Claim("cross-cpg-best", "§4.3", "Overall, CPGs seem to perform better across the board "
           "(CMA/CPG significantly above both MLP groups in at least half of the cross-performance "
           "columns)",
-          best_group([c.name for c in CROSS_COLUMNS], CPG, 3)),
+          best_group(CROSS_NAMES, CPG, 3), _on(CROSS_NAMES)),
     Claim("cross-cpg-rg", "§4.3", "… especially with respect to R_g (CMA/CPG significantly "
-          "above both MLP groups in Rg/Rs and Rg/Rk)", best_group(["Rg/Rs", "Rg/Rk"], CPG, 2)),
+          "above both MLP groups in Rg/Rs and Rg/Rk)", best_group(["Rg/Rs", "Rg/Rk"], CPG, 2),
+          _on(["Rg/Rs", "Rg/Rk"])),
     Claim("cpg-often-significant", "§4.3", "CPGs often statistically outperform MLPs with either "
           f"CMA or PPO training (in at least {OFTEN:.0%} of the tests over Table 2's columns)",
-          cpg_often_better),
+          cpg_often_better, _on(list(BY_NAME))),
     Claim("cma-all-around", "§5", "CMA-ES had better all-around outcomes (the better CMA-ES "
           "group's champion significantly above PPO/MLP's in at least 2 of R_s, R_g, R_k)",
-          cma_above_ppo(R_COLUMNS, 2)),
+          cma_above_ppo(R_COLUMNS, 2), _on(R_COLUMNS)),
     Claim("mlp-shallow", "§5", "MLP champion architectures use between 0 and 16 hidden neurons "
           "(R_s, R_g, R_k, both MLP groups)",
-          champion_in(R_COLUMNS, [CMA_MLP, PPO_MLP], _at_most_16_hidden, ["mlp-1-32"],
-                      "at most 16 hidden neurons")),
+          champion_in(R_COLUMNS, [CMA_MLP, PPO_MLP], lambda arch: _hidden(arch) <= 16,
+                      ["mlp-1-32"], "at most 16 hidden neurons", _with_hidden),
+          _on(R_COLUMNS, [CMA_MLP, PPO_MLP])),
     Claim("pca-variance", "§4.4, Figure 6", "The PCA's explained variance ratios are 25.6 % and "
-          f"22.8 % (ours within {PCA_TOLERANCE:.0%} points)", pca_variance),
+          f"22.8 % (ours within {PCA_TOLERANCE:.0%} points)", pca_variance, ()),
     Claim("pca-mlp-area", "§4.4, §5", "Both MLP variations occupy a larger area of the PCA "
-          "space: CPGs are less proficient at generating diverse gaits", pca_area),
+          "space: CPGs are less proficient at generating diverse gaits", pca_area, ()),
 )
 """Every claim checked, in the paper's order."""
 
 
-def claims(runs: pd.DataFrame, tests: pd.DataFrame, pca: GaitPCA | None = None
-           ) -> pd.DataFrame:
+def claims(runs: pd.DataFrame, tests: pd.DataFrame, pca: GaitPCA | None = None,
+           floors: pd.DataFrame | None = None, method: str = EXACT_IF_NO_TIES) -> pd.DataFrame:
     """Every claim of :data:`CLAIMS` with its finding, one row per claim (columns
     :data:`CLAIM_COLUMNS`). ``runs`` needs :func:`add_impact`'s columns, ``tests`` the tests
-    (:func:`group_tests`) of Table 2's columns, ``pca`` the gait PCA of the same runs."""
-    evidence = Evidence(runs, tests, pca)
+    (:func:`group_tests`, by ``method``) of Table 2's columns, ``pca`` the gait PCA of the same
+    runs, ``floors`` their :func:`~cpgmlp.analysis.untrained.floors` (without it, no reason
+    names a cell that did not learn)."""
+    evidence = Evidence(runs, tests, pca, floors, method)
+    champions = paper_champions()
     rows = []
     for claim in CLAIMS:
         finding = claim.decide(evidence)
+        reason = "; ".join(filter(None, (finding.reason, evidence.unlearned(claim.cells))))
         rows.append({"id": claim.id, "section": claim.section, "statement": claim.statement,
                      "evidence": finding.evidence, "verdict": finding.verdict,
-                     "reason": finding.reason})
+                     "reason": reason, "paper_tables": claim.paper_tables(champions)})
     return pd.DataFrame(rows, columns=list(CLAIM_COLUMNS))
 
 
-WITHOUT_FLAGGED = "verdict without flagged runs"
-WITHOUT_FLAGGED_REASON = "reason without flagged runs"
+def _decided(runs: pd.DataFrame, pca: GaitPCA | None, method: str,
+             baselines: pd.DataFrame | None) -> pd.DataFrame:
+    """:func:`claims` on ``runs``, with their tests by ``method`` of every Table 2 column and,
+    given ``baselines``, their floors."""
+    tests = group_tests(runs, (*SUMMARY_COLUMNS, *CROSS_COLUMNS), method)
+    floors = None if baselines is None else untrained.floors(runs, baselines)
+    return claims(runs, tests, pca, floors, method)
 
 
 def claim_table(runs: pd.DataFrame, pca: GaitPCA | None = None,
-                method: str = "asymptotic") -> pd.DataFrame:
-    """:func:`claims` on the paper's groups of ``runs`` (tests of every Table 2 column made
-    here), with the verdict and its reason again without the runs whose champions fail a
-    physics check (docs/methods.md §10) in :data:`WITHOUT_FLAGGED` and
-    :data:`WITHOUT_FLAGGED_REASON`."""
+                method: str = EXACT_IF_NO_TIES,
+                baselines: pd.DataFrame | None = None) -> pd.DataFrame:
+    """:func:`claims` on the paper's groups of ``runs`` (tests by ``method``; floors against
+    ``baselines``, the ``baselines`` table, if given), decided on the recorded metrics (the
+    paper's protocol) in ``verdict``, ``reason`` and ``evidence``, and on the robust values in
+    :data:`ROBUST_VERDICT`, :data:`ROBUST_REASON` and :data:`ROBUST_EVIDENCE`: every run, each
+    metric replaced by its robust value (:func:`~cpgmlp.analysis.aggregate.robust_view`, which
+    makes Parameter Impact again from them), tests and floors made again, the same gait PCA."""
     paper = runs[runs["group"].isin(GROUPS)]
-    columns = (*SUMMARY_COLUMNS, *CROSS_COLUMNS)
-    table = claims(paper, group_tests(paper, columns, method), pca)
-    clean = paper[~flagged(paper)]
-    again = (claims(clean, group_tests(clean, columns, method), pca)
-             if len(clean) < len(paper) else table)
-    return table.assign(**{WITHOUT_FLAGGED: again["verdict"].to_numpy(),
-                           WITHOUT_FLAGGED_REASON: again["reason"].to_numpy()})
+    table = _decided(paper, pca, method, baselines)
+    robust = _decided(robust_view(paper), pca, method, baselines)
+    return table.assign(**{ROBUST_VERDICT: robust["verdict"].to_numpy(),
+                           ROBUST_REASON: robust["reason"].to_numpy(),
+                           ROBUST_EVIDENCE: robust["evidence"].to_numpy()})

@@ -7,6 +7,7 @@ Every function takes DataFrames and an output path (its suffix is replaced by ``
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -390,4 +391,36 @@ def learning_curve_figure(bands: pd.DataFrame, path: str | Path) -> Figure:
                       label=group) for group in shown]
     figure.legend(handles=handles, loc="outside lower center", ncols=min(4, len(handles)),
                   fontsize=LABEL_SIZE, frameon=False)
+    return _save(figure, path)
+
+
+def robot_medians_figure(fits: pd.DataFrame, path: str | Path) -> Figure:
+    """The nine champion cells on each servo setting beside the paper's
+    (:func:`cpgmlp.analysis.robots.cell_fits`): one panel per cell (rows: groups, columns:
+    R_s, R_g, R_k), per setting our median (filled: robust, hollow: recorded) with the 95 %
+    interval of its fit to the paper's median, and the paper's median as a dashed line."""
+    columns = list(dict.fromkeys(fits["column"]))
+    groups = [group for group in GROUPS if group in set(fits["group"])]
+    settings = list(dict.fromkeys(fits["servo"]))
+    figure = _figure(3.4 * len(columns), 2.4 * len(groups))
+    axes = figure.subplots(len(groups), len(columns), squeeze=False)
+    for (row, group), (col, column) in itertools.product(enumerate(groups), enumerate(columns)):
+        ax = axes[row][col]
+        cells = fits[(fits["group"] == group) & (fits["column"] == column)]
+        for offset, (number, filled) in zip((-0.12, 0.12), (("robust", True), ("recorded", False)),
+                                            strict=True):
+            mine = cells[cells["number"] == number].set_index("servo").reindex(settings)
+            x = [i + offset for i in range(len(settings))]
+            ratio = mine["scale"] == "ratio"
+            low = (mine["low"] * mine["paper"]).where(ratio, mine["low"] + mine["paper"])
+            high = (mine["high"] * mine["paper"]).where(ratio, mine["high"] + mine["paper"])
+            colour = GROUP_COLOURS[group]
+            ax.errorbar(x, mine["median"], yerr=[mine["median"] - low, high - mine["median"]],
+                        fmt="o", color=colour, mfc=colour if filled else "white", capsize=2,
+                        label=number)
+        ax.axhline(cells["paper"].iloc[0], color="0.3", linestyle="--", linewidth=1,
+                   label="paper")
+        ax.set_xticks(range(len(settings)), settings, rotation=15, fontsize=7)
+        ax.set_title(f"{group} {cells['arch'].iloc[0]}, {_math(column)}", fontsize=9)
+    axes[0][0].legend(fontsize=7, loc="best")
     return _save(figure, path)

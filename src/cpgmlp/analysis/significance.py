@@ -16,15 +16,24 @@ import pandas as pd
 from cpgmlp.analysis.champions import champion_runs
 from cpgmlp.analysis.columns import SUMMARY_COLUMNS, Column
 from cpgmlp.analysis.labels import GROUPS
-from cpgmlp.analysis.stats import bonferroni, mann_whitney, stars, vargha_delaney
+from cpgmlp.analysis.stats import (
+    ASYMPTOTIC,
+    applied_method,
+    bonferroni,
+    mann_whitney,
+    stars,
+    vargha_delaney,
+)
 
 TEST_COLUMNS = ("column", "group_a", "group_b", "arch_a", "arch_b", "n_a", "n_b", "u", "p_raw",
                 "p_corrected", "stars", "a12", "method")
-"""One row per test; ``u`` and ``a12`` are those of group A."""
+"""One row per test; ``u`` and ``a12`` are those of group A; ``method`` is the one the test
+applied ("exact" or "asymptotic", :func:`~cpgmlp.analysis.stats.applied_method`)."""
 
 
-def column_tests(runs: pd.DataFrame, column: Column, method: str = "asymptotic") -> pd.DataFrame:
-    """The tests of one column between every pair of groups present."""
+def column_tests(runs: pd.DataFrame, column: Column, method: str = ASYMPTOTIC) -> pd.DataFrame:
+    """The tests of one column between every pair of groups present, each by ``method``
+    (:data:`~cpgmlp.analysis.stats.METHODS`)."""
     samples = {group: frame for group, frame in champion_runs(runs, column).groupby("group")}
     rows = []
     for group_a, group_b in combinations([g for g in GROUPS if g in samples], 2):
@@ -33,7 +42,8 @@ def column_tests(runs: pd.DataFrame, column: Column, method: str = "asymptotic")
         rows.append({"column": column.name, "group_a": group_a, "group_b": group_b,
                      "arch_a": samples[group_a]["arch"].iloc[0],
                      "arch_b": samples[group_b]["arch"].iloc[0], "n_a": len(a), "n_b": len(b),
-                     "u": u, "p_raw": p, "a12": vargha_delaney(a, b), "method": method})
+                     "u": u, "p_raw": p, "a12": vargha_delaney(a, b),
+                     "method": applied_method(a, b, method)})
     tests = pd.DataFrame(rows, columns=list(TEST_COLUMNS))
     if rows:
         tests["p_corrected"] = bonferroni(tests["p_raw"].to_numpy())
@@ -42,7 +52,7 @@ def column_tests(runs: pd.DataFrame, column: Column, method: str = "asymptotic")
 
 
 def group_tests(runs: pd.DataFrame, columns: Iterable[Column] = SUMMARY_COLUMNS,
-                method: str = "asymptotic") -> pd.DataFrame:
+                method: str = ASYMPTOTIC) -> pd.DataFrame:
     """Every test of every column (by default Table 2's left columns), as one tidy table."""
     return pd.concat([column_tests(runs, column, method) for column in columns],
                      ignore_index=True)

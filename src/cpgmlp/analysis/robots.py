@@ -1,0 +1,127 @@
+"""Which verdicts depend on the robot: the paper's nine champion cells and its claims on each
+servo setting (docs/methods.md §11.5).
+
+The paper's servo constants are not recorded (§1.5), so the study's robot is a stand-in chosen by
+the servo identification (§11). The same nine champion cells of Table 2 (each group's champion
+on R_s, R_g and R_k) are therefore trained on other documented settings too, and here every cell
+is set against the paper's on each setting (:func:`cell_fits`, the rule of
+:mod:`cpgmlp.analysis.reproduction`: our median over the paper's with both medians' sampling
+spread, each cell its own spread), each setting gets an outcome named for what it is
+(:func:`setting_outcomes`), and every claim's verdict is read side by side across the settings
+(:func:`claims_by_setting`). Groups are compared within one setting only: a claim is decided on
+each setting's runs alone, and only the verdicts are set side by side.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import pandas as pd
+
+from cpgmlp.analysis.aggregate import robust_view
+from cpgmlp.analysis.columns import PERFORMANCE_COLUMNS
+from cpgmlp.analysis.labels import GROUPS, paper_label
+from cpgmlp.analysis.paper import paper_table2
+from cpgmlp.analysis.reproduction import ABOVE, BELOW, FIT_FIELDS, against_paper
+
+NUMBERS = ("recorded", "robust")
+"""The two numbers of a champion: its recorded metric (the paper's protocol) and its robust value
+(docs/methods.md §10.4)."""
+CONSISTENT, INCONSISTENT, INCOMPLETE = "consistent", "inconsistent", "incomplete"
+SAME, DEPENDS = "the same on every setting", "depends on the robot"
+
+
+def nine_cells() -> pd.DataFrame:
+    """The paper's champion cells of Table 2's R columns: ``group, column, arch`` (paper
+    label), ``metric`` and ``paper`` (its median), one row per (group, R column)."""
+    paper = paper_table2()
+    metric = {column.name: column.metric for column in PERFORMANCE_COLUMNS}
+    cells = paper[(paper["table"] == "summary") & paper["column"].isin(metric)
+                  & paper["group"].isin(GROUPS)]
+    return pd.DataFrame({"group": cells["group"], "column": cells["column"],
+                         "arch": cells["arch"], "metric": cells["column"].map(metric),
+                         "paper": cells["value"].astype(float)}).reset_index(drop=True)
+
+
+def cell_fits(runs: pd.DataFrame) -> pd.DataFrame:
+    """Per servo setting of ``runs``, number (:data:`NUMBERS`) and nine cell, the cell's runs
+    (the paper's champion architecture, trained on the column's reward) against the paper's
+    median: ``servo, number, group, column, arch, n, median, paper`` and the fields of
+    :func:`~cpgmlp.analysis.reproduction.against_paper`."""
+    labels = runs["arch"].map(paper_label)
+    views = {"recorded": runs, "robust": robust_view(runs)}
+    rows = []
+    for servo in dict.fromkeys(runs["servo"]):
+        for number, view in views.items():
+            for cell in nine_cells().itertuples(index=False):
+                chosen = view[(view["servo"] == servo) & (view["group"] == cell.group)
+                              & (view["reward"] == cell.metric) & (labels == cell.arch)]
+                values = chosen[cell.metric].dropna()
+                fit = against_paper(values.to_numpy(), cell.paper)
+                rows.append({"servo": servo, "number": number, "group": cell.group,
+                             "column": cell.column, "arch": cell.arch, "n": len(values),
+                             "median": float(values.median()) if len(values) else float("nan"),
+                             "paper": cell.paper, **fit})
+    return pd.DataFrame(rows, columns=["servo", "number", "group", "column", "arch", "n",
+                                       "median", "paper", *FIT_FIELDS])
+
+
+def family_verdict(cells: pd.DataFrame) -> str:
+    """A group's three cells on one setting: :data:`INCONSISTENT` if a cell lies below or above
+    the paper's, else :data:`INCOMPLETE` if a cell has too few runs for an interval, else
+    :data:`CONSISTENT` (every interval holds ×1)."""
+    if cells["fit"].isin([BELOW, ABOVE]).any():
+        return INCONSISTENT
+    return INCOMPLETE if cells["low"].isna().any() else CONSISTENT
+
+
+def outcome(families: Mapping[str, str]) -> str:
+    """A setting's outcome named for what it is, from its groups' :func:`family_verdict`."""
+    fitting = [group for group, verdict in families.items() if verdict == CONSISTENT]
+    open_ = [group for group, verdict in families.items() if verdict == INCOMPLETE]
+    if len(fitting) == len(families):
+        return "consistent with every group's cells of the paper"
+    if fitting:
+        return (f"consistent with the paper's {' and '.join(fitting)} cells only: a stand-in, "
+                "not the paper's robot")
+    if open_:
+        return (f"consistent with no group's cells so far; {' and '.join(open_)} "
+                f"{'needs' if len(open_) == 1 else 'need'} more runs")
+    return "consistent with none of the paper's groups"
+
+
+def setting_outcomes(fits: pd.DataFrame) -> pd.DataFrame:
+    """Per servo setting and number: each group's :func:`family_verdict`, how many of the nine
+    cells hold ×1 in their interval, which lie below or above, and the :func:`outcome`."""
+    rows = []
+    for (servo, number), cells in fits.groupby(["servo", "number"], sort=False):
+        families = {group: family_verdict(cells[cells["group"] == group]) for group in GROUPS}
+        off = cells[cells["fit"].isin([BELOW, ABOVE])]
+        rows.append({"servo": servo, "number": number, **families,
+                     "cells holding ×1": int((~cells["fit"].isin([BELOW, ABOVE])
+                                              & cells["low"].notna()).sum()),
+                     "cells off": ", ".join(f"{row.group} {row.column} {row.fit}"
+                                            for row in off.itertuples()) or "none",
+                     "outcome": outcome(families)})
+    return pd.DataFrame(rows)
+
+
+def claims_by_setting(tables: Mapping[str, pd.DataFrame],
+                      verdicts: Sequence[tuple[str, str]]) -> pd.DataFrame:
+    """Every claim's verdict on each setting: ``tables`` maps a servo setting to its claims
+    table, ``verdicts`` names the verdict columns to read (label, column), e.g. ("recorded",
+    "verdict"). One row per claim: ``id, statement``, a column ``<setting> <label>`` per
+    setting and verdict, and ``on every setting`` (:data:`SAME` with the verdict, or
+    :data:`DEPENDS`), one per label."""
+    settings = list(tables)
+    first = tables[settings[0]].set_index("id")
+    frame = pd.DataFrame({"id": first.index, "statement": first["statement"].to_numpy()})
+    for label, column in verdicts:
+        found = {servo: tables[servo].set_index("id")[column] for servo in settings}
+        for servo in settings:
+            frame[f"{servo} {label}"] = frame["id"].map(found[servo])
+        distinct = frame[[f"{servo} {label}" for servo in settings]].nunique(axis=1)
+        frame[f"on every setting ({label})"] = [
+            f"{SAME}: {verdict}" if count == 1 else DEPENDS
+            for count, verdict in zip(distinct, frame[f"{settings[0]} {label}"], strict=True)]
+    return frame

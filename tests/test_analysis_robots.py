@@ -1,0 +1,87 @@
+"""Which verdicts depend on the robot (cpgmlp.analysis.robots, docs/methods.md §11.5): the nine
+cells against the paper's per setting, the outcome's name, and claims side by side."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from cpgmlp.analysis.robots import (
+    CONSISTENT,
+    DEPENDS,
+    INCOMPLETE,
+    INCONSISTENT,
+    SAME,
+    cell_fits,
+    claims_by_setting,
+    nine_cells,
+    outcome,
+    setting_outcomes,
+)
+from test_analysis_tables import runs_of, table
+
+ARCH = {"c6": "cpg-6", "c4": "cpg-4", "m2_8": "mlp-2-8", "m0_0": "mlp-0-0", "m1_16": "mlp-1-16",
+        "m2_64": "mlp-2-64"}
+
+
+def nine_cell_runs(servo: str, scale: dict[str, float]) -> pd.DataFrame:
+    """Ten runs of each of the paper's nine cells on ``servo``, around the paper's median times
+    the group's ``scale`` (robust values equal to the recorded ones)."""
+    rows = []
+    for cell in nine_cells().itertuples():
+        centre = cell.paper * scale[cell.group]
+        values = centre + np.linspace(-0.02, 0.02, 10) * abs(centre)
+        rows += runs_of(cell.group, ARCH[cell.arch], values, reward=cell.metric)
+    runs = table(rows).assign(servo=servo)
+    for metric in ("speed", "gym", "kernels"):
+        runs[f"robust_{metric}"] = runs[metric]
+    return runs
+
+
+def test_the_nine_cells_are_the_paper_s_champions_of_the_r_columns():
+    cells = nine_cells()
+    assert len(cells) == 9
+    assert set(zip(cells["group"], cells["arch"], strict=True)) >= {
+        ("CMA/CPG", "c6"), ("CMA/CPG", "c4"), ("CMA/MLP", "m0_0"), ("PPO/MLP", "m2_64")}
+
+
+def test_a_setting_that_fits_only_the_cpg_cells_is_named_a_stand_in():
+    runs = nine_cell_runs("legacy", {"CMA/CPG": 1.0, "CMA/MLP": 0.3, "PPO/MLP": 0.4})
+    fits = cell_fits(runs)
+    assert set(fits["number"]) == {"recorded", "robust"} and len(fits) == 18
+    (row,) = setting_outcomes(fits[fits["number"] == "recorded"]).to_dict("records")
+    assert (row["CMA/CPG"], row["CMA/MLP"]) == (CONSISTENT, INCONSISTENT)
+    assert row["outcome"] == ("consistent with the paper's CMA/CPG cells only: a stand-in, not "
+                              "the paper's robot")
+
+
+def test_a_setting_that_fits_every_cell_says_so_and_one_without_runs_is_incomplete():
+    runs = nine_cell_runs("early", {"CMA/CPG": 1.0, "CMA/MLP": 1.0, "PPO/MLP": 1.0})
+    outcomes = setting_outcomes(cell_fits(runs))
+    assert (outcomes["outcome"] == "consistent with every group's cells of the paper").all()
+    short = runs[~((runs["group"] == "PPO/MLP") & (runs["seed"] > 2))]
+    (row, _) = setting_outcomes(cell_fits(short)).to_dict("records")
+    assert row["PPO/MLP"] == INCOMPLETE
+
+
+@pytest.mark.parametrize(("families", "named"), [
+    ({"CMA/CPG": INCONSISTENT, "CMA/MLP": INCONSISTENT, "PPO/MLP": INCONSISTENT},
+     "consistent with none of the paper's groups"),
+    ({"CMA/CPG": INCONSISTENT, "CMA/MLP": INCONSISTENT, "PPO/MLP": INCOMPLETE},
+     "consistent with no group's cells so far; PPO/MLP needs more runs"),
+    ({"CMA/CPG": CONSISTENT, "CMA/MLP": CONSISTENT, "PPO/MLP": INCONSISTENT},
+     "consistent with the paper's CMA/CPG and CMA/MLP cells only: a stand-in, not the paper's "
+     "robot")])
+def test_outcome_names(families, named):
+    assert outcome(families) == named
+
+
+def test_claims_side_by_side_say_whether_a_verdict_depends_on_the_robot():
+    def claims(*verdicts):
+        return pd.DataFrame({"id": ["a", "b"], "statement": ["A", "B"],
+                             "verdict": list(verdicts), "robust verdict": list(verdicts)})
+
+    tables = {"s1": claims("holds", "holds"), "s2": claims("holds", "not shown"),
+              "s3": claims("holds", "holds")}
+    frame = claims_by_setting(tables, [("recorded", "verdict"), ("robust", "robust verdict")])
+    assert list(frame["on every setting (recorded)"]) == [f"{SAME}: holds", DEPENDS]
+    assert list(frame["s2 robust"]) == ["holds", "not shown"]
