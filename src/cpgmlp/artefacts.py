@@ -66,11 +66,14 @@ ARTEFACTS: tuple[Artefact, ...] = (
     Artefact("tests", "table", "stats", "table-tests", "Mann–Whitney tests",
              "The tests between the groups' champions, asymptotic with continuity correction.",
              shows_impact=True),
-    Artefact("tests_exact", "table", "stats", "table-tests", "Mann–Whitney tests, exact",
-             "The same tests, exact.", shows_impact=True),
+    Artefact("tests_exact", "table", "stats", "table-tests",
+             "Mann–Whitney tests as the verdicts make them",
+             "The same tests, exact where a test's samples have no ties, else asymptotic; each "
+             "row names its method.", shows_impact=True),
     Artefact("tests_robust", "table", "stats", "table-tests",
              "Mann–Whitney tests on the robust values",
-             "The same tests on each champion's robust value (docs/methods.md §10.4).",
+             "The same tests on each champion's robust value (docs/methods.md §10.4), exact "
+             "where a test's samples have no ties; each row names its method.",
              shows_impact=True),
     Artefact("baselines", "table", "baselines", "baselines", "Untrained baselines",
              "The metrics of the robot standing still and under random actions."),

@@ -296,23 +296,28 @@ def baselines(table: pd.DataFrame, champions: pd.DataFrame, floors: pd.DataFrame
                           "claim resting on such a cell says so in its reason.")))
 
 
-def tests(asymptotic: pd.DataFrame, exact: pd.DataFrame, robust: pd.DataFrame) -> str:
-    """Every Mann–Whitney test, the paper's method beside the exact test, and on the robust
-    values."""
+def tests(asymptotic: pd.DataFrame, verdicts: pd.DataFrame, robust: pd.DataFrame) -> str:
+    """Every Mann–Whitney test: the paper's method, beside the test the verdicts use (exact where
+    the samples have no ties), on the recorded and on the robust values."""
     keys = ["column", "group_a", "group_b"]
-    merged = asymptotic.merge(exact[[*keys, "p_corrected"]], on=keys, suffixes=("", "_exact"))
-    merged = merged.merge(robust[[*keys, "p_corrected", "a12"]].rename(
-        columns={"p_corrected": "p_corrected_robust", "a12": "a12_robust"}), on=keys, how="left")
+    merged = asymptotic.merge(verdicts[[*keys, "p_corrected", "method"]], on=keys,
+                              suffixes=("", "_verdicts"))
+    merged = merged.merge(robust[[*keys, "p_corrected", "a12", "method"]].rename(
+        columns={"p_corrected": "p_corrected_robust", "a12": "a12_robust",
+                 "method": "method_robust"}), on=keys, how="left")
     columns = ["column", "group_a", "arch_a", "group_b", "arch_b", "n_a", "n_b", "u", "p_raw",
-               "p_corrected", "stars", "a12", "p_corrected_exact", "p_corrected_robust",
-               "a12_robust"]
+               "p_corrected", "stars", "a12", "p_corrected_verdicts", "method_verdicts",
+               "p_corrected_robust", "a12_robust", "method_robust"]
     return report.table_html(
         merged[columns], "table-tests",
         "Mann–Whitney U tests between the groups' best architectures",
         f"{TEST_METHOD[0].upper()}{TEST_METHOD[1:]}; p_raw, p_corrected: that test; a12: "
-        "Vargha–Delaney Â12 of group A over B; p_corrected_exact: the exact test, "
-        "Bonferroni-corrected; p_corrected_robust, a12_robust: the paper's test on the robust "
-        "values (docs/methods.md §10.4) of the same groups' champions.")
+        "Vargha–Delaney Â12 of group A over B; p_corrected_verdicts, method_verdicts: the test "
+        "the claims' verdicts use, exact where the two samples have no tied value (the exact "
+        "null distribution assumes none), else asymptotic with continuity correction, "
+        "Bonferroni-corrected, and which of the two it was; p_corrected_robust, a12_robust, "
+        "method_robust: that test on the robust values (docs/methods.md §10.4) of the same "
+        "groups' champions.")
 
 
 def physics_checks(runs: pd.DataFrame) -> str:
