@@ -23,7 +23,7 @@ from cpgmlp import trainers
 from cpgmlp.episode import EPISODE_STEPS, SUBSTEPS
 from cpgmlp.robot import build_model
 from cpgmlp.robust import ENSEMBLE, ensemble_metrics
-from cpgmlp.run_folder import read_summary, recorded_servo
+from cpgmlp.run_folder import RunRecord
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -34,9 +34,9 @@ def champions(runs_per_group: int) -> list[tuple[str, np.ndarray, object]]:
     chosen = []
     for condition in sorted((ROOT / "results" / "paper" / "runs").glob("*/*")):
         for run in sorted(condition.glob("seed-*"))[:runs_per_group]:
-            summary = read_summary(run)
-            genome = trainers.get(summary["trainer"]).champion_genome(run, summary["arch"])
-            chosen.append((summary["arch"], genome, build_model(recorded_servo(summary))))
+            record = RunRecord.load(run)
+            genome = trainers.get(record.trainer).champion_genome(run, record.arch)
+            chosen.append((record.arch, genome, build_model(record.servo_constants)))
     return chosen
 
 

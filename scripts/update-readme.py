@@ -27,7 +27,7 @@ from cpgmlp.analysis.formats import markdown_table, number, p_value
 from cpgmlp.analysis.labels import GROUPS, STILL
 from cpgmlp.analysis.robots import SAME
 from cpgmlp.analysis.untrained import LEGEND
-from cpgmlp.run_folder import SUMMARY, read_summary, used
+from cpgmlp.run_folder import SUMMARY, RunRecord
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -140,21 +140,20 @@ def runs_block(root: Path = ROOT) -> str:
     results = root / "results"
     rows = []
     for path in sorted(results.glob(f"**/{SUMMARY}")):
-        summary = read_summary(path.parent)
-        metrics = summary["metrics"]
+        run = RunRecord.load(path.parent)
+        metrics = run.metrics
         rows.append({
-            "run": f"`{path.parent.relative_to(results)}`", "servo": summary["servo"],
-            "trained on": summary["reward"], "condition": summary["condition"],
-            "seed": summary["seed"],
-            "used": f'{used(summary):,} {summary["budget_unit"]}',
-            "stop": summary["stop_reason"], "R_s": metrics["speed"], "R_g": metrics["gym"],
+            "run": f"`{path.parent.relative_to(results)}`", "servo": run.servo,
+            "trained on": run.reward, "condition": run.condition, "seed": run.seed,
+            "used": f"{run.used:,} {run.budget_unit}",
+            "stop": run.stop_reason, "R_s": metrics["speed"], "R_g": metrics["gym"],
             "R_k": metrics["kernels"],
-            "robust (trained)": (summary["robust"]["metrics"][summary["reward"]]
-                                 if "robust" in summary else None),
-            "marks": ", ".join(summary.get("robust", {}).get("marks", [])) or "–",
-            "minutes": summary["wall_time_s"] / 60,
-            "physics flags": ", ".join(summary["physics_checks"]["flags"]) or "–",
-            "commit": str(summary["git_commit"])[:7]})
+            "robust (trained)": run.robust["metrics"][run.reward] if run.robust else None,
+            "marks": ", ".join((run.robust or {}).get("marks", [])) or "–",
+            "minutes": run.wall_time_s / 60,
+            "physics flags": (", ".join(run.physics_checks["flags"]) or "–"
+                              if run.physics_checks is not None else "unchecked"),
+            "commit": run.git_commit[:7]})
     return markdown_table(pd.DataFrame(rows)) + "\n"
 
 

@@ -165,7 +165,7 @@ def test_a_new_run_is_checked_for_tilt_and_an_older_summary_gains_it_alone(finis
                                                                            tmp_path, capsys):
     summary_file = finished_run / run_folder.SUMMARY
     written = summary_file.read_text()
-    summary = run_folder.read_summary(finished_run)
+    summary = run_folder.RunRecord.load(finished_run).stored
     assert 0 < summary["physics_checks"]["max_tilt_deg"] < BOUNDS.tilt_deg
     older = tmp_path / "older"
     older.mkdir()
@@ -181,7 +181,7 @@ def test_a_new_run_is_checked_for_tilt_and_an_older_summary_gains_it_alone(finis
     write_json_atomic(older / run_folder.SUMMARY, tampered)
     assert main(["check", str(older), "--add-missing"]) == 2
     assert "physics checks not completed" in capsys.readouterr().err
-    assert run_folder.read_summary(older) == tampered
+    assert run_folder.RunRecord.load(older).stored == tampered
 
 
 def test_complete_checks_are_left_as_they_are(finished_run, monkeypatch):

@@ -161,10 +161,10 @@ def test_render_command_without_rendering_says_so(run, tmp_path, monkeypatch, ca
 
 def run_row(run, **changes):
     """The run table's row of ``run`` with the columns the gait choice reads."""
-    summary = run_folder.read_summary(run)
-    return {**{key: summary[key] for key in ("reward", "group", "arch", "seed")},
-            "speed": summary["metrics"]["speed"],
-            "robust_speed": summary["robust"]["metrics"]["speed"], "flags": "", "marks": "",
+    record = run_folder.RunRecord.load(run)
+    return {**{key: getattr(record, key) for key in ("reward", "group", "arch", "seed")},
+            "speed": record.metrics["speed"],
+            "robust_speed": record.robust["metrics"]["speed"], "flags": "", "marks": "",
             "run": str(run), **changes}
 
 
@@ -201,12 +201,12 @@ def test_gaits_filmed_side_by_side_are_the_same_files(run, tmp_path):
 
 def test_the_best_run_of_each_group_and_reward_is_filmed(run, tmp_path):
     rendering_or_skip()
-    summary = run_folder.read_summary(run)
+    record = run_folder.RunRecord.load(run)
     table = pd.DataFrame([run_row(run, marks="fragile")])
     gaits = gait_media.best_run_gaits(table, tmp_path / "gaits", width=64, height=48)
     assert list(gaits.columns) == list(artefacts.GAIT_COLUMNS)
     assert gaits.loc[0, ["value", "robust", "flags", "marks"]].tolist() == [
-        summary["metrics"]["speed"], summary["robust"]["metrics"]["speed"], "", "fragile"]
+        record.metrics["speed"], record.robust["metrics"]["speed"], "", "fragile"]
     assert gaits[["reward", "group", "video"]].values.tolist() == [
         ["speed", "CMA/CPG", "speed-cma-cpg.mp4"]]
     assert pd.read_csv(tmp_path / "gaits" / "gaits.csv", keep_default_na=False).equals(gaits)

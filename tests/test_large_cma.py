@@ -24,13 +24,13 @@ def spec(trainer, arch="mlp-1-2", budget=45, seed=1, checkpoint_every=10):
 @pytest.mark.parametrize("trainer", VARIANTS)
 def test_a_run_folder_is_complete_and_replays_to_its_metrics(trainer, tmp_path):
     out = training.train_run(spec(trainer), tmp_path / "run")
-    summary = run_folder.read_summary(out)
-    assert summary["trainer"] == trainer
-    assert summary["group"] == f"{trainers.get(trainer).label}/MLP"
-    assert summary["params"] == architecture("mlp-1-2").num_params  # the genome, as CMA-ES's
+    record = run_folder.RunRecord.load(out)
+    assert record.trainer == trainer
+    assert record.group == f"{trainers.get(trainer).label}/MLP"
+    assert record.params == architecture("mlp-1-2").num_params  # the genome, as CMA-ES's
     assert {path.name for path in out.iterdir()} >= {"summary.json", "curve.csv",
                                                      "final_episode.csv", "champion.npy"}
-    assert episodic_all(champion.replay(out)) == summary["metrics"]
+    assert episodic_all(champion.replay(out)) == record.metrics
 
 
 @pytest.mark.parametrize("trainer", VARIANTS)

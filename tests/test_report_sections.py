@@ -1,5 +1,7 @@
 """Sections of the report page that state what a config holds."""
 
+from pathlib import Path
+
 import pandas as pd
 
 from cpgmlp import report
@@ -7,6 +9,8 @@ from cpgmlp import workflow as wf
 from cpgmlp.report_sections import beyond_paper
 
 NBSP = "\u00a0"
+COMMITTED_SUMMARY = (Path(__file__).resolve().parents[1]
+                     / "results/paper/runs/kernels/cma-cpg-6/seed-2/summary.json")
 NO_CHAMPIONS = pd.DataFrame(columns=["group", "column", "median", "arch", "n", "beyond_paper"])
 
 
@@ -77,7 +81,8 @@ def test_the_wall_time_table_says_which_jobs_timed_only_the_last_attempt_of_a_ru
     header = "s\th:m:s\tmax_rss\tmax_vms\tmax_uss\tmax_pss\tio_in\tio_out\tmean_load\tcpu_time\n"
     for run, attempts in zip(runs, (1, 2, 3), strict=True):
         run.folder(tmp_path).mkdir(parents=True)
-        (run.folder(tmp_path) / "summary.json").write_text(json.dumps({"attempts": attempts}))
+        (run.folder(tmp_path) / "summary.json").write_text(json.dumps(
+            {**json.loads(COMMITTED_SUMMARY.read_text()), "attempts": attempts}))
         if attempts < 3:  # the third has no benchmark file: it is not in the table
             run.benchmark(tmp_path).parent.mkdir(parents=True, exist_ok=True)
             run.benchmark(tmp_path).write_text(header + "60\t0:01:00\t1\t1\t1\t1\t0\t0\t50\t30\n")

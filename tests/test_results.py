@@ -10,7 +10,7 @@ import pytest
 
 from cpgmlp.champion import verified_replay
 from cpgmlp.rewards import episodic_all
-from cpgmlp.run_folder import SUMMARY, read_summary
+from cpgmlp.run_folder import SUMMARY, RunRecord
 
 ROOT = Path(__file__).resolve().parents[1]
 RUNS = sorted(path.parent for path in (ROOT / "results").glob(f"**/runs/*/*/seed-*/{SUMMARY}"))
@@ -23,14 +23,14 @@ def test_results_hold_runs():
 
 @pytest.mark.parametrize("run", RUNS, ids=lambda path: str(path.relative_to(ROOT / "results")))
 def test_every_committed_champion_replays_bit_for_bit(run):
-    summary = read_summary(run)
-    assert episodic_all(verified_replay(run)) == summary["metrics"]
-    assert {"refined_timestep", "max_self_contact_pairs"} <= summary["physics_checks"].keys()
+    record = RunRecord.load(run)
+    assert episodic_all(verified_replay(run)) == record.metrics
+    assert {"refined_timestep", "max_self_contact_pairs"} <= record.physics_checks.keys()
     assert not (run / "checkpoint.pkl").exists()
 
 
 def test_every_committed_champion_has_its_robust_evaluation():
-    missing = [str(run.relative_to(ROOT)) for run in RUNS if "robust" not in read_summary(run)]
+    missing = [str(run.relative_to(ROOT)) for run in RUNS if RunRecord.load(run).robust is None]
     assert not missing, f"no robust evaluation (cpgmlp robust --write): {missing}"
 
 
@@ -39,21 +39,18 @@ def _one_run_per_group() -> list[Path]:
 
     chosen: dict[str, Path] = {}
     for run in RUNS:
-        summary = read_summary(run)
-        chosen.setdefault(parse_condition(summary["condition"]).group, run)
+        chosen.setdefault(parse_condition(RunRecord.load(run).condition).group, run)
     return list(chosen.values())
 
 
 @pytest.mark.parametrize("run", _one_run_per_group(),
                          ids=lambda path: str(path.relative_to(ROOT / "results")))
 def test_a_committed_robust_evaluation_recomputes_exactly(run):
-    from cpgmlp.robust import evaluate_champion
-    from cpgmlp.run_folder import recorded_servo
+    from cpgmlp.robust import evaluate_run
 
-    summary = read_summary(run)
-    again = evaluate_champion(run, summary["reward"], summary["trainer"], summary["arch"],
-                              recorded_servo(summary), summary["metrics"])
-    stored = summary["robust"]
+    record = RunRecord.load(run)
+    again = evaluate_run(record)
+    stored = record.robust
     assert again["values"] == stored["values"]
     assert (again["metrics"], again["marks"]) == (stored["metrics"], stored["marks"])
 

@@ -6,6 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from cpgmlp import trainers
 from cpgmlp.controllers import architecture
 from cpgmlp.physics import SpiderSim
 from cpgmlp.robot import build_model
@@ -24,7 +25,7 @@ from cpgmlp.robust import (
     with_robust,
 )
 from cpgmlp.rollout import rollout_many
-from cpgmlp.run_folder import read_summary, recorded_servo
+from cpgmlp.run_folder import RunRecord
 
 ROOT = Path(__file__).resolve().parents[1]
 CPG_RUN = ROOT / "results" / "paper" / "runs" / "speed" / "cma-cpg-6" / "seed-2"
@@ -106,25 +107,25 @@ def test_the_block_gives_the_median_quartiles_share_and_marks():
 
 
 def test_a_committed_cpg_champion_replays_on_the_ensemble_engine_and_keeps_its_speed():
-    summary = read_summary(CPG_RUN)
-    block = evaluate_champion(CPG_RUN, "speed", "cma", "cpg-6", recorded_servo(summary),
-                              summary["metrics"], SMALL)
+    record = RunRecord.load(CPG_RUN)
+    block = evaluate_champion(CPG_RUN, "speed", trainers.get("cma"), "cpg-6",
+                              record.servo_constants, record.metrics, SMALL)
     assert set(block["values"]) == {"dt", "dt/2"}
     assert len(block["values"]["dt"]["speed"]) == SMALL.variants
     assert 0.95 < block["retention"] < 1.05 and block["marks"] == []
 
 
 def test_a_champion_that_does_not_replay_to_its_record_is_refused():
-    summary = read_summary(CPG_RUN)
-    wrong = {**summary["metrics"], "speed": summary["metrics"]["speed"] + 1e-12}
+    record = RunRecord.load(CPG_RUN)
+    wrong = {**record.metrics, "speed": record.metrics["speed"] + 1e-12}
     with pytest.raises(ValueError, match="robust evaluation not written"):
-        evaluate_champion(CPG_RUN, "speed", "cma", "cpg-6", recorded_servo(summary), wrong,
-                          SMALL)
+        evaluate_champion(CPG_RUN, "speed", trainers.get("cma"), "cpg-6",
+                          record.servo_constants, wrong, SMALL)
 
 
 def test_unperturbed_ensemble_metrics_equal_the_single_engine():
     genome = np.load(CPG_RUN / "champion.npy")
-    model = build_model(recorded_servo(read_summary(CPG_RUN)))
+    model = build_model(RunRecord.load(CPG_RUN).servo_constants)
     unperturbed, _ = ensemble_metrics("cpg-6", genome, model, Ensemble(variants=1,
                                                                         refinements=(1,)))
     from cpgmlp.rewards import episodic_all

@@ -3,6 +3,7 @@ completion, the episode table and aggregation."""
 
 import json
 import os
+import re
 import subprocess
 import sys
 import time
@@ -223,6 +224,11 @@ def test_a_run_ended_before_it_was_published_is_published_by_the_next_attempt(tm
     assert not (out / training.ATTEMPTS).exists()
 
 
+def stored(folder):
+    """The summary of the run in ``folder`` as it is written."""
+    return run_folder.RunRecord.load(folder).stored
+
+
 def stop(*args):
     raise KeyboardInterrupt
 
@@ -240,7 +246,7 @@ def test_a_finished_partial_folder_of_another_run_is_refused(tmp_path):
 
 
 def test_summary_holds_the_champions_physics_checks(finished_run):
-    summary = run_folder.read_summary(finished_run)
+    summary = stored(finished_run)
     checks = summary["physics_checks"]
     assert checks["flags"] == [] and checks["mujoco_warnings"] == {}
     assert set(checks["non_finite_terms"]) == {"speed", "gym", "kernels"}
@@ -256,28 +262,28 @@ def copy_run(run, to):
 
 def test_physics_checks_are_added_to_an_older_summary_only_if_it_replays(finished_run, tmp_path):
     old = copy_run(finished_run, tmp_path / "old")
-    summary = run_folder.read_summary(old)
+    summary = stored(old)
     checks = summary.pop("physics_checks")
     write_json_atomic(old / run_folder.SUMMARY, summary)
     assert collect_runs([old]).loc[0, "flags"] == UNCHECKED
     assert champion.add_physics_checks(old) == checks
-    assert run_folder.read_summary(old) == run_folder.read_summary(finished_run)
+    assert stored(old) == stored(finished_run)
     tampered = {**summary, "metrics": {**summary["metrics"], "gym": 1.0}}
     write_json_atomic(old / run_folder.SUMMARY, tampered)
     with pytest.raises(ValueError, match="physics checks not written"):
         champion.add_physics_checks(old)
-    assert run_folder.read_summary(old) == tampered
+    assert stored(old) == tampered
 
 
 def test_a_reevaluation_rewrites_the_final_episode_and_metrics_and_keeps_the_old(finished_run,
                                                                                   tmp_path):
     old = copy_run(finished_run, tmp_path / "old")
-    summary = run_folder.read_summary(old)
+    summary = stored(old)
     stale = {**summary["metrics"], "gym": 1.0}
     write_json_atomic(old / run_folder.SUMMARY, {**summary, "metrics": stale})
     (old / run_folder.FINAL_EPISODE).write_text("stale")
     assert champion.reevaluate(old) == summary["metrics"]
-    updated = run_folder.read_summary(old)
+    updated = stored(old)
     assert updated.pop("reevaluated")["previous_metrics"] == stale
     assert updated == summary
     episode = run_folder.FINAL_EPISODE
@@ -294,7 +300,7 @@ def test_collect_runs_names_a_run_made_otherwise_than_expected(finished_run):
 
 
 def test_provenance_names_the_machine_and_every_attempt(finished_run):
-    summary = run_folder.read_summary(finished_run)
+    summary = stored(finished_run)
     assert summary["attempts"] == 1 and summary["wall_time_s"] > 0
     assert summary["cpu"] and "blas" in summary and summary["blas"] != "? ?"
     assert not (finished_run / training.ATTEMPTS).exists()
@@ -310,7 +316,7 @@ def test_wall_time_sums_the_interrupted_attempts(tmp_path, interrupt):
     assert len(first) == 1 and first[0] > 0
     interrupt.off()
     training.train_run(spec, out, command="papermill notebooks/train.ipynb -p seed 1")
-    summary = run_folder.read_summary(out)
+    summary = stored(out)
     assert summary["attempts"] == 2 and summary["wall_time_s"] > first[0]
     assert summary["command"] == "papermill notebooks/train.ipynb -p seed 1"
 
@@ -326,7 +332,7 @@ def test_an_attempt_killed_without_notice_counts_up_to_its_last_checkpoint(tmp_p
     last_write.write_text("the killed attempt's last write\n")
     os.utime(last_write, (started + 60.0, started + 60.0))
     training.train_run(spec, out)
-    summary = run_folder.read_summary(out)
+    summary = stored(out)
     assert summary["attempts"] == 2
     assert 60.0 < summary["wall_time_s"] < 90.0
 
@@ -334,7 +340,7 @@ def test_an_attempt_killed_without_notice_counts_up_to_its_last_checkpoint(tmp_p
 def test_a_run_records_its_servo_constants_and_replays_on_them(tmp_path):
     spec = training.make_spec("speed", "cma", "cpg-0", seed=1, budget=10, servo="kp5-kv0.5-arm0.1")
     out = training.train_run(spec, run_folder.run_dir(tmp_path, "speed", "cma", "cpg-0", 1))
-    summary = run_folder.read_summary(out)
+    summary = stored(out)
     assert summary["servo"] == "kp5-kv0.5-arm0.1"
     assert summary["servo_constants"] == {"kp": 5.0, "kv": 0.5, "armature": 0.1}
     assert episodic_all(champion.replay(out)) == summary["metrics"]
@@ -346,11 +352,14 @@ def test_a_run_records_its_servo_constants_and_replays_on_them(tmp_path):
     assert episodic_all(champion.replay(out, "legacy")) != summary["metrics"]
 
 
-def test_a_run_that_records_only_a_name_replays_on_that_sets_constants(finished_run):
-    summary = {key: value for key, value in run_folder.read_summary(finished_run).items()
-               if key != "servo_constants"}
-    recorded = run_folder.read_summary(finished_run)
-    assert run_folder.recorded_servo(summary) == run_folder.recorded_servo(recorded)
+def test_a_run_that_records_only_a_name_replays_on_that_sets_constants(finished_run, tmp_path):
+    named = copy_run(finished_run, tmp_path / "named")
+    write_json_atomic(named / run_folder.SUMMARY, {key: value for key, value
+                                                   in stored(finished_run).items()
+                                                   if key != "servo_constants"})
+    record = run_folder.RunRecord.load(named)
+    assert record.servo_constants == run_folder.RunRecord.load(finished_run).servo_constants
+    assert episodic_all(champion.verified_replay(named)) == record.metrics
 
 
 def test_a_run_linked_from_the_identifications_runs_is_fitted_and_no_other(finished_run, tmp_path):
@@ -364,13 +373,70 @@ def test_a_run_linked_from_the_identifications_runs_is_fitted_and_no_other(finis
 
 
 def test_a_run_records_the_trainers_resolved_options(finished_run):
-    summary = run_folder.read_summary(finished_run)
+    summary = stored(finished_run)
     options = summary["trainer_options"]
     assert options["x0"] == 0.5 and options["sigma0"] == 0.5 and options["bounds"] is None
     assert options["tolfun"] == 0 and options["tolflatfitness"] == 10  # docs/methods.md §5
     assert options["popsize"] == summary["popsize"] and options["seed"] == summary["seed"]
-    assert summary["used"] == run_folder.used(summary)
-    assert run_folder.used({"budget_unit": "timesteps", "timesteps": 2048}) == 2048  # older records
+    assert run_folder.RunRecord.load(finished_run).used == summary["used"]
+
+
+def test_an_older_summary_loads_with_what_it_lacks_read_the_old_way(finished_run, tmp_path):
+    """Summaries made before ``used``, ``attempts``, ``physics_checks`` and ``robust`` existed
+    (committed ones among them) keep loading: ``used`` under the budget's unit."""
+    older = copy_run(finished_run, tmp_path / "older")
+    summary = stored(finished_run)
+    lacking = ("used", "attempts", "physics_checks", "robust", "trainer_options", "dispatch")
+    write_json_atomic(older / run_folder.SUMMARY,
+                      {**{key: value for key, value in summary.items() if key not in lacking},
+                       "evaluations": 28})
+    record = run_folder.RunRecord.load(older)
+    assert (record.used, record.attempts) == (28, 1)
+    assert record.physics_checks is None and record.robust is None
+    assert collect_runs([older]).loc[0, "flags"] == UNCHECKED
+
+
+@pytest.mark.parametrize(("change", "message"), [
+    ({"metrics": None}, "metrics is None, not a JSON object"),
+    ({"seed": "2"}, "seed is '2', not an integer"),
+    ({"seed": True}, "seed is True, not an integer"),
+    ({"wall_time_s": "long"}, "wall_time_s is 'long', not a number"),
+    ({"servo_constants": {"kp": 5.0}}, "servo_constants {'kp': 5.0}"),
+])
+def test_a_summary_entry_of_the_wrong_type_is_named_in_one_line(finished_run, tmp_path, change,
+                                                                 message):
+    bad = copy_run(finished_run, tmp_path / "bad")
+    write_json_atomic(bad / run_folder.SUMMARY, {**stored(finished_run), **change})
+    with pytest.raises(run_folder.RunFolderError) as error:
+        run_folder.RunRecord.load(bad)
+    assert str(bad / run_folder.SUMMARY) in str(error.value) and "\n" not in str(error.value)
+    assert message in str(error.value)
+
+
+@pytest.mark.parametrize("key", ["metrics", "reward", "budget_unit", "wall_time_s"])
+def test_a_summary_lacking_an_entry_names_the_file_and_the_entry(finished_run, tmp_path, key):
+    bad = copy_run(finished_run, tmp_path / "bad")
+    write_json_atomic(bad / run_folder.SUMMARY,
+                      {name: value for name, value in stored(finished_run).items() if name != key})
+    with pytest.raises(run_folder.RunFolderError,
+                       match=rf"{re.escape(str(bad / run_folder.SUMMARY))}.*lacks {key!r}"):
+        run_folder.RunRecord.load(bad)
+    with pytest.raises(ValueError, match=rf"lacks {key!r}"):
+        collect_runs([bad])
+
+
+def test_a_folder_without_a_summary_is_no_finished_run(tmp_path):
+    with pytest.raises(ValueError, match=rf"no finished run at {re.escape(repr(str(tmp_path)))}"):
+        run_folder.RunRecord.load(tmp_path)
+
+
+def test_every_committed_summary_loads():
+    committed = sorted(ROOT.glob("results/**/seed-*/summary.json"))
+    assert committed
+    for path in committed:
+        record = run_folder.RunRecord.load(path.parent)
+        assert record.used > 0 and set(record.metrics) == {"speed", "gym", "kernels"}
+        assert record.stored == json.loads(path.read_text())
 
 
 def test_one_training_per_run_folder_and_a_killed_holders_claim_is_taken_over(tmp_path):
@@ -401,4 +467,4 @@ def test_one_training_per_run_folder_and_a_killed_holders_claim_is_taken_over(tm
         first.wait()
     assert claim_path.is_file()  # a killed holder cannot remove it, but the kernel released it
     finished = training.train_run(spec, out)
-    assert run_folder.read_summary(finished)["used"] == 200 and not claim_path.exists()
+    assert stored(finished)["used"] == 200 and not claim_path.exists()

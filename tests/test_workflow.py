@@ -28,6 +28,7 @@ from cpgmlp.training import default_budget
 ROOT = Path(__file__).resolve().parents[1]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
 SCHEMA = ROOT / "config" / "schema.yaml"
+COMMITTED_SUMMARY = ROOT / "results/paper/runs/kernels/cma-cpg-6/seed-2/summary.json"
 NOTEBOOKS = ("train", "aggregate", "baselines", "stats", "cross_performance", "diversity",
              "figures", "gaits", "report")
 
@@ -548,7 +549,8 @@ def test_benchmarks_and_wall_time_per_group(tmp_path):
     header = "s\th:m:s\tmax_rss\tmax_vms\tmax_uss\tmax_pss\tio_in\tio_out\tmean_load\tcpu_time\n"
     for k, run in enumerate(runs):
         run.folder(tmp_path).mkdir(parents=True)
-        (run.folder(tmp_path) / "summary.json").write_text(json.dumps({"attempts": k + 1}))
+        (run.folder(tmp_path) / "summary.json").write_text(json.dumps(
+            {**json.loads(COMMITTED_SUMMARY.read_text()), "attempts": k + 1}))
     for k, run in enumerate(runs[:3]):
         path = run.benchmark(tmp_path)
         path.parent.mkdir(parents=True, exist_ok=True)

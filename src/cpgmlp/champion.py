@@ -16,25 +16,19 @@ from cpgmlp.episode import EpisodeRecord
 from cpgmlp.provenance import cpu_model, git_commit
 from cpgmlp.rewards import episodic_all
 from cpgmlp.robot import ServoLike
-from cpgmlp.run_folder import (
-    FINAL_EPISODE,
-    SUMMARY,
-    read_episode,
-    read_summary,
-    recorded_servo,
-    write_episode,
-)
+from cpgmlp.run_folder import FINAL_EPISODE, SUMMARY, RunRecord, read_episode, write_episode
+from cpgmlp.trainers.base import Trainer
 
 
 def verify_replay(replayed: EpisodeRecord, folder: Path,
-                  metrics: Mapping[str, float] | None = None) -> EpisodeRecord:
+                  metrics: Mapping[str, float]) -> EpisodeRecord:
     """``replayed`` if it is the run's recorded final episode bit for bit: the same core
-    positions, actions and feet as ``folder``'s :data:`FINAL_EPISODE`, and the same metrics
-    as the run's summary (or ``metrics``). The contact term is not compared row by row: its
-    last bits follow the summation order of the code that recorded it (up to 4e-15 apart in
-    runs of older versions), and R_g, the metric that reads it, is compared. The one notion
-    of "replays bit for bit" of the package; ``ValueError`` naming the run and what differs."""
-    metrics = read_summary(folder)["metrics"] if metrics is None else metrics
+    positions, actions and feet as ``folder``'s :data:`FINAL_EPISODE`, and the recorded
+    ``metrics`` (:attr:`RunRecord.metrics`, or those of a run being written). The contact
+    term is not compared row by row: its last bits follow the summation order of the code that
+    recorded it (up to 4e-15 apart in runs of older versions), and R_g, the metric that reads
+    it, is compared. The one notion of "replays bit for bit" of the package; ``ValueError``
+    naming the run and what differs."""
     if episodic_all(replayed) != dict(metrics):
         raise ValueError(f"the champion of {str(folder)!r} replays to {episodic_all(replayed)}, "
                          f"not to the recorded {dict(metrics)}")
@@ -46,7 +40,7 @@ def verify_replay(replayed: EpisodeRecord, folder: Path,
     return replayed
 
 
-def verified_physics_checks(folder: Path, trainer: str, arch: str, servo: ServoLike,
+def verified_physics_checks(folder: Path, trainer: Trainer, arch: str, servo: ServoLike,
                             metrics: Mapping[str, float]) -> dict[str, Any]:
     """The physics checks of the champion saved in ``folder``
     (:func:`cpgmlp.diagnostics.checked_rollout`), after checking that it replays to its final
@@ -59,31 +53,32 @@ def verified_physics_checks(folder: Path, trainer: str, arch: str, servo: ServoL
     return checks
 
 
-def _replay_champion(folder: Path, trainer: str, arch: str,
+def _replay_champion(folder: Path, trainer: Trainer, arch: str,
                      servo: ServoLike) -> tuple[EpisodeRecord, dict[str, Any]]:
     """The episode of the champion saved in ``folder`` and its physics checks
     (:func:`cpgmlp.diagnostics.checked_rollout`)."""
     from cpgmlp.diagnostics import checked_rollout
     from cpgmlp.physics import SpiderSim
 
-    policy = trainers.get(trainer).champion_policy(folder, arch)
+    policy = trainer.champion_policy(folder, arch)
     return checked_rollout(policy, SpiderSim(servo=servo))
 
 
-def replay(out: Path, servo: ServoLike | None = None) -> EpisodeRecord:
-    """The final episode of a finished run's champion, replayed on its recorded servo constants
-    (:func:`recorded_servo`; or on ``servo``)
-    by its trainer's engine (CMA-ES: the batch engine; PPO: the env's simulation)."""
+def replay(run: Path | RunRecord, servo: ServoLike | None = None) -> EpisodeRecord:
+    """The final episode of a finished run's champion (its folder, or its record), replayed on
+    its recorded servo constants (:attr:`RunRecord.servo_constants`; or on ``servo``) by its
+    trainer's engine (CMA-ES: the batch engine; PPO: the env's simulation)."""
     from cpgmlp.robot import build_model
 
-    summary = read_summary(out)
-    return trainers.get(summary["trainer"]).champion_episode(
-        Path(out), summary["arch"], build_model(servo or recorded_servo(summary)))
+    record = run if isinstance(run, RunRecord) else RunRecord.load(run)
+    return trainers.get(record.trainer).champion_episode(
+        record.folder, record.arch, build_model(servo or record.servo_constants))
 
 
-def verified_replay(out: Path) -> EpisodeRecord:
+def verified_replay(run: Path | RunRecord) -> EpisodeRecord:
     """:func:`replay` on the run's own servo constants, checked by :func:`verify_replay`."""
-    return verify_replay(replay(out), Path(out))
+    record = run if isinstance(run, RunRecord) else RunRecord.load(run)
+    return verify_replay(replay(record), record.folder, record.metrics)
 
 
 def add_physics_checks(out: Path) -> dict[str, Any]:
@@ -91,11 +86,11 @@ def add_physics_checks(out: Path) -> dict[str, Any]:
     and write this version's physics checks into ``summary.json`` (for runs made before the
     checks, or some of them, existed). ``ValueError`` if the replay differs; the summary is
     then left untouched."""
-    out = Path(out)
-    summary = read_summary(out)
-    checks = verified_physics_checks(out, summary["trainer"], summary["arch"],
-                                     recorded_servo(summary), summary["metrics"])
-    write_json_atomic(out / SUMMARY, placed_after(summary, "metrics", "physics_checks", checks))
+    record = RunRecord.load(out)
+    checks = verified_physics_checks(record.folder, trainers.get(record.trainer), record.arch,
+                                     record.servo_constants, record.metrics)
+    write_json_atomic(record.folder / SUMMARY,
+                      placed_after(record.stored, "metrics", "physics_checks", checks))
     return checks
 
 
@@ -108,19 +103,18 @@ def add_missing_checks(out: Path) -> dict[str, Any]:
     from cpgmlp.diagnostics import tilted_rollout, with_tilt
     from cpgmlp.physics import SpiderSim
 
-    out = Path(out)
-    summary = read_summary(out)
-    checks = summary.get("physics_checks", {})
+    record = RunRecord.load(out)
+    checks = record.physics_checks or {}
     if "max_tilt_deg" in checks:
         return checks
-    policy = trainers.get(summary["trainer"]).champion_policy(out, summary["arch"])
-    replayed, tilt = tilted_rollout(policy, SpiderSim(servo=recorded_servo(summary)))
+    policy = trainers.get(record.trainer).champion_policy(record.folder, record.arch)
+    replayed, tilt = tilted_rollout(policy, SpiderSim(servo=record.servo_constants))
     try:
-        verify_replay(replayed, out, summary["metrics"])
+        verify_replay(replayed, record.folder, record.metrics)
         checks = with_tilt(checks, tilt)
     except ValueError as error:
         raise ValueError(f"{error}; physics checks not completed") from None
-    write_json_atomic(out / SUMMARY, {**summary, "physics_checks": checks})
+    write_json_atomic(record.folder / SUMMARY, {**record.stored, "physics_checks": checks})
     return checks
 
 
@@ -129,14 +123,14 @@ def reevaluate(out: Path) -> dict[str, float]:
     final episode, metrics and physics checks (for runs whose evaluation changed after they
     trained, docs/methods.md §6.1). ``summary.json`` keeps what it replaced under
     ``reevaluated``, with the commit and CPU of the re-evaluation; the curve stays as trained."""
-    out = Path(out)
-    summary = read_summary(out)
-    episode, checks = _replay_champion(out, summary["trainer"], summary["arch"],
-                                       recorded_servo(summary))
-    write_episode(episode, out / FINAL_EPISODE)
+    record = RunRecord.load(out)
+    episode, checks = _replay_champion(record.folder, trainers.get(record.trainer), record.arch,
+                                       record.servo_constants)
+    write_episode(episode, record.folder / FINAL_EPISODE)
     metrics = episodic_all(episode)
-    reevaluated = {"previous_metrics": summary["metrics"], "git_commit": git_commit(),
+    reevaluated = {"previous_metrics": record.metrics, "git_commit": git_commit(),
                    "cpu": cpu_model()}
-    write_json_atomic(out / SUMMARY, {**summary, "metrics": metrics, "physics_checks": checks,
-                                      "reevaluated": reevaluated})
+    write_json_atomic(record.folder / SUMMARY,
+                      {**record.stored, "metrics": metrics, "physics_checks": checks,
+                       "reevaluated": reevaluated})
     return metrics

@@ -122,17 +122,17 @@ def _replay_run(run: Path, servo: str | None):
     """The final episode of a finished run's champion, replayed (on ``servo``, if given; on its
     own servo setting checked to be its recorded episode bit for bit)."""
     from cpgmlp.champion import replay, verified_replay
-    from cpgmlp.run_folder import read_summary
+    from cpgmlp.run_folder import RunRecord
 
     with _bad_input():
-        recorded = read_summary(run)["servo"]
-    if servo is not None and servo != recorded:
+        record = RunRecord.load(run)
+    if servo is not None and servo != record.servo:
         print(f"cpgmlp evaluate: warning: --servo {servo} changes the physics: {run} was trained "
-              f"with the {recorded!r} servo set", file=sys.stderr)
+              f"with the {record.servo!r} servo set", file=sys.stderr)
         with _bad_input():
-            return replay(run, servo)
+            return replay(record, servo)
     with _bad_input():
-        return verified_replay(run)
+        return verified_replay(record)
 
 
 def _evaluate(args: argparse.Namespace) -> None:
@@ -175,22 +175,22 @@ def _check(args: argparse.Namespace) -> None:
     from cpgmlp.champion import add_missing_checks, add_physics_checks, reevaluate
     from cpgmlp.diagnostics import checked_rollout
     from cpgmlp.physics import SpiderSim
-    from cpgmlp.run_folder import read_summary, recorded_servo
+    from cpgmlp.run_folder import RunRecord
     from cpgmlp.trainers import get
 
     for run in args.run_dirs:
         with _bad_input():
-            summary = read_summary(run)
             if args.reevaluate:
                 reevaluate(run)
-                checks = read_summary(run)["physics_checks"]
+                checks = RunRecord.load(run).physics_checks
             elif args.write:
                 checks = add_physics_checks(run)
             elif args.add_missing:
                 checks = add_missing_checks(run)
             else:
-                policy = get(summary["trainer"]).champion_policy(run, summary["arch"])
-                checks = checked_rollout(policy, SpiderSim(servo=recorded_servo(summary)))[1]
+                record = RunRecord.load(run)
+                policy = get(record.trainer).champion_policy(record.folder, record.arch)
+                checks = checked_rollout(policy, SpiderSim(servo=record.servo_constants))[1]
         if args.json:
             print(json.dumps({"run": str(run), **checks}))
         else:
@@ -202,25 +202,20 @@ def _check(args: argparse.Namespace) -> None:
 
 
 def _robust(args: argparse.Namespace) -> None:
-    from cpgmlp.robust import add_robust_evaluation, evaluate_champion
-    from cpgmlp.run_folder import read_summary, recorded_servo
+    from cpgmlp.robust import add_robust_evaluation, evaluate_run
+    from cpgmlp.run_folder import RunRecord
 
     for run in args.run_dirs:
         with _bad_input():
-            summary = read_summary(run)
-            if args.write:
-                block = add_robust_evaluation(run)
-            else:
-                block = evaluate_champion(run, summary["reward"], summary["trainer"],
-                                          summary["arch"], recorded_servo(summary),
-                                          summary["metrics"])
-        reward = summary["reward"]
+            record = RunRecord.load(run)
+            block = add_robust_evaluation(run) if args.write else evaluate_run(record)
+        reward = record.reward
         if args.json:
             print(json.dumps({"run": str(run), **block}))
         else:
             stats = block["statistics"]["dt"][reward]
             kept = block["retention"]
-            print(f"{run}: {reward} recorded {summary['metrics'][reward]:.4g}, robust "
+            print(f"{run}: {reward} recorded {record.metrics[reward]:.4g}, robust "
                   f"{stats['median']:.4g} (quartiles {stats['q1']:.4g} to {stats['q3']:.4g}"
                   + (f", keeps {kept:.0%}" if kept is not None else "") + "): "
                   f"{', '.join(block['marks']) or 'robust'}")

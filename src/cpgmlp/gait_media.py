@@ -36,7 +36,7 @@ from cpgmlp.gl import require_rendering
 from cpgmlp.physics import SpiderSim
 from cpgmlp.render import camera, draw, render_model, sized
 from cpgmlp.rollout import rollout
-from cpgmlp.run_folder import read_episode, read_summary, recorded_servo
+from cpgmlp.run_folder import RunRecord, read_episode
 
 VIDEO_FPS = round(1 / CONTROL_PERIOD)
 """One video frame per control step: 20 frames per second, so the video plays in real time."""
@@ -53,21 +53,22 @@ costs nothing measurable at 320 x 240."""
 
 @dataclass(frozen=True)
 class GaitReplay:
-    """A run's final episode replayed: its summary, the record and, per row, the state read."""
+    """A run's final episode replayed: the run's record, the episode and, per row, the state
+    read."""
 
-    summary: dict[str, Any]
+    run: RunRecord
     record: EpisodeRecord
     states: list[mujoco.MjData]
 
     @property
     def title(self) -> str:
-        return f"{run_title(self.summary)} ({self.summary['servo']} servos)"
+        return f"{run_title(self.run)} ({self.run.servo} servos)"
 
 
-def run_title(summary: dict[str, Any]) -> str:
+def run_title(run: RunRecord) -> str:
     """A run in the paper's names: ``CMA/CPG c6 on R_s, seed 1``."""
-    return (f"{summary['group']} {paper_label(summary['arch'])} on "
-            f"R_{REWARD_SUFFIX[summary['reward']]}, seed {summary['seed']}")
+    return (f"{run.group} {paper_label(run.arch)} on R_{REWARD_SUFFIX[run.reward]}, "
+            f"seed {run.seed}")
 
 
 class _RowStates:
@@ -89,19 +90,20 @@ class _RowStates:
 def replay_gait(run: Path) -> GaitReplay:
     """Replay the champion of the finished run ``run`` on its recorded servo constants, keeping
     every row's state; ``ValueError`` if the replay is not its ``final_episode.csv`` exactly."""
-    summary = read_summary(run)
-    policy = trainers.get(summary["trainer"]).champion_policy(Path(run), summary["arch"])
-    sim = SpiderSim(servo=recorded_servo(summary))
+    recorded = RunRecord.load(run)
+    policy = trainers.get(recorded.trainer).champion_policy(recorded.folder, recorded.arch)
+    sim = SpiderSim(servo=recorded.servo_constants)
     hook = _RowStates(sim.model)
-    record = verify_replay(rollout(policy, sim, each_substep=hook), Path(run))
-    return GaitReplay(summary, record, hook.states)
+    record = verify_replay(rollout(policy, sim, each_substep=hook), recorded.folder,
+                           recorded.metrics)
+    return GaitReplay(recorded, record, hook.states)
 
 
 def frames(replay: GaitReplay, rows: Sequence[int], width: int,
            height: int) -> Iterator[np.ndarray]:
     """RGB pictures ``(height, width, 3)`` of the given rows, the camera following the core."""
     require_rendering()
-    model = sized(render_model(recorded_servo(replay.summary)), width, height)
+    model = sized(render_model(replay.run.servo_constants), width, height)
     data = mujoco.MjData(model)
     with mujoco.Renderer(model, height=height, width=width) as renderer:
         for row in rows:
@@ -201,8 +203,7 @@ def _foot_label(foot: str, time: np.ndarray, z: np.ndarray, ax: Any) -> str:
 
 def save_feet_figure(run: Path, path: Path) -> Path:
     """Write the feet figure of the run folder's ``final_episode.csv`` as PNG."""
-    summary = read_summary(run)
-    title = f"{run_title(summary)}: foot heights"
+    title = f"{run_title(RunRecord.load(run))}: foot heights"
     return _save(feet_figure(read_episode(run), title), path)
 
 

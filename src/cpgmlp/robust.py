@@ -32,7 +32,8 @@ from cpgmlp.provenance import git_commit
 from cpgmlp.rewards import REWARDS, SCALE, episodic_all, tolerance
 from cpgmlp.robot import ServoLike, build_model
 from cpgmlp.rollout import rollout_many
-from cpgmlp.run_folder import SUMMARY, read_summary, recorded_servo
+from cpgmlp.run_folder import SUMMARY, RunRecord
+from cpgmlp.trainers.base import Trainer
 
 
 @dataclass(frozen=True)
@@ -168,13 +169,13 @@ def robust_block(reward: str, recorded: Mapping[str, float],
     }
 
 
-def evaluate_champion(folder: Path, reward: str, trainer: str, arch: str, servo: ServoLike,
+def evaluate_champion(folder: Path, reward: str, trainer: Trainer, arch: str, servo: ServoLike,
                       recorded: Mapping[str, float], ensemble: Ensemble = ENSEMBLE,
                       workers: int = 1) -> dict[str, Any]:
     """The robust block (:func:`robust_block`) of the champion saved in ``folder``, after
     checking that the batch engine replays it from the deterministic spawn to ``recorded``
     bit for bit (``ValueError`` naming the run otherwise)."""
-    genome = trainers.get(trainer).champion_genome(folder, arch)
+    genome = trainer.champion_genome(folder, arch)
     unperturbed, values = ensemble_metrics(arch, genome, build_model(servo), ensemble, workers)
     if unperturbed != dict(recorded):
         raise ValueError(f"the champion of {str(folder)!r} replays on the batch engine to "
@@ -183,16 +184,22 @@ def evaluate_champion(folder: Path, reward: str, trainer: str, arch: str, servo:
     return {**robust_block(reward, recorded, values, ensemble), "git_commit": git_commit()}
 
 
+def evaluate_run(record: RunRecord, ensemble: Ensemble = ENSEMBLE,
+                 workers: int = 1) -> dict[str, Any]:
+    """:func:`evaluate_champion` of a finished run, on what its record says it was trained."""
+    return evaluate_champion(record.folder, record.reward, trainers.get(record.trainer),
+                             record.arch, record.servo_constants, record.metrics, ensemble,
+                             workers)
+
+
 def add_robust_evaluation(out: Path, ensemble: Ensemble = ENSEMBLE,
                           workers: int = 1) -> dict[str, Any]:
-    """Evaluate a finished run's champion robustly (:func:`evaluate_champion`) and write the
+    """Evaluate a finished run's champion robustly (:func:`evaluate_run`) and write the
     block into its ``summary.json`` as ``robust``, after ``physics_checks``, replacing an older
     one; nothing else in the summary changes."""
-    out = Path(out)
-    summary = read_summary(out)
-    block = evaluate_champion(out, summary["reward"], summary["trainer"], summary["arch"],
-                              recorded_servo(summary), summary["metrics"], ensemble, workers)
-    write_json_atomic(out / SUMMARY, with_robust(summary, block))
+    record = RunRecord.load(out)
+    block = evaluate_run(record, ensemble, workers)
+    write_json_atomic(record.folder / SUMMARY, with_robust(record.stored, block))
     return block
 
 

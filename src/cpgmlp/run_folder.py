@@ -1,5 +1,5 @@
-"""The run folder: its layout and the files in it (``summary.json``, ``curve.csv``,
-``final_episode.csv``) and its atomic completion.
+"""The run folder: its layout and the files in it (``summary.json``, read as one typed
+:class:`RunRecord`; ``curve.csv``; ``final_episode.csv``) and its atomic completion.
 
 A run folder is complete or absent. Training works in ``<run>.partial/`` (its checkpoint lives
 there, so a killed run resumes); the finished files are written there, the summary last, then the
@@ -19,7 +19,7 @@ import io
 import json
 import os
 import sys
-from collections.abc import Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -114,29 +114,99 @@ def finish(partial: Path, out: Path) -> Path:
     return out
 
 
-def read_summary(out: Path) -> dict[str, Any]:
-    """The run's summary; ``ValueError`` naming the path if missing or corrupt."""
-    path = Path(out) / SUMMARY
-    try:
-        return json.loads(path.read_text())
-    except FileNotFoundError:
-        raise ValueError(f"no finished run at {str(out)!r}: {SUMMARY} is missing") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as error:
-        raise RunFolderError(f"corrupt {str(path)!r}: {_one_line(error)}; {REPAIR}") from None
+_NOT_GIVEN = object()
+
+_KINDS: dict[type, str] = {str: "a string", int: "an integer", float: "a number",
+                           dict: "a JSON object"}
 
 
-def used(summary: Mapping[str, Any]) -> int:
-    """What a run used of its budget (``budget_unit``): under ``used``, or, in summaries made
-    before that key, under the unit's name."""
-    return int(summary["used"] if "used" in summary else summary[summary["budget_unit"]])
+@dataclass(frozen=True)
+class RunRecord:
+    """A finished run's ``summary.json``, typed: what the package reads of it, from one loader
+    (:meth:`load`) that names the file and the entry it cannot use.
 
+    Older summaries load too: ``used`` made before that key is kept under the budget's unit
+    (``evaluations``, ``timesteps``); ``servo_constants`` made before that key are the named
+    setting's; ``physics_checks`` and ``robust`` are None for a run made before they existed;
+    ``attempts`` is 1 for a run made before attempts were counted. ``stored`` is the file's
+    mapping as written (its keys in their order, trainer-specific entries such as ``popsize``
+    included): what a rewrite of the summary starts from, so that a rewrite changes only what it
+    means to.
+    """
 
-def recorded_servo(summary: dict[str, Any]) -> ServoSet:
-    """The servo constants a run was trained on: the three numbers its summary records, or,
-    for a run that records only its setting's name, that setting's constants."""
-    if "servo_constants" in summary:
-        return ServoSet(**summary["servo_constants"])
-    return servo_set(summary["servo"])
+    folder: Path
+    reward: str
+    trainer: str
+    arch: str
+    condition: str
+    group: str
+    seed: int
+    params: int
+    budget: int
+    budget_unit: str
+    used: int
+    stop_reason: str
+    quirk_set: str
+    servo: str
+    servo_constants: ServoSet
+    metrics: dict[str, float]
+    physics_checks: dict[str, Any] | None = field(repr=False)
+    robust: dict[str, Any] | None = field(repr=False)
+    wall_time_s: float
+    attempts: int
+    versions: dict[str, str] = field(repr=False)
+    git_commit: str
+    host: str
+    stored: dict[str, Any] = field(repr=False, compare=False)
+
+    @classmethod
+    def load(cls, folder: str | Path) -> RunRecord:
+        """The record of the finished run in ``folder``: ``ValueError`` if it has none,
+        :class:`RunFolderError` naming the file and the entry if it is corrupt, lacks an entry
+        or holds one of another type."""
+        folder = Path(folder)
+        path = folder / SUMMARY
+        try:
+            stored = json.loads(path.read_text())
+        except FileNotFoundError:
+            raise ValueError(f"no finished run at {str(folder)!r}: {SUMMARY} is missing") from None
+        except (json.JSONDecodeError, UnicodeDecodeError) as error:
+            raise RunFolderError(f"corrupt {str(path)!r}: {_one_line(error)}; {REPAIR}") from None
+        if not isinstance(stored, dict):
+            raise RunFolderError(f"corrupt {str(path)!r}: it holds no JSON object; {REPAIR}")
+
+        def entry(key: str, kind: type, default: Any = _NOT_GIVEN) -> Any:
+            if key not in stored and default is not _NOT_GIVEN:
+                return default
+            if key not in stored:
+                raise RunFolderError(f"corrupt {str(path)!r}: it lacks {key!r}; {REPAIR}")
+            value = stored[key]
+            number = kind is float and isinstance(value, int)
+            if isinstance(value, bool) or not (isinstance(value, kind) or number):
+                raise RunFolderError(f"corrupt {str(path)!r}: {key} is {value!r}, not "
+                                     f"{_KINDS[kind]}; {REPAIR}")
+            return value
+
+        unit = entry("budget_unit", str)
+        servo = entry("servo", str)
+        constants = entry("servo_constants", dict, None)
+        try:
+            servo_constants = servo_set(servo) if constants is None else ServoSet(**constants)
+        except (TypeError, ValueError) as error:
+            raise RunFolderError(f"corrupt {str(path)!r}: servo_constants {constants!r} or "
+                                 f"servo {servo!r}: {_one_line(error)}; {REPAIR}") from None
+        return cls(
+            folder=folder, reward=entry("reward", str), trainer=entry("trainer", str),
+            arch=entry("arch", str), condition=entry("condition", str),
+            group=entry("group", str), seed=entry("seed", int), params=entry("params", int),
+            budget=entry("budget", int), budget_unit=unit,
+            used=entry("used" if "used" in stored else unit, int),
+            stop_reason=entry("stop_reason", str), quirk_set=entry("quirk_set", str),
+            servo=servo, servo_constants=servo_constants, metrics=entry("metrics", dict),
+            physics_checks=entry("physics_checks", dict, None),
+            robust=entry("robust", dict, None), wall_time_s=float(entry("wall_time_s", float)),
+            attempts=entry("attempts", int, 1), versions=entry("versions", dict),
+            git_commit=entry("git_commit", str), host=entry("host", str), stored=stored)
 
 
 def episode_columns() -> list[str]:

@@ -30,18 +30,18 @@ from cpgmlp.run_folder import (
     FINAL_EPISODE,
     SUMMARY,
     RunFolderError,
+    RunRecord,
     as_json,
     ensure_not_finished,
     finish,
     is_finished,
     is_json,
     partial_dir,
-    read_summary,
     run_dir,
     set_aside,
     write_episode,
 )
-from cpgmlp.trainers.base import RunSpec, TrainingResult, check_seed
+from cpgmlp.trainers.base import RunSpec, Trainer, TrainingResult, check_seed
 
 
 def default_budget(trainer: str) -> int:
@@ -101,12 +101,12 @@ def prepare_run(reward: str, trainer: str, arch: str, seed: int, budget: int | N
     return spec, folder
 
 
-def run_summary(spec: RunSpec, result: TrainingResult, seconds: list[float],
-            checks: dict[str, Any], command: str | None = None) -> dict[str, Any]:
-    """The ``summary.json`` payload of a finished run: ``seconds`` of each attempt, ``checks``
-    the final episode's physics checks (:func:`cpgmlp.champion.verified_physics_checks`)."""
+def run_summary(spec: RunSpec, trainer: Trainer, result: TrainingResult, seconds: list[float],
+                checks: dict[str, Any], command: str | None = None) -> dict[str, Any]:
+    """The ``summary.json`` payload of a finished run of ``spec`` by ``trainer``: ``seconds``
+    of each attempt, ``checks`` the final episode's physics checks
+    (:func:`cpgmlp.champion.verified_physics_checks`)."""
     condition = parse_condition(f"{spec.trainer}-{spec.arch}")
-    unit = trainers.get(spec.trainer).unit
     return {
         "reward": spec.reward,
         "trainer": spec.trainer,
@@ -119,7 +119,7 @@ def run_summary(spec: RunSpec, result: TrainingResult, seconds: list[float],
         "seed": spec.seed,
         "params": condition.num_params,
         "budget": spec.budget,
-        "budget_unit": unit,
+        "budget_unit": trainer.unit,
         "used": result.used,
         "stop_reason": result.stop_reason,
         "quirk_set": spec.quirk_set.name,
@@ -210,7 +210,7 @@ def train_run(spec: RunSpec, out: Path, progress: bool = False,
                 partial.mkdir(parents=True, exist_ok=True)
                 with _timed_attempt(partial) as seconds:
                     result = trainer.train(spec, partial, progress=progress)
-                _write_results(spec, result, partial, seconds, command)
+                _write_results(spec, trainer, result, partial, seconds, command)
         except OSError as error:
             raise OSError(error.errno, f"cannot write the run folder {partial}: "
                                        f"{error.strerror or error}") from error
@@ -226,8 +226,8 @@ def _holds_finished(spec: RunSpec, partial: Path) -> bool:
     not done); :class:`~cpgmlp.run_folder.RunFolderError` naming it if it holds another run."""
     if not is_finished(partial):
         return False
-    summary = read_summary(partial)
-    recorded = {key: summary.get(key) for key in IDENTITY}
+    record = RunRecord.load(partial)
+    recorded = {key: getattr(record, key) for key in IDENTITY}
     expected = {**{key: getattr(spec, key) for key in IDENTITY}, "quirk_set": spec.quirk_set.name}
     if recorded != expected:
         raise RunFolderError(f"{str(partial)!r} holds the finished run {recorded}, not "
@@ -236,21 +236,20 @@ def _holds_finished(spec: RunSpec, partial: Path) -> bool:
     return True
 
 
-def _write_results(spec: RunSpec, result: TrainingResult, partial: Path, seconds: list[float],
-                   command: str | None) -> None:
+def _write_results(spec: RunSpec, trainer: Trainer, result: TrainingResult, partial: Path,
+                   seconds: list[float], command: str | None) -> None:
     """The finished files, the summary last (its presence marks the run complete). The physics
     checks and the robust evaluation (:mod:`cpgmlp.robust`) replay the saved champion, so they
     describe exactly what a reader replays."""
     from cpgmlp.robust import evaluate_champion, with_robust
 
-    trainer = trainers.get(spec.trainer)
     pd.DataFrame(result.curve).to_csv(partial / CURVE, index=False)
     write_episode(result.final_episode, partial / FINAL_EPISODE)
     trainer.save_champion(result.champion, partial)
     metrics = episodic_all(result.final_episode)
-    checks = verified_physics_checks(partial, spec.trainer, spec.arch, spec.servo, metrics)
-    robust = evaluate_champion(partial, spec.reward, spec.trainer, spec.arch, spec.servo,
+    checks = verified_physics_checks(partial, trainer, spec.arch, spec.servo, metrics)
+    robust = evaluate_champion(partial, spec.reward, trainer, spec.arch, spec.servo,
                                metrics, workers=spec.workers)
     (partial / ATTEMPTS).unlink()
-    summary = run_summary(spec, result, seconds, checks, command)
+    summary = run_summary(spec, trainer, result, seconds, checks, command)
     write_json_atomic(partial / SUMMARY, with_robust(summary, robust))

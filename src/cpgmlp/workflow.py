@@ -29,7 +29,7 @@ import pandas as pd
 
 from cpgmlp import trainers
 from cpgmlp.conditions import Condition, cells
-from cpgmlp.run_folder import read_summary, run_dir, used
+from cpgmlp.run_folder import RunRecord, run_dir
 from cpgmlp.training import make_spec
 
 PAPER_SEEDS = tuple(range(1, 11))
@@ -275,19 +275,18 @@ def run_provenance(folders: Sequence[str | Path]) -> dict[str, Any]:
             counts[key] = counts.get(key, 0) + 1
         return dict(sorted(counts.items()))
 
-    summaries = [read_summary(Path(folder)) for folder in folders]
+    records = [RunRecord.load(folder) for folder in folders]
     return {
-        "runs": len(summaries),
-        "versions": tally(s.get("versions") for s in summaries),
-        "git_commit": tally(str(s.get("git_commit")) for s in summaries),
-        "host": tally(str(s.get("host")) for s in summaries),
-        "quirk_set": tally(s["quirk_set"] for s in summaries),
-        "servo": tally(s["servo"] for s in summaries),
-        "budget": tally(f"{s['trainer']} {s['budget']} {s['budget_unit']}" for s in summaries),
-        "used": tally(f"{s['trainer']} {used(s)} {s['budget_unit']}"
-                      for s in summaries),
-        "stop_reason": tally(f"{s['trainer']}: {s['stop_reason']}" for s in summaries),
-        "wall_time_s": sum(float(s.get("wall_time_s", 0.0)) for s in summaries),
+        "runs": len(records),
+        "versions": tally(r.versions for r in records),
+        "git_commit": tally(r.git_commit for r in records),
+        "host": tally(r.host for r in records),
+        "quirk_set": tally(r.quirk_set for r in records),
+        "servo": tally(r.servo for r in records),
+        "budget": tally(f"{r.trainer} {r.budget} {r.budget_unit}" for r in records),
+        "used": tally(f"{r.trainer} {r.used} {r.budget_unit}" for r in records),
+        "stop_reason": tally(f"{r.trainer}: {r.stop_reason}" for r in records),
+        "wall_time_s": sum(r.wall_time_s for r in records),
     }
 
 
@@ -304,7 +303,7 @@ def read_benchmarks(runs: Sequence[Run], data_root: str | Path) -> tuple[pd.Data
             missing.append(str(path))
             continue
         table = pd.read_csv(path, sep="\t")
-        attempts = read_summary(run.folder(data_root)).get("attempts", 1)
+        attempts = RunRecord.load(run.folder(data_root)).attempts
         rows.append({"reward": run.reward, "condition": run.condition.name,
                      "group": run.condition.group, "seed": run.seed, "attempts": attempts,
                      **table.iloc[-1].to_dict()})

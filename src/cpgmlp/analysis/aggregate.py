@@ -14,7 +14,7 @@ from cpgmlp.analysis.impact import add_impact
 from cpgmlp.analysis.labels import ALL_GROUPS, ALL_SUBGROUPS, arch_key
 from cpgmlp.conditions import parse_condition
 from cpgmlp.rewards import REWARDS
-from cpgmlp.run_folder import CURVE, SUMMARY, read_summary, recorded_servo
+from cpgmlp.run_folder import CURVE, SUMMARY, RunRecord
 from cpgmlp.trainers import TRAINERS
 
 ROBUST_COLUMNS = {reward: f"robust_{reward}" for reward in REWARDS}
@@ -87,50 +87,49 @@ def run_row(out: Path, expected: Mapping[str, Any] | None = None,
     """The ``runs.csv`` row of a finished run; ``ValueError`` naming the path if unusable or if
     its summary differs from ``expected`` (summary keys and the values they must hold). The run
     is ``fitted`` if its folder is (or links to) one under ``identification_root``."""
-    summary = read_summary(out)
-    mismatched = [f"{key} {summary.get(key)!r} instead of {value!r}"
-                  for key, value in (expected or {}).items() if summary.get(key) != value]
+    record = RunRecord.load(out)
+    mismatched = [f"{key} {getattr(record, key)!r} instead of {value!r}"
+                  for key, value in (expected or {}).items() if getattr(record, key) != value]
     if mismatched:
         raise ValueError(f"{str(Path(out) / SUMMARY)!r} has {', '.join(mismatched)}")
     try:
-        condition = parse_condition(summary["condition"])
+        condition = parse_condition(record.condition)
         return {
-            "reward": summary["reward"], "trainer": summary["trainer"], "arch": summary["arch"],
+            "reward": record.reward, "trainer": record.trainer, "arch": record.arch,
             "condition": condition.name, "group": condition.group,
-            "subgroup": condition.subgroup, "seed": int(summary["seed"]),
-            "params": int(summary["params"]),
-            **{k: float(summary["metrics"][k]) for k in REWARDS},
-            **robust_values(summary),
-            "checkpoint_median": checkpoint_median(out, summary),
-            "wall_time_s": float(summary["wall_time_s"]), "quirk_set": summary["quirk_set"],
-            "servo": recorded_servo(summary).name, "flags": physics_flags(summary),
-            "max_tilt_deg": float((summary.get("physics_checks") or {}).get("max_tilt_deg",
-                                                                             float("nan"))),
-            "marks": ";".join(summary.get("robust", {}).get("marks", [])),
+            "subgroup": condition.subgroup, "seed": record.seed, "params": record.params,
+            **{k: float(record.metrics[k]) for k in REWARDS},
+            **robust_values(record),
+            "checkpoint_median": checkpoint_median(record),
+            "wall_time_s": record.wall_time_s, "quirk_set": record.quirk_set,
+            "servo": record.servo_constants.name, "flags": physics_flags(record),
+            "max_tilt_deg": float((record.physics_checks or {}).get("max_tilt_deg",
+                                                                    float("nan"))),
+            "marks": ";".join((record.robust or {}).get("marks", [])),
             "fitted": is_within(out, identification_root), "run": str(out),
         }
     except (KeyError, TypeError, ValueError) as error:
         raise ValueError(f"corrupt {str(Path(out) / SUMMARY)!r}: {error!r}") from None
 
 
-def robust_values(summary: Mapping[str, Any]) -> dict[str, float]:
-    """The robust value of each metric of a run's summary, NaN if it has no robust block."""
-    robust = summary.get("robust")
+def robust_values(record: RunRecord) -> dict[str, float]:
+    """The robust value of each metric of a run, NaN if it has no robust block."""
+    robust = record.robust
     return {column: float(robust["metrics"][reward]) if robust else float("nan")
             for reward, column in ROBUST_COLUMNS.items()}
 
 
-def checkpoint_median(out: Path, summary: Mapping[str, Any]) -> float:
+def checkpoint_median(record: RunRecord) -> float:
     """The median of the trained reward over the last :data:`LAST_CHECKPOINTS` rows of a
     run's ``curve.csv`` whose rows are checkpoint evaluations (PPO: one per tenth of its
     budget, with a column per metric); NaN for a curve of another kind (CMA-ES: best so far)."""
-    curve = Path(out) / CURVE
+    curve = record.folder / CURVE
     if not curve.is_file():
         return float("nan")
     rows = pd.read_csv(curve)
-    if summary["reward"] not in rows.columns or "timesteps" not in rows.columns:
+    if record.reward not in rows.columns or "timesteps" not in rows.columns:
         return float("nan")
-    return float(rows[summary["reward"]].tail(LAST_CHECKPOINTS).median())
+    return float(rows[record.reward].tail(LAST_CHECKPOINTS).median())
 
 
 def robust_view(runs: pd.DataFrame) -> pd.DataFrame:
@@ -175,9 +174,10 @@ UNCHECKED = "unchecked"
 """The ``flags`` of a run whose summary has no physics checks."""
 
 
-def physics_flags(summary: dict[str, Any]) -> str:
-    """The physics flags of a run's summary, joined by ``;`` ("" if none)."""
-    checks = summary.get("physics_checks")
+def physics_flags(record: RunRecord) -> str:
+    """The physics flags of a run, joined by ``;`` ("" if none; :data:`UNCHECKED` if it has no
+    physics checks)."""
+    checks = record.physics_checks
     return UNCHECKED if checks is None else ";".join(checks["flags"])
 
 
