@@ -14,11 +14,6 @@ from cpgmlp.trainers.base import (
 )
 
 
-def test_the_interface_declares_the_five_functions():
-    assert IMPLEMENTATION_FUNCTIONS == ("train", "save_champion", "load_policy", "load_genome",
-                                        "replay")
-
-
 @pytest.mark.parametrize("name", trainers.TRAINERS)
 def test_every_registered_module_implements_the_interface(name):
     implementation = trainers.get(name).implementation

@@ -86,6 +86,9 @@ def test_the_train_notebook_logs_no_error_and_publishes_no_checkpoint(tmp_path):
     assert "ERROR" not in result.stderr, result.stderr
     assert {path.name for path in out.iterdir()} == {
         run_folder.SUMMARY, run_folder.CURVE, run_folder.FINAL_EPISODE, "champion.npy"}
+    record = run_folder.RunRecord.load(out)  # the entry point's defaults, not the notebook's
+    defaults = training.make_spec("speed", "cma", "cpg-0", 1)
+    assert (record.quirk_set, record.servo) == (defaults.quirk_set.name, defaults.servo)
 
 
 def test_make_spec_defaults_are_the_papers():
@@ -111,8 +114,24 @@ def test_the_cli_and_the_train_notebook_share_one_entry_point_and_its_defaults()
     # every default but the cell the notebook opens on is left to prepare_run
     assert {name: defaults[name] for name in ("budget", "quirk_set", "servo", "workers", "out")} \
         == {"budget": None, "quirk_set": None, "servo": None, "workers": None, "out": ""}
-    assert "prepare_run(" in "".join("".join(cell["source"]) for cell in notebook["cells"])
-    assert "prepare_run(" in (ROOT / "src" / "cpgmlp" / "cli.py").read_text()
+
+
+def test_the_cli_trains_the_run_and_folder_that_prepare_run_gives(tmp_path, monkeypatch):
+    from cpgmlp.cli import main
+
+    prepared, trained, prepare_run = [], [], training.prepare_run
+
+    def prepare(*args, **kwargs):
+        prepared.append(prepare_run(*args, **kwargs))
+        return prepared[-1]
+
+    monkeypatch.setattr(training, "prepare_run", prepare)
+    monkeypatch.setattr(training, "train_run",
+                        lambda spec, out, progress: trained.append((spec, out)) or out)
+    assert main(["train", "--reward", "speed", "--trainer", "cma", "--arch", "cpg-4",
+                 "--seed", "1", "--out", str(tmp_path / "run")]) == 0
+    assert trained == prepared == [(training.make_spec("speed", "cma", "cpg-4", 1),
+                                    tmp_path / "run")]
 
 
 @pytest.mark.parametrize(("trainer", "arch", "options", "match"), [

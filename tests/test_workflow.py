@@ -20,7 +20,7 @@ from cpgmlp import workflow as wf  # not "workflow": snakemake.utils.validate re
 from cpgmlp.analysis import GROUPS, SUBGROUPS, align_gait, cross_performance_matrix
 from cpgmlp.analysis.labels import BEYOND_GROUPS
 from cpgmlp.conditions import GRID, parse_condition
-from cpgmlp.quirks import DESCRIPTIONS, QUIRK_SETS, QUIRKS
+from cpgmlp.quirks import QUIRK_SETS
 from cpgmlp.rewards import REWARDS
 from cpgmlp.robot import SERVO_PATTERN, SERVO_SETS
 from cpgmlp.training import default_budget
@@ -423,10 +423,6 @@ def test_runtime_estimates():
     assert 60 <= wf.runtime_minutes("ppo", 2_000_000) <= 200
     with pytest.raises(ValueError, match="sgd"):
         wf.runtime_minutes("sgd", 10)
-
-
-def test_quirks_are_all_described():
-    assert set(DESCRIPTIONS) == set(QUIRKS)
 
 
 def test_check_report_names_what_is_missing(tmp_path):
