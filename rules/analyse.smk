@@ -12,15 +12,19 @@ rule stats:
     the evidence (the gait PCA claims from gait.csv, made by the aggregate rule); the champions
     against the untrained baselines (from the baselines rule's table); the claims these runs
     cannot test with the runs they need, and the answer the report leads with (with the robots
-    rule's tables for a config with other servo settings)."""
+    rule's tables for a config with other servo settings); the physics checks per group, the
+    wall time of the training jobs (from their benchmark files) and, for a config with a
+    calibration_root, the servo identification of its runs."""
     input:
         notebook=notebook("stats"),
         runs=f"{DATA}/aggregate/runs.csv",
         gait=f"{DATA}/aggregate/gait.csv",
         baselines=f"{REPORT}/tables/baselines.csv",
         robots=tables(*artefacts.names("table", "robots", config)),
+        benchmarks=finished_benchmarks(),
+        calibration=calibration_summaries(),
     output:
-        tables(*artefacts.names("table", "stats")),
+        tables(*artefacts.names("table", "stats", config)),
         notebook=executed("stats"),
     log:
         stage_log("stats"),
@@ -33,6 +37,8 @@ rule stats:
             baselines_csv=input.baselines,
             budgets=dict(config["budgets"]),
             robots=bool(input.robots),
+            data_root=DATA,
+            calibration_root=config.get("calibration_root"),
         ),
     conda:
         "envs/cpgmlp.yaml"

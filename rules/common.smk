@@ -98,7 +98,7 @@ def reported_figures(*names, category):
 
 def calibration_summaries():
     """The summary.json of every servo-identification run under the config's calibration_root
-    (none without one): what the report's calibration section reads."""
+    (none without one): what the servo identification's tables are computed from."""
     root = config.get("calibration_root")
     if not root:
         return []
@@ -118,8 +118,8 @@ def other_setting_runs():
 
 
 def finished_benchmarks():
-    """The benchmark file of every run finished when the workflow starts (the report's wall
-    times; a run trained in this invocation adds its file before the report runs)."""
+    """The benchmark file of every run finished when the workflow starts (the wall-time table;
+    a run trained in this invocation adds its file before the stats rule runs)."""
     return [str(path) for run in wf.finished_runs(RUNS, DATA)
             if (path := run.benchmark(DATA)).is_file()]
 

@@ -11,8 +11,6 @@ rule report:
         tables=tables(*artefacts.names("table", None, config)),
         figures=figures(*artefacts.names("figure", None, config)),
         gaits=f"{REPORT}/gaits",
-        calibration=calibration_summaries(),
-        benchmarks=finished_benchmarks(),
         methods="docs/methods.md",
     output:
         html=f"{REPORT}/index.html",

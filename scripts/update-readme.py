@@ -1,7 +1,8 @@
 """Fill the generated blocks of README.md, docs/results.md and results/README.md from the
 committed runs and their report: ``<!-- cpgmlp calibration -->`` … ``<!-- end cpgmlp calibration
--->`` holds what ``cpgmlp calibration`` prints, ``<!-- claims -->`` the verdicts of
-``report/results/tables/claims.csv``, ``<!-- robots -->`` the verdicts on every servo setting,
+-->`` holds the report's servo identification tables as ``cpgmlp calibration`` prints them,
+``<!-- claims -->`` the verdicts of ``report/results/tables/claims.csv``, ``<!-- robots -->``
+the verdicts on every servo setting,
 ``<!-- untrained -->`` its champions against the untrained robot (``against_untrained.csv``),
 ``<!-- outcome -->`` the README's five lines of the report's answer (``answer.csv``) and
 ``<!-- runs -->`` one row per committed ``summary.json``. ``FILES`` names the blocks each file
@@ -20,12 +21,12 @@ from pathlib import Path
 
 import pandas as pd
 
-from cpgmlp.analysis.calibration import load_calibration_runs, markdown
 from cpgmlp.analysis.claims import ALPHA, ROBUST_VERDICT, min_p, verdict_counts
 from cpgmlp.analysis.columns import PERFORMANCE_COLUMNS
 from cpgmlp.analysis.formats import markdown_table, number, p_value
 from cpgmlp.analysis.labels import GROUPS, STILL
 from cpgmlp.analysis.robots import SAME
+from cpgmlp.analysis.screen import markdown, read_identification
 from cpgmlp.analysis.untrained import LEGEND
 from cpgmlp.run_folder import SUMMARY, read_summary, used
 
@@ -38,8 +39,9 @@ def block(name: str) -> re.Pattern[str]:
 
 
 def calibration_block(root: Path = ROOT) -> str:
-    """The identification on ``results/calibration``."""
-    return markdown(load_calibration_runs(root / "results" / "calibration")) + "\n"
+    """The identification of ``results/calibration`` in the report on the committed runs, as
+    ``cpgmlp calibration`` prints it."""
+    return markdown(read_identification(root / "report" / "results" / "tables")) + "\n"
 
 
 def claims_block(root: Path = ROOT) -> str:

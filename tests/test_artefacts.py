@@ -2,6 +2,7 @@
 outputs, the report rule's inputs, the page's sections and its file list follow the
 declarations."""
 
+import ast
 import os
 import subprocess
 import sys
@@ -61,35 +62,74 @@ def test_a_title_is_read_from_the_declaration_and_an_unknown_name_is_named():
 
 def test_each_table_heading_of_the_rendered_report_is_its_declared_title():
     index = (ROOT / "report" / "results" / "index.html").read_text()
-    for name in ("table1", "baselines", "against_untrained", "claims", "cross_performance"):
+    for name in ("table1", "table2_summary", "table2_cross", "uncertainty", "improvement",
+                 "held_out", "beyond_paper", "baselines", "against_untrained", "claims",
+                 "tests_compared", "physics_checks", "calibration_screen", "calibration_cells",
+                 "robot_outcomes", "wall_time", "cross_performance"):
         assert f">{escape(artefacts.title(name), quote=False)}</h" in index, name
 
 
 def test_a_declared_table_that_no_renderer_shows_gets_its_own_section(monkeypatch):
     monkeypatch.setattr(artefacts, "ARTEFACTS", (*artefacts.ARTEFACTS, THROWAWAY))
     tables = {a.name: pd.DataFrame({"x": [1]}) for a in artefacts.of_kind("table")}
-    shown = "".join(f'<section id="{name}"></section>' for name in report.report_sections()
-                    if name != "table-throwaway")
-    html = declared_tables(tables, shown)
-    assert html.count("<section") == 1 and 'id="table-throwaway"' in html
-    assert "A throw-away table" in html and "Declared by a test" in html
-    assert "throwaway.csv" in report.files_html()
+    shown = [name for name in report.report_sections() if name != "table-throwaway"]
+    sections = declared_tables(tables, shown)
+    assert [section.anchor for section in sections] == ["table-throwaway"]
+    assert "A throw-away table" in sections[0].html and "Declared by a test" in sections[0].html
+    assert "throwaway.csv" in report.files_html().html
     assert "table-throwaway" in report.report_sections()
 
 
-def test_the_analysis_and_the_report_import_nothing_that_simulates():
+SIMULATING = ("mujoco", "torch", "stable_baselines3", "gymnasium", "cma", "cpgmlp.physics",
+              "cpgmlp.rollout", "cpgmlp.env", "cpgmlp.champion",
+              "cpgmlp.robust", "cpgmlp.render", "cpgmlp.gl", "cpgmlp.gait_media",
+              "cpgmlp.baselines", "cpgmlp.diagnostics", "cpgmlp.training",
+              "cpgmlp.calibration_runs", "cpgmlp.robot.build", "cpgmlp.trainers.cma",
+              "cpgmlp.trainers.ppo", "cpgmlp.trainers.ppo_cpg", "cpgmlp.trainers.ppo_cpg_policy",
+              "cpgmlp.trainers.large_cma")
+"""The modules that simulate, or load what does. Facts are not: the trainer registry
+(:mod:`cpgmlp.trainers`), the robot's module tree and servo constants (:mod:`cpgmlp.robot`) and
+an episode's constants and record (:mod:`cpgmlp.episode`)."""
+READING = sorted([*(ROOT / "src" / "cpgmlp" / "analysis").glob("*.py"),
+                  *(ROOT / "src" / "cpgmlp").glob("report*.py")])
+"""The modules that read data only: the analysis and the report."""
+
+
+def imported(source: str) -> set[str]:
+    """Every module an import statement of ``source`` names, at any level (module, function,
+    method), with ``from a import b`` naming ``a`` and ``a.b`` (``b`` may be a submodule), and a
+    name :mod:`cpgmlp.robot` loads from :mod:`cpgmlp.robot.build` as that module."""
+    import cpgmlp.robot
+
+    names = set()
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.Import):
+            names |= {alias.name for alias in node.names}
+        elif isinstance(node, ast.ImportFrom) and node.module:
+            names |= {node.module, *(f"{node.module}.{alias.name}" for alias in node.names)}
+    return {"cpgmlp.robot.build" if name.removeprefix("cpgmlp.robot.") in cpgmlp.robot._BUILD
+            else name for name in names}
+
+
+def simulating(names: set[str]) -> set[str]:
+    return {name for name in names
+            if any(name == module or name.startswith(f"{module}.") for module in SIMULATING)}
+
+
+def test_the_import_walk_finds_a_simulating_import_inside_a_function():
+    source = ("from cpgmlp.analysis.labels import GROUPS\n"
+              "def transfer(runs):\n"
+              "    from cpgmlp.champion import replay\n"
+              "    from cpgmlp import physics\n"
+              "    from cpgmlp.robot import build_model, servo_set\n"
+              "    import torch.nn\n")
+    assert simulating(imported(source)) == {"cpgmlp.champion", "cpgmlp.champion.replay",
+                                            "cpgmlp.physics", "cpgmlp.robot.build", "torch.nn"}
+
+
+@pytest.mark.parametrize("path", READING, ids=lambda path: path.stem)
+def test_the_analysis_and_the_report_import_nothing_that_simulates(path):
     """Simulation happens in declared rules only (training, baselines, transfer, gaits, robot):
-    the analysis and the report read data, so a report re-renders without the physics."""
-    code = ("import pkgutil, sys, importlib\n"
-            "import cpgmlp.analysis, cpgmlp.report, cpgmlp.report_sections, cpgmlp.artefacts\n"
-            "for module in pkgutil.iter_modules(cpgmlp.analysis.__path__):\n"
-            "    importlib.import_module(f'cpgmlp.analysis.{module.name}')\n"
-            "print(' '.join(sorted(sys.modules)))\n")
-    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                            check=True)
-    loaded = set(result.stdout.split())
-    simulating = {"mujoco", "torch", "stable_baselines3", "cpgmlp.physics", "cpgmlp.rollout",
-                  "cpgmlp.env", "cpgmlp.robot.build", "cpgmlp.render", "cpgmlp.gait_media",
-                  "cpgmlp.baselines"}
-    assert not loaded & simulating, sorted(loaded & simulating)
-    assert "cpgmlp.analysis.calibration" in loaded  # the walk did import every module
+    no import statement of the analysis or the report, at any level, names a simulating module,
+    so a report re-renders without the physics."""
+    assert not simulating(imported(path.read_text())), path

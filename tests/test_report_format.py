@@ -146,7 +146,7 @@ def test_a_long_table_folds_under_its_title_and_row_count():
                              "<table")
     assert folded.endswith("</table></details>")
     assert f"<summary>Show all {report.LONG_TABLE + 1} rows</summary>" in report.plain_table(long)
-    section = report.table_html(long, "tests", "Tests", "caption")
+    section = report.table_html(long, "tests", "Tests", "caption").html
     assert f"<summary>Tests: {report.LONG_TABLE + 1} rows</summary>" in section
 
 

@@ -74,7 +74,7 @@ def test_a_fresh_clone_reports_on_the_results_without_training(tmp_path):
 
 
 def test_a_champion_replayed_on_its_own_servo_set_scores_its_recorded_value():
-    from cpgmlp.analysis.calibration import load_calibration_runs, transfer
+    from cpgmlp.calibration_runs import load_calibration_runs, transfer
 
     runs = load_calibration_runs(ROOT / "results" / "calibration")
     cell = runs[(runs["servo"] == "legacy") & (runs["arch"] == "cpg-6")
@@ -92,7 +92,8 @@ STUDIES = ("paper", "corrected", "results", "extended", "smoke")
 def test_every_study_runs_all_its_groups_on_the_identifications_one_robot(name):
     import yaml
 
-    from cpgmlp.analysis.calibration import identification, load_calibration_runs
+    from cpgmlp.analysis.calibration import identification
+    from cpgmlp.calibration_runs import load_calibration_runs
     from cpgmlp.robot import DEFAULT_SERVO
 
     outcome = identification(load_calibration_runs(ROOT / "results" / "calibration"))[2]

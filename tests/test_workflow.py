@@ -543,7 +543,20 @@ def gait_features():
     return FEATURES
 
 
+def _jobs(runs, root):
+    """The run table of ``runs`` under ``root`` and their benchmark files, as the stats rule
+    passes them to :func:`cpgmlp.analysis.wall_time.training_jobs`."""
+    table = pd.DataFrame({"reward": [run.reward for run in runs],
+                          "condition": [run.condition.name for run in runs],
+                          "group": [run.condition.group for run in runs],
+                          "seed": [run.seed for run in runs],
+                          "run": [str(run.folder(root)) for run in runs]})
+    return table, [run.benchmark(root) for run in runs]
+
+
 def test_benchmarks_and_wall_time_per_group(tmp_path):
+    from cpgmlp.analysis.wall_time import training_jobs, wall_time_by_group
+
     runs = wf.expand_runs(["speed"], ["cma-cpg-0", "ppo-mlp-0-0"], [1, 2])
     header = "s\th:m:s\tmax_rss\tmax_vms\tmax_uss\tmax_pss\tio_in\tio_out\tmean_load\tcpu_time\n"
     for k, run in enumerate(runs):
@@ -553,28 +566,34 @@ def test_benchmarks_and_wall_time_per_group(tmp_path):
         path = run.benchmark(tmp_path)
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(header + f"{60 * (k + 1)}\t0:01:00\t1\t1\t1\t1\t0\t0\t50\t{30 * (k + 1)}\n")
-    benchmarks, missing = wf.read_benchmarks(runs, tmp_path)
-    assert missing == [str(runs[3].benchmark(tmp_path))]
-    assert benchmarks["attempts"].tolist() == [1, 2, 3]
-    wall = wf.wall_time_by_group(benchmarks).set_index("group")
+    jobs = training_jobs(*_jobs(runs, tmp_path))
+    assert jobs["benchmarked"].tolist() == [True, True, True, False]
+    assert jobs["attempts"].tolist() == [1, 2, 3, 4]
+    wall = wall_time_by_group(jobs).set_index("group")
     assert wall.loc["CMA/CPG", "jobs"] == 2 and wall.loc["all", "jobs"] == 3
     assert wall.loc["all", "wall_h"] == pytest.approx(360 / 3600)
     assert wall.loc["CMA/CPG", "max_min"] == pytest.approx(2.0)
 
 
 def test_no_benchmark_file_gives_an_empty_wall_time_table(tmp_path):
+    from cpgmlp.analysis.wall_time import training_jobs, wall_time_by_group
+
     runs = wf.expand_runs(["speed"], ["cma-cpg-0"], [1])
-    benchmarks, missing = wf.read_benchmarks(runs, tmp_path)
-    assert benchmarks.empty and missing == [str(runs[0].benchmark(tmp_path))]
-    wall = wf.wall_time_by_group(benchmarks).set_index("group")
+    runs[0].folder(tmp_path).mkdir(parents=True)
+    (runs[0].folder(tmp_path) / "summary.json").write_text(json.dumps({}))
+    jobs = training_jobs(*_jobs(runs, tmp_path))
+    assert not jobs["benchmarked"].any() and jobs["attempts"].tolist() == [1]
+    wall = wall_time_by_group(jobs).set_index("group")
     assert wall.index.tolist() == ["all"] and wall.loc["all", "jobs"] == 0
 
 
 def test_the_report_page_stands_alone_with_its_contents():
-    sections = ['<section id="config"><h1>Title</h1><p>x</p></section>',
-                '<section id="a"><h2>A</h2></section><section id="b"><h2>B</h2></section>']
+    sections = [report.Section("config", "Title", "<p>x</p>", level=1),
+                report.Section("a", "A"), report.Section("b", "B <i>b</i>")]
     page = report.page_html("Title & more", sections)
     assert page.startswith("<!DOCTYPE html>") and "<title>Title &amp; more</title>" in page
+    assert '<section id="config"><h1>Title</h1><p>x</p></section>' in page
+    assert '<li><a href="#b">B <i>b</i></a></li>' in page
     assert all(f'<a href="#{name}">' in page for name in ("config", "a", "b"))
     assert "http" not in page and "<script" not in page
 
@@ -587,7 +606,7 @@ def test_methods_references_become_links_between_tags_and_plain_words_inside_the
 
 
 def test_the_files_section_links_every_table_and_figure_file():
-    files = report.files_html()
+    files = report.files_html().html
     for name in artefacts.names("table"):
         assert f'href="tables/{name}.csv"' in files and f'href="tables/{name}.tex"' in files
     for name in artefacts.names("figure"):

@@ -63,9 +63,11 @@ ARTEFACTS: tuple[Artefact, ...] = (
              "(docs/methods.md §7.10)."),
     Artefact("table1", "table", "stats", "table-1", "Table 1: parameters per architecture",
              "The parameter count of every architecture and trainer."),
-    Artefact("table2_summary", "table", "stats", "table-2-left", "Table 2, left",
+    Artefact("table2_summary", "table", "stats", "table-2-left",
+             "Table 2, left: performance R of the runs trained on each reward",
              "Table 2's left half as computed: per group and column the champion's median."),
-    Artefact("table2_cross", "table", "stats", "table-2-right", "Table 2, right",
+    Artefact("table2_cross", "table", "stats", "table-2-right",
+             "Table 2, right: cross-performance, column A/B = metric A of the runs trained on B",
              "Table 2's right half as computed: the cross-performance of the champions."),
     Artefact("paper_comparison", "table", "stats", "table-2-left", "Table 2 beside the paper's",
              "Every cell of Table 2, ours beside the paper's: on the robust values and on the "
@@ -80,6 +82,10 @@ ARTEFACTS: tuple[Artefact, ...] = (
              "Table 2's Parameter Impact cells, ours beside the paper's; the best group's mark "
              "and the tests' stars only over the paper's whole grid (docs/methods.md §7.2).",
              shows_impact=True),
+    Artefact("tests_compared", "table", "stats", "table-tests",
+             "Mann–Whitney U tests between the groups' best architectures",
+             "Every test of the tests table beside the same pair's test as the verdicts make it "
+             "and its test on the robust values.", shows_impact=True),
     Artefact("tests", "table", "stats", "table-tests", "Mann–Whitney tests",
              "The tests between the groups' champions, asymptotic with continuity correction.",
              shows_impact=True),
@@ -110,16 +116,54 @@ ARTEFACTS: tuple[Artefact, ...] = (
              "Per claim these runs cannot test, the conditions and seeds it needs that are not "
              "run and their cost in core-hours at the measured run times (docs/methods.md "
              "§7.10)."),
-    Artefact("uncertainty", "table", "stats", "uncertainty", "Uncertainty of each cell",
+    Artefact("uncertainty", "table", "stats", "uncertainty",
+             "Uncertainty: every Table 2 median with its interval",
              "Per Table 2 cell the median with its interval and the interquartile mean.",
              shows_impact=True),
-    Artefact("improvement", "table", "stats", "uncertainty", "Probability of improvement",
+    Artefact("improvement", "table", "stats", "uncertainty",
+             "Probability of improvement between the groups' champions",
              "Per column and pair of groups P(A > B) with its interval.", shows_impact=True),
-    Artefact("held_out", "table", "stats", "uncertainty", "Held-out champion selection",
+    Artefact("held_out", "table", "stats", "uncertainty",
+             "Champion selection on held-out seeds",
              "Champions chosen on the odd seeds, reported on the even ones."),
-    Artefact("beyond_paper", "table", "stats", "beyond-paper", "Beyond the paper",
+    Artefact("beyond_paper", "table", "stats", "beyond-paper",
+             "Beyond the paper: the new groups beside the paper's",
              "Each group's champion per column, the groups beyond the paper included.",
              shows_impact=True),
+    Artefact("physics_checks", "table", "stats", "physics-checks",
+             "Physics checks and robust marks of every champion",
+             "Per group, the champions flagged by the physics checks (or never checked) and "
+             "those with each robust evaluation's mark (docs/methods.md §10, §10.4)."),
+    Artefact("physics_flagged", "table", "stats", "physics-checks",
+             "Champions flagged or marked",
+             "Every champion flagged by the physics checks or marked by its robust evaluation, "
+             "with its recorded and robust values."),
+    Artefact("wall_time", "table", "stats", "wall-time",
+             "Wall time of the training jobs per group",
+             "From Snakemake's benchmark files: per group the training jobs, their total wall "
+             "and CPU hours, median and maximum minutes per job."),
+    Artefact("training_jobs", "table", "stats", "wall-time", "The training jobs",
+             "One row per finished run's training job: its attempts, whether it has a "
+             "benchmark file and the wall and CPU seconds of its last attempt."),
+    Artefact("calibration_screen", "table", "stats", "calibration",
+             "Servo identification: each setting's runs on the paper's trained champion cells",
+             "The servo identification's screen: per servo setting its constants, the cells "
+             "and seeds run, each family's word, the flagged champions, the log-likelihoods "
+             "and the setting's verdict (docs/methods.md §11).", needs="calibration_root"),
+    Artefact("calibration_cells", "table", "stats", "calibration",
+             "Each setting's cells against the paper's",
+             "Per servo setting and champion cell of the identification, our seeds against "
+             "the paper's median: the ratio, its interval, p and the verdict.",
+             needs="calibration_root"),
+    Artefact("calibration_settings", "table", "stats", "calibration",
+             "The identification's rule per setting",
+             "Per servo setting the identification rule's table as cpgmlp calibration prints "
+             "it: the constants, cells run, each family's verdict, the log-likelihoods and the "
+             "verdict.", needs="calibration_root"),
+    Artefact("calibration_outcome", "table", "stats", "calibration",
+             "The identification's outcome",
+             "The servo identification's outcome, the study's servo setting and why.",
+             needs="calibration_root"),
     Artefact("calibration_transfer", "table", "transfer", "calibration",
              "Each champion replayed on every documented servo set",
              "The final episode of each servo-identification champion replayed on each "
@@ -131,7 +175,8 @@ ARTEFACTS: tuple[Artefact, ...] = (
              "and robust, against the paper's median (docs/methods.md §7.9, §11.5).",
              needs="other_settings"),
     Artefact("robot_outcomes", "table", "robots", "robots",
-             "Each servo setting against the paper's nine cells",
+             "Which verdicts depend on the robot: each servo setting against the paper's nine "
+             "cells",
              "Per servo setting and number, each group's cells consistent with the paper's or "
              "not, and the setting's outcome named for what it is (docs/methods.md §11.5).",
              needs="other_settings"),

@@ -227,21 +227,22 @@ def _robust(args: argparse.Namespace) -> None:
 
 
 def _calibration(args: argparse.Namespace) -> None:
-    from cpgmlp.analysis import calibration
+    from cpgmlp.analysis.screen import identify_servo, markdown
+    from cpgmlp.calibration_runs import load_calibration_runs, transfer
 
     with _bad_input():
-        runs = calibration.load_calibration_runs(args.root)
-    print(calibration.markdown(runs))
+        runs = load_calibration_runs(args.root)
+    print(markdown(identify_servo(runs)))
     if args.transfer or args.transfer_table:
-        transfer = calibration.transfer(runs)
+        replayed = transfer(runs)
         print()
         print("Each champion replayed on every documented servo set (median over seeds of the "
               "reward it was trained on):")
-        print(transfer.to_markdown(index=False, floatfmt=".3g"))
+        print(replayed.to_markdown(index=False, floatfmt=".3g"))
         if args.transfer_table:
             from cpgmlp.analysis import write_table
 
-            write_table(transfer, args.transfer_table, "calibration_transfer")
+            write_table(replayed, args.transfer_table, "calibration_transfer")
     if args.study:
         _nine_cells(args.study)
 

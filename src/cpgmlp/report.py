@@ -12,15 +12,21 @@ import html
 import re
 import sys
 from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
 import pandas as pd
 
-from cpgmlp import artefacts
-from cpgmlp.analysis.aggregate import UNCHECKED, marked
-from cpgmlp.analysis.aggregate import flagged as is_flagged
-from cpgmlp.analysis.claims import FAILS, HOLDS, NOT_COMPARABLE, NOT_SHOWN, UNDECIDABLE
+from cpgmlp import artefacts, trainers
+from cpgmlp.analysis.claims import (
+    FAILS,
+    HOLDS,
+    NOT_COMPARABLE,
+    NOT_SHOWN,
+    PAPER_SEEDS,
+    UNDECIDABLE,
+)
 from cpgmlp.analysis.formats import P_SIGNIFICANT as P_SIGNIFICANT
 from cpgmlp.analysis.formats import SIGNIFICANT as SIGNIFICANT
 from cpgmlp.analysis.formats import SMALLEST_FIXED as SMALLEST_FIXED
@@ -38,11 +44,8 @@ from cpgmlp.analysis.labels import present
 from cpgmlp.analysis.reproduction import ABOVE, BELOW, REPRODUCES
 from cpgmlp.analysis.robots import CONSISTENT, INCOMPLETE, INCONSISTENT
 from cpgmlp.analysis.untrained import LEARNED, NOT_LEARNED
-from cpgmlp.training import default_budget
-from cpgmlp.workflow import PAPER_SEEDS
 
-PAGE_SECTIONS = ("config", "physics-checks", "gaits", "quirks", "errata", "provenance",
-                 "wall-time", "files")
+PAGE_SECTIONS = ("config", "gaits", "quirks", "errata", "provenance", "files")
 """The ``id`` of every section of ``index.html`` that shows no table or figure file."""
 
 
@@ -51,23 +54,6 @@ def report_sections(config: Mapping[str, Any] | None = None) -> tuple[str, ...]:
     a config: those every report has): the page's own and those showing the tables and
     figures (:mod:`cpgmlp.artefacts`)."""
     return (*PAGE_SECTIONS, *artefacts.sections(config))
-
-
-def physics_check_summary(runs: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """Per group, how many runs' champions raise a physics flag (or were never checked) and
-    how many carry each robust evaluation's mark (docs/methods.md §10.4), and the flagged or
-    marked runs themselves with their recorded and robust values."""
-    flagged, marks = is_flagged(runs), runs["marks"].fillna("").str.split(";")
-    names = sorted({mark for found in marks for mark in found if mark})
-    counts = runs.assign(flagged=flagged, unchecked=runs["flags"].eq(UNCHECKED),
-                         **{mark: marks.map(lambda found, m=mark: m in found) for mark in names}
-                         ).groupby("group", sort=False).agg(
-        runs=("run", "size"), flagged=("flagged", "sum"), unchecked=("unchecked", "sum"),
-        **{mark: (mark, "sum") for mark in names}).reset_index()
-    columns = ["reward", "group", "arch", "seed", "speed", "gym", "kernels", "robust_speed",
-               "robust_gym", "robust_kernels", "flags", "marks"]
-    listed = flagged | marked(runs)
-    return counts, runs.loc[listed, columns].reset_index(drop=True)
 
 
 def report_files(report_root: str | Path,
@@ -127,7 +113,8 @@ ERRATA = (
 
 def is_smoke(config: Mapping[str, Any]) -> bool:
     """Whether a config's numbers are not results: flagged smoke, or budgets below the paper's."""
-    below = any(budget < default_budget(name) for name, budget in config["budgets"].items())
+    below = any(budget < trainers.get(name).default_budget
+                for name, budget in config["budgets"].items())
     return bool(config.get("smoke")) or below
 
 
@@ -138,8 +125,8 @@ def report_title(config: Mapping[str, Any]) -> str:
              f"(quirk set {config['quirk_set']})")
     if is_smoke(config):
         return f"SMOKE TEST, numbers are not results. {title}"
-    if len(config["seeds"]) < len(PAPER_SEEDS):
-        title += f", {len(config['seeds'])} of the paper's {len(PAPER_SEEDS)} seeds"
+    if len(config["seeds"]) < PAPER_SEEDS:
+        title += f", {len(config['seeds'])} of the paper's {PAPER_SEEDS} seeds"
     return title
 
 
@@ -191,7 +178,7 @@ def side_by_side(comparison: pd.DataFrame, table: str) -> pd.DataFrame:
     header = pd.MultiIndex.from_product([columns, [*sides, "paper"]])
     frame = pd.DataFrame("–", index=index, columns=header)
     for cell in part.itertuples():
-        frame.loc[(cell.group, "n"), (cell.column, "paper")] = str(len(PAPER_SEEDS))
+        frame.loc[(cell.group, "n"), (cell.column, "paper")] = str(PAPER_SEEDS)
         for name, suffix in sides.items():
             _our_cell(frame, cell, name, suffix)
         if not _missing(cell.value_paper):
@@ -241,6 +228,38 @@ def fit_text(scale: str, estimate: float, low: float, high: float, fit: str) -> 
     return f"{signed(estimate)} ({signed(low)} to {signed(high)}) {verdict}"
 
 
+@dataclass(frozen=True)
+class Section:
+    """One section of the report page as data: its id, its heading, what it shows and the notes
+    that close it; :attr:`html` renders every section alike."""
+
+    anchor: str
+    title: str
+    """The heading (HTML)."""
+    body: str = ""
+    """What the section shows after its heading (HTML: its tables or figure with their
+    captions, or its text)."""
+    notes: tuple[str, ...] = ()
+    """Plain-text paragraphs that close the section."""
+    shows: bool = False
+    """Whether it shows a table or a figure (not text only)."""
+    states_impact_scale: bool = False
+    """Whether its own text says whether Parameter Impact is on the paper's scale."""
+    level: int = 2
+    """Its heading's level: 1 for the answer the page opens with, else 2."""
+
+    @property
+    def html(self) -> str:
+        """``<section id=…><h2>title</h2>body<p>note</p>…</section>``."""
+        notes = "".join(f"<p>{html.escape(note, quote=False)}</p>" for note in self.notes)
+        return (f'<section id="{self.anchor}"><h{self.level}>{self.title}</h{self.level}>'
+                f"{self.body}{notes}</section>")
+
+    def noted(self, note: str) -> Section:
+        """The section with ``note`` closing it."""
+        return replace(self, notes=(*self.notes, note))
+
+
 LONG_TABLE = 25
 """A table of more rows than this folds into a ``<details>`` on screen (open in print)."""
 WIDE_TABLE = 12
@@ -249,13 +268,13 @@ column, so that it fits the screen and the page."""
 
 
 def table_html(frame: pd.DataFrame, section: str, title: str, caption: str = "",
-               index: bool = False, escape: bool = True, more: str = "") -> str:
+               index: bool = False, escape: bool = True, more: str = "") -> Section:
     """A report section holding one table (:func:`plain_table`, folded under ``title`` if
     long), its plain text ``caption`` escaped, then ``more`` (HTML: further tables of the same
-    section): ``<section id=…><h2>…</h2><table>…<p>caption</p>…</section>``."""
+    section)."""
     note = f"<p>{html.escape(caption, quote=False)}</p>" if caption else ""
-    return (f'<section id="{section}"><h2>{title}</h2>'
-            f"{plain_table(frame, index, escape, title)}{note}{more}</section>")
+    return Section(section, title, f"{plain_table(frame, index, escape, title)}{note}{more}",
+                   shows=True)
 
 
 def plain_table(frame: pd.DataFrame, index: bool = False, escape: bool = True,
@@ -317,13 +336,13 @@ def image_html(png: str | Path, alt: str) -> str:
     return f'<img src="data:image/png;base64,{data}" alt="{html.escape(alt)}"/>'
 
 
-def figure_html(png: str | Path, section: str, title: str, caption: str = "") -> str:
+def figure_html(png: str | Path, section: str, title: str, caption: str = "") -> Section:
     """A report section holding one figure, the PNG embedded (the page is self-contained),
     with links to its PNG and PDF files."""
     png = Path(png)
-    return (f'<section id="{section}"><h2>{title}</h2><figure>{image_html(png, title)}'
-            f"<figcaption>{caption} (files: {file_links(png.parent.name, png.stem)})"
-            "</figcaption></figure></section>")
+    return Section(section, title, f"<figure>{image_html(png, title)}<figcaption>{caption} "
+                   f"(files: {file_links(png.parent.name, png.stem)})</figcaption></figure>",
+                   shows=True)
 
 
 def file_links(folder: str, name: str) -> str:
@@ -333,15 +352,15 @@ def file_links(folder: str, name: str) -> str:
                      for suffix in suffixes)
 
 
-def files_html(config: Mapping[str, Any] | None = None) -> str:
+def files_html(config: Mapping[str, Any] | None = None) -> Section:
     """The section linking every table and figure file of a report on ``config``."""
     tables = "".join(f"<li>{file_links('tables', a.name)}: {html.escape(a.about)}</li>"
                      for a in artefacts.of_kind("table", None, config))
     figures = "".join(f"<li>{file_links('figures', a.name)}: {html.escape(a.title)}</li>"
                       for a in artefacts.of_kind("figure", None, config))
-    return ('<section id="files"><h2>Files of this report</h2><p>Tables (tidy CSV at full '
-            f"precision, LaTeX as typeset):</p><ul>{tables}</ul><p>Figures (PNG, PDF):</p>"
-            f"<ul>{figures}</ul></section>")
+    return Section("files", "Files of this report", "<p>Tables (tidy CSV at full precision, "
+                   f"LaTeX as typeset):</p><ul>{tables}</ul><p>Figures (PNG, PDF):</p>"
+                   f"<ul>{figures}</ul>")
 
 
 def _bold(text: str, bold: bool) -> str:
@@ -388,17 +407,15 @@ details > summary { cursor: pointer; font-weight: 600; margin: 0.5rem 0; }
 """
 """The page's own style: nothing is fetched from outside, so it opens offline and prints."""
 
-_SECTION = re.compile(r'<section id="([^"]+)"><h[12]>(.*?)</h[12]>')
-
-
-def page_html(title: str, sections: Sequence[str], lead: str = "") -> str:
+def page_html(title: str, sections: Sequence[Section], lead: Section | None = None) -> str:
     """The whole report page: ``lead`` (the answer box), then a table of contents linking to
-    it and to each of the sections, every reference to docs/methods.md a link into the methods page
-    shipped beside it."""
-    entries = [match for section in (lead, *sections) for match in _SECTION.finditer(section)]
-    contents = "".join(f'<li><a href="#{m[1]}">{m[2]}</a></li>' for m in entries)
-    return _document(title, link_methods(lead) + f'<nav id="contents"><h2>Contents</h2><ol>'
-                     f"{contents}</ol></nav>" + link_methods("".join(sections)))
+    it and to each of the sections, every reference to docs/methods.md a link into the methods
+    page shipped beside it."""
+    entries = [section for section in (lead, *sections) if section is not None]
+    contents = "".join(f'<li><a href="#{s.anchor}">{s.title}</a></li>' for s in entries)
+    return _document(title, link_methods(lead.html if lead else "")
+                     + f'<nav id="contents"><h2>Contents</h2><ol>{contents}</ol></nav>'
+                     + link_methods("".join(section.html for section in sections)))
 
 
 def _document(title: str, body: str) -> str:

@@ -1,4 +1,5 @@
-"""The sections of the report page, each as HTML from the analysis tables, figures and runs.
+"""The sections of the report page, each a :class:`~cpgmlp.report.Section` made from the
+workflow's tables, figures and runs, which it reads and never computes.
 
 ``report.ipynb`` displays them in order (:func:`page`); :mod:`cpgmlp.report` holds the HTML
 helpers and the check of a rendered report.
@@ -7,8 +8,8 @@ helpers and the check of a rendered report.
 from __future__ import annotations
 
 import platform
-import re
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import replace
 from html import escape
 from importlib import metadata
 from pathlib import Path
@@ -25,10 +26,12 @@ from cpgmlp.analysis.formats import number, p_value, percent
 from cpgmlp.analysis.impact import is_whole_grid
 from cpgmlp.analysis.labels import GROUPS, REWARD_SUFFIX, display_label
 from cpgmlp.analysis.needed_runs import tested_here
+from cpgmlp.analysis.screen import Identification, brief, read_identification
 from cpgmlp.analysis.stats import TEST_METHOD
 from cpgmlp.provenance import git_commit, versions
 from cpgmlp.quirks import DESCRIPTIONS, NOT_REPLICATED, QUIRKS
 from cpgmlp.quirks import quirk_set as named_quirk_set
+from cpgmlp.report import Section
 
 REPORT_PACKAGES = ("pandas", "statsmodels", "scikit-learn", "matplotlib", "seaborn", "snakemake",
                    "papermill", "nbconvert")
@@ -46,7 +49,7 @@ SMOKE_BANNER = ('<p style="background:#fdd;padding:0.5em;font-weight:bold">Smoke
                 "results.</p>")
 
 
-def answer(table: pd.DataFrame, config: Mapping[str, Any]) -> str:
+def answer(table: pd.DataFrame, config: Mapping[str, Any]) -> Section:
     """The answer box the page opens with, before its contents: the title, the paper, what was
     run, the verdicts and the findings, each linked to the section that shows its numbers (the
     ``answer`` table, :func:`cpgmlp.analysis.answer.answer_table`)."""
@@ -59,11 +62,10 @@ def answer(table: pd.DataFrame, config: Mapping[str, Any]) -> str:
                     f"{_see(rows.loc[item, 'section'])}</p>"
                     for item, label in (("paper", "The paper"), ("run", "What was run"),
                                         ("verdicts", "Verdicts")) if item in rows.index)
-    return (f'<section id="answer">'
-            f"<h1>Reproducing “{escape(CITATION.title, quote=False)}”</h1>"
-            f"<p>{escape(report.report_title(config), quote=False)}</p>"
-            f"{SMOKE_BANNER if report.is_smoke(config) else ''}{lines}"
-            f"<p><b>What to leave with:</b></p><ul>{items}</ul></section>")
+    return Section("answer", f"Reproducing “{escape(CITATION.title, quote=False)}”",
+                   f"<p>{escape(report.report_title(config), quote=False)}</p>"
+                   f"{SMOKE_BANNER if report.is_smoke(config) else ''}{lines}"
+                   f"<p><b>What to leave with:</b></p><ul>{items}</ul>", level=1)
 
 
 PAGE_TITLES = {"config": "Settings", "claims-untested": artefacts.title("claims_needing_runs"),
@@ -81,7 +83,7 @@ def _see(section: str) -> str:
 
 
 def settings(config: Mapping[str, Any], config_files: Sequence[str], runs: pd.DataFrame,
-             expected: Sequence[workflow.Run], report_root: str | Path) -> str:
+             expected: Sequence[workflow.Run]) -> Section:
     """What the config is for, a link to docs/methods.md and the settings."""
     rows = {"config": config["name"], "config files": ", ".join(config_files),
             "quirk set": config["quirk_set"],
@@ -93,9 +95,11 @@ def settings(config: Mapping[str, Any], config_files: Sequence[str], runs: pd.Da
             "budgets": budgets_text(config["budgets"]),
             "runs": f"{len(runs)} of {len(expected)} expected" + _not_run(expected, config)}
     table = pd.DataFrame({"setting": list(rows), "value": list(rows.values())})
-    return (f'<section id="config"><h2>Settings</h2><p>{config["description"]}</p>'
-            '<p>How each number is computed: docs/methods.md, shipped with this report.</p>'
-            f"{mixed_physics(config['servo'])}{table.to_html(index=False, border=0)}</section>")
+    return Section("config", PAGE_TITLES["config"],
+                   f'<p>{config["description"]}</p><p>How each number is computed: '
+                   "docs/methods.md, shipped with this report.</p>"
+                   f"{mixed_physics(config['servo'])}{table.to_html(index=False, border=0)}",
+                   shows=True)
 
 
 def mixed_physics(servo: workflow.ServoSetting) -> str:
@@ -109,7 +113,7 @@ def mixed_physics(servo: workflow.ServoSetting) -> str:
             "speaks for the paper's claims.</p>")
 
 
-def table1(table: pd.DataFrame) -> str:
+def table1(table: pd.DataFrame) -> Section:
     return report.table_html(
         table, "table-1", artefacts.title("table1"),
         "Computed from the implementations (cpgmlp.conditions.table1). CMA-ES trains the genome; "
@@ -126,7 +130,8 @@ def fitted_runs_text(runs: pd.DataFrame) -> str:
     return "; ".join(cells)
 
 
-def table2(comparison: pd.DataFrame, fresh_only: pd.DataFrame, runs: pd.DataFrame) -> str:
+def table2(comparison: pd.DataFrame, fresh_only: pd.DataFrame,
+           runs: pd.DataFrame) -> list[Section]:
     """Both halves of Table 2, the robust and the recorded numbers beside the paper's with each
     cell's fit to it, and again on the fresh runs only (without the servo identification's)."""
     from cpgmlp.analysis.reproduction import BAND
@@ -158,13 +163,13 @@ def table2(comparison: pd.DataFrame, fresh_only: pd.DataFrame, runs: pd.DataFram
               "evaluation noise.")
     left = report.table_html(
         report.side_by_side(performance, "summary"), "table-2-left",
-        "Table 2, left: performance R of the runs trained on each reward",
+        artefacts.title("table2_summary"),
         f"{legend} Robust cells against the paper: {tally} (R and cross columns). "
         f"{same_architecture(comparison, 'summary')} Parameter Impact, Table 2's other "
         f"columns, has a section of its own (below).{provenance}", index=True, escape=False)
     right = report.table_html(
         report.side_by_side(performance, "cross"), "table-2-right",
-        "Table 2, right: cross-performance, column A/B = metric A of the runs trained on B",
+        artefacts.title("table2_cross"),
         "The paper's caption says the reverse; its numbers are this way. Bold: the highest "
         f"median of the column. {same_architecture(comparison, 'cross')}", index=True,
         escape=False)
@@ -176,9 +181,9 @@ def table2(comparison: pd.DataFrame, fresh_only: pd.DataFrame, runs: pd.DataFram
     else:
         fresh_caption = "Every run is fresh: the table is the same."
     fresh_performance = fresh_only[~fresh_only["column"].isin(IMPACT_NAMES)]
-    return (left + right
-            + _table2_again("table-2-fresh", artefacts.title("paper_comparison_fresh"),
-                            fresh_performance if fitted else None, fresh_caption))
+    return [left, right,
+            _table2_again("table-2-fresh", artefacts.title("paper_comparison_fresh"),
+                          fresh_performance if fitted else None, fresh_caption)]
 
 
 def same_architecture(comparison: pd.DataFrame, table: str) -> str:
@@ -196,9 +201,10 @@ def same_architecture(comparison: pd.DataFrame, table: str) -> str:
                if left else "."))
 
 
-def parameter_impact(table: pd.DataFrame, runs: pd.DataFrame) -> str:
+def parameter_impact(table: pd.DataFrame, runs: pd.DataFrame) -> Section:
     """Table 2's Parameter Impact columns beside the paper's (the ``parameter_impact`` table),
-    and why they are not comparable unless the runs are the paper's whole grid."""
+    and why they are not comparable unless the runs are the paper's whole grid (which the
+    section says itself: :data:`IMPACT_SCALE` does not close it)."""
     comparable = is_whole_grid(runs)
     paper = runs[runs["group"].isin(GROUPS)]
     conditions = len(paper.groupby(["reward", "trainer", "arch"]))
@@ -211,21 +217,24 @@ def parameter_impact(table: pd.DataFrame, runs: pd.DataFrame) -> str:
            "(docs/methods.md §7.2). The claims on it are not comparable, and it is shown apart "
            "from Table 2 without the best group's mark or the tests' stars, ours or the "
            "paper's.")
-    return report.table_html(table, "parameter-impact", artefacts.title("parameter_impact"),
-                             f"{why} robust, recorded: our champions' medians; n: their runs.")
+    return replace(
+        report.table_html(table, "parameter-impact", artefacts.title("parameter_impact"),
+                          f"{why} robust, recorded: our champions' medians; n: their runs."),
+        states_impact_scale=True)
 
 
-def _table2_again(anchor: str, title: str, comparison: pd.DataFrame | None, caption: str) -> str:
+def _table2_again(anchor: str, title: str, comparison: pd.DataFrame | None,
+                  caption: str) -> Section:
     """A section with both halves of a Table 2 computed again on a subset of the runs (none
     when ``comparison`` is None: the subset is every run)."""
     halves = "" if comparison is None else "".join(
         report.plain_table(report.side_by_side(comparison, table), index=True, escape=False)
         for table in ("summary", "cross"))
-    return f'<section id="{anchor}"><h2>{title}</h2>{halves}<p>{caption}</p></section>'
+    return Section(anchor, title, f"{halves}<p>{caption}</p>", shows=comparison is not None)
 
 
 def claims(table: pd.DataFrame, needing: pd.DataFrame, answers: pd.DataFrame,
-           seeds: int) -> str:
+           seeds: int) -> Section:
     """The paper's claims against our evidence in two parts: those tested on these runs,
     decided on the robust values and on the recorded metrics with the smallest p this config's
     seeds allow, and those needing runs not made here (``needing``,
@@ -294,15 +303,14 @@ def claims(table: pd.DataFrame, needing: pd.DataFrame, answers: pd.DataFrame,
         parts += [f'<h3 id="claims-untested">{artefacts.title("claims_needing_runs")}</h3>',
                   f"<p>{escape(said.get('untested', ''), quote=False)}</p>",
                   report.plain_table(needing), f"<p>{escape(untested, quote=False)}</p>"]
-    return (f'<section id="claims"><h2>{artefacts.title("claims")}</h2>{"".join(parts)}'
-            "</section>")
+    return Section("claims", artefacts.title("claims"), "".join(parts), shows=True)
 
 
 NOTHING_HELD_OUT = ("<p>No column of this config has two groups with two architectures or "
                     "more each: there is no choice of champion to hold out.</p>")
 
 
-def uncertainty(cells: pd.DataFrame, pairs: pd.DataFrame, held_out: pd.DataFrame) -> str:
+def uncertainty(cells: pd.DataFrame, pairs: pd.DataFrame, held_out: pd.DataFrame) -> Section:
     """Table 2's medians with bootstrap intervals, the probabilities of improvement and the
     champions chosen on held-out seeds, in one section."""
     from cpgmlp.analysis import uncertainty as rule
@@ -313,8 +321,8 @@ def uncertainty(cells: pd.DataFrame, pairs: pd.DataFrame, held_out: pd.DataFrame
                  "value)")
     held = held_out[["selection", "column", "group_a", "arch_a", "median_a", "n_a", "group_b",
                      "arch_b", "median_b", "n_b", "p_corrected", "stars"]]
-    section = report.table_html(
-        cells, "uncertainty", "Uncertainty: every Table 2 median with its interval",
+    return report.table_html(
+        cells, "uncertainty", artefacts.title("uncertainty"),
         "Per cell, the champion's median with its distribution-free interval: the k-th "
         "smallest and k-th largest run, k the largest whose coverage (the probability that the "
         f"interval holds the true median) is at least {rule.CONFIDENCE:.0%}; with few runs no "
@@ -322,27 +330,25 @@ def uncertainty(cells: pd.DataFrame, pairs: pd.DataFrame, held_out: pd.DataFrame
         "for 3 runs); an end of the interval is a run's value, so a flagged run (flagged: "
         "how many of the n fail a physics check, docs/methods.md §10) can be one. iqm: the "
         "interquartile mean (the mean of the middle half of the runs), from "
-        f"{rule.MIN_IQM} runs on (not shown below: there it is their mean).")
-    return section.replace("</section>", (
-        "<h3>Probability of improvement between the groups' champions</h3>"
+        f"{rule.MIN_IQM} runs on (not shown below: there it is their mean).", more=(
+        f"<h3>{artefacts.title('improvement')}</h3>"
         f"{_plain(pairs)}<p>p_improvement: the probability that a run of group A beats one of "
         f"group B, ties counting half (Vargha–Delaney Â12), with {bootstrap}.</p>"
-        f"<h3>Champion selection on held-out seeds</h3>"
+        f"<h3>{artefacts.title('held_out')}</h3>"
         f"{_plain(held) if len(held) else NOTHING_HELD_OUT}"
         "<p>The paper picks each group's best of 4, 14 or 17 architectures by median and "
         "reports that median and its tests on the same seeds, which favours architectures "
         "that were lucky on them. Held out: the champion is chosen on the odd seeds, its "
         "median and tests are computed on the even seeds only (half the runs, so larger p); "
         f"{TEST_METHOD}. Shown only for pairs whose groups both have at least two "
-        "architectures in the column (with one, there is no choice to hold out).</p>"
-        "</section>"))
+        "architectures in the column (with one, there is no choice to hold out).</p>"))
 
 
 def _plain(frame: pd.DataFrame) -> str:
     return report.plain_table(frame)
 
 
-def beyond_paper(table: pd.DataFrame, expected: Sequence[workflow.Run] = ()) -> str:
+def beyond_paper(table: pd.DataFrame, expected: Sequence[workflow.Run] = ()) -> Section:
     """Each group's champion per column, the groups beyond the paper marked (or that this
     config's ``expected`` runs have none, or none finished)."""
     extra = table[table["beyond_paper"].astype(bool)]
@@ -353,7 +359,7 @@ def beyond_paper(table: pd.DataFrame, expected: Sequence[workflow.Run] = ()) -> 
                 "is finished: not run." if planned else
                 "This config trains no condition beyond the paper's grid (config/extended.yaml "
                 "adds sep-CMA-ES, VkD-CMA-ES and PPO-trained CPGs).")
-        return f'<section id="beyond-paper"><h2>Beyond the paper</h2><p>{text}</p></section>'
+        return Section("beyond-paper", artefacts.title("beyond_paper"), f"<p>{text}</p>")
     wide = table.assign(group=[f"{g} (beyond the paper)" if b else g for g, b in
                                zip(table["group"], table["beyond_paper"].astype(bool),
                                    strict=True)])
@@ -363,14 +369,14 @@ def beyond_paper(table: pd.DataFrame, expected: Sequence[workflow.Run] = ()) -> 
         cells.pivot(index="group", columns="column", values="cell")
         .reindex(index=list(dict.fromkeys(wide["group"])), columns=list(dict.fromkeys(
             table["column"]))),
-        "beyond-paper", "Beyond the paper: the new groups beside the paper's",
+        "beyond-paper", artefacts.title("beyond_paper"),
         "Per group and Table 2 column (left), the champion's median over seeds, its "
         "architecture and its runs; the groups marked beyond the paper are not in the paper "
         "(sep-CMA-ES and VkD-CMA-ES, docs/methods.md §5.5; PPO-trained CPGs, §5.4) and never in "
         "its tests, bold or stars above.", index=True)
 
 
-def baselines(table: pd.DataFrame, champions: pd.DataFrame, floors: pd.DataFrame) -> str:
+def baselines(table: pd.DataFrame, champions: pd.DataFrame, floors: pd.DataFrame) -> Section:
     """The untrained baselines, Table 2's champions against them and whether each cell beats
     them at all (its floors)."""
     from cpgmlp.analysis.untrained import FLOOR_LEGEND, LEGEND, NOT_LEARNED
@@ -392,21 +398,12 @@ def baselines(table: pd.DataFrame, champions: pd.DataFrame, floors: pd.DataFrame
                           "claim resting on such a cell says so in its reason.")))
 
 
-def tests(asymptotic: pd.DataFrame, verdicts: pd.DataFrame, robust: pd.DataFrame) -> str:
+def tests(compared: pd.DataFrame) -> Section:
     """Every Mann–Whitney test: the paper's method, beside the test the verdicts use (exact where
-    the samples have no ties), on the recorded and on the robust values."""
-    keys = ["column", "group_a", "group_b"]
-    merged = asymptotic.merge(verdicts[[*keys, "p_corrected", "method"]], on=keys,
-                              suffixes=("", "_verdicts"))
-    merged = merged.merge(robust[[*keys, "p_corrected", "a12", "method"]].rename(
-        columns={"p_corrected": "p_corrected_robust", "a12": "a12_robust",
-                 "method": "method_robust"}), on=keys, how="left")
-    columns = ["column", "group_a", "arch_a", "group_b", "arch_b", "n_a", "n_b", "u", "p_raw",
-               "p_corrected", "stars", "a12", "p_corrected_verdicts", "method_verdicts",
-               "p_corrected_robust", "a12_robust", "method_robust"]
+    the samples have no ties), on the recorded and on the robust values (the
+    ``tests_compared`` table)."""
     return report.table_html(
-        merged[columns], "table-tests",
-        "Mann–Whitney U tests between the groups' best architectures",
+        compared, "table-tests", artefacts.title("tests_compared"),
         f"{TEST_METHOD[0].upper()}{TEST_METHOD[1:]}; p_raw, p_corrected: that test; a12: "
         "Vargha–Delaney Â12 of group A over B; p_corrected_verdicts, method_verdicts: the test "
         "the claims' verdicts use, exact where the two samples have no tied value (the exact "
@@ -416,12 +413,11 @@ def tests(asymptotic: pd.DataFrame, verdicts: pd.DataFrame, robust: pd.DataFrame
         "groups' champions.")
 
 
-def physics_checks(runs: pd.DataFrame) -> str:
-    """How many champions per group raise a physics flag or carry a robust evaluation's mark,
-    and which."""
-    counts, flagged = report.physics_check_summary(runs)
+def physics_checks(counts: pd.DataFrame, flagged: pd.DataFrame) -> Section:
+    """How many champions per group raise a physics flag or carry a robust evaluation's mark
+    (the ``physics_checks`` table), and which (``physics_flagged``)."""
     return report.table_html(
-        counts, "physics-checks", "Physics checks and robust marks of every champion",
+        counts, "physics-checks", artefacts.title("physics_checks"),
         "Each champion's final episode is replayed one physics step at a time, and again with "
         "the physics timestep halved and quartered (cpgmlp.diagnostics): MuJoCo's warnings, "
         "the deepest contact penetration, the robot's self-contacts, the core's highest point "
@@ -437,54 +433,31 @@ def physics_checks(runs: pd.DataFrame) -> str:
         "finer timestep moves the replays further than the perturbations do. A mark is not an "
         "exploit, and a flag is not fragility: the listed runs show both, with the recorded "
         "and robust values.",
-        more=report.plain_table(flagged) if len(flagged) else "")
+        more=report.plain_table(flagged.fillna({"flags": "", "marks": ""})) if len(flagged) else "")
 
 
-class Identification(NamedTuple):
-    """The servo identification of a config's ``calibration_root``: the per-cell tests, the
-    screen of settings (:func:`cpgmlp.analysis.screen.screen_table`) and the outcome."""
-
-    tested: pd.DataFrame
-    screen: pd.DataFrame
-    outcome: Any
-
-
-def identification(root: str | Path) -> Identification:
-    """The :class:`Identification` of the calibration runs under ``root``."""
-    from cpgmlp.analysis import calibration as rule
-    from cpgmlp.analysis.screen import screen_table
-
-    tested, settings, outcome = rule.identification(rule.load_calibration_runs(root))
-    return Identification(tested, screen_table(tested, settings), outcome)
-
-
-def robot_choice(identified: Identification | None, config: Mapping[str, Any]) -> str:
+def robot_choice(identified: Identification | None, config: Mapping[str, Any]) -> Section:
     """Before Table 2, the robot its numbers come from: the servo identification in three
     sentences (why, what was tried, the outcome), or the config's setting without one."""
-    from cpgmlp.analysis.screen import brief
-
     if identified is None:
         text = (f"This config's robot: servo setting {workflow.servo_text(config['servo'])}; "
                 "the paper does not record its servo constants (docs/methods.md §1.5, §11).")
     else:
         text = escape(" ".join(brief(identified.screen, identified.outcome)), quote=False)
         text += ' <a href="#calibration">(the screen)</a>'
-    return ('<section id="robot-choice"><h2>The robot behind these numbers</h2>'
-            f"<p>{text}</p></section>")
+    return Section("robot-choice", "The robot behind these numbers", f"<p>{text}</p>")
 
 
-def calibration(identified: Identification, transfer: pd.DataFrame) -> str:
+def calibration(identified: Identification, transfer: pd.DataFrame) -> Section:
     """The servo identification: the screen of settings with one verdict each, the outcome, each
     setting's cells tested against the paper's and each champion on the other settings
     (docs/methods.md §11)."""
-    from cpgmlp.analysis import calibration as rule
-
     outcome = identified.outcome
     verdict = (f"<p><b>Outcome: {escape(outcome.status)}.</b> "
                f"{escape(outcome.reason[0].upper() + outcome.reason[1:])}. The study's one "
                f"robot: servo setting <b>{escape(outcome.study_servo)}</b>.</p>")
     cells = _subtable(
-        "Each setting's cells against the paper's", rule.cell_report(identified.tested),
+        artefacts.title("calibration_cells"), identified.cells,
         "n: our seeds of the cell; × paper: the geometric mean of our seeds over the paper's "
         "median; interval: its range at the Bonferroni-corrected level, with our seeds' spread "
         "and the noise of the paper's median of 10 seeds; p: two-sided t test of a ratio of 1; "
@@ -496,8 +469,7 @@ def calibration(identified: Identification, transfer: pd.DataFrame) -> str:
         "median over seeds of the reward it was trained on. A gait that scores only on the "
         "setting it was trained with is fitted to that physics (docs/methods.md §11.4).")
     return report.table_html(
-        identified.screen, "calibration",
-        "Servo identification: each setting's runs on the paper's trained champion cells",
+        identified.screen, "calibration", artefacts.title("calibration_screen"),
         "CMA-ES at the paper's budget with each servo setting (docs/methods.md §11). Per "
         "setting: its constants, the cells run and the seeds of each, each family's word "
         "(consistent, or rejected by which cells: below or above the paper's median, flagged "
@@ -511,7 +483,7 @@ def calibration(identified: Identification, transfer: pd.DataFrame) -> str:
 
 
 def robots(outcomes: pd.DataFrame, cells: pd.DataFrame, by_setting: pd.DataFrame,
-           study_servo: str) -> str:
+           study_servo: str) -> Section:
     """Which verdicts depend on the robot: each servo setting against the paper's nine cells,
     every claim's verdict on each setting, and the cells themselves (docs/methods.md §11.5)."""
     from cpgmlp.analysis.robots import SAME
@@ -536,7 +508,7 @@ def robots(outcomes: pd.DataFrame, cells: pd.DataFrame, by_setting: pd.DataFrame
         "paper's with its 95 % interval counting both medians' sampling spread, and the fit "
         "(docs/methods.md §7.9).")
     return report.table_html(
-        outcomes, "robots", "Which verdicts depend on the robot: three servo settings",
+        outcomes, "robots", artefacts.title("robot_outcomes"),
         "The paper does not record its servo constants (docs/methods.md §1.5), so this study's "
         "robot is a stand-in, and the same nine champion cells were trained on other documented "
         "settings too, each setting's groups compared with each other only. Per setting and "
@@ -552,24 +524,24 @@ def _subtable(title: str, frame: pd.DataFrame, caption: str) -> str:
             f"<p>{escape(caption, quote=False)}</p>")
 
 
-def figures(folder: str | Path, config: Mapping[str, Any] | None = None) -> str:
+def figures(folder: str | Path, config: Mapping[str, Any] | None = None) -> list[Section]:
     """Every figure of a report on ``config``, in its declared order, with its declared
     caption."""
-    return "".join(report.figure_html(Path(folder) / f"{a.name}.png", a.section, a.title,
-                                      a.about) for a in artefacts.of_kind("figure", None, config))
+    return [report.figure_html(Path(folder) / f"{a.name}.png", a.section, a.title, a.about)
+            for a in artefacts.of_kind("figure", None, config)]
 
 
-def declared_tables(tables: Mapping[str, pd.DataFrame], shown: str,
-                    config: Mapping[str, Any] | None = None) -> str:
-    """A section for each declared table of a report on ``config`` whose section the page
-    (``shown``, its HTML so far) lacks: its title, the table and what it holds
+def declared_tables(tables: Mapping[str, pd.DataFrame], shown: Iterable[str],
+                    config: Mapping[str, Any] | None = None) -> list[Section]:
+    """A section for each declared table of a report on ``config`` whose section is not among
+    the ids ``shown`` (the page's sections so far): its title, the table and what it holds
     (:mod:`cpgmlp.artefacts`)."""
-    present = set(re.findall(r'<section id="([^"]+)"', shown))
-    return "".join(report.table_html(tables[a.name], a.section, a.title, a.about)
-                   for a in artefacts.of_kind("table", None, config) if a.section not in present)
+    present = set(shown)
+    return [report.table_html(tables[a.name], a.section, a.title, a.about)
+            for a in artefacts.of_kind("table", None, config) if a.section not in present]
 
 
-def gaits(folder: str | Path) -> str:
+def gaits(folder: str | Path) -> Section:
     """Each group's best gait on each reward by its robust value among its runs without a
     physics flag or a robust mark, or, where it has none, its best run marked as such."""
     folder = Path(folder)
@@ -584,16 +556,17 @@ def gaits(folder: str | Path) -> str:
             f'<a href="{folder.name}/{best.video}">{best.video}</a>'
             f"<p>Foot heights and fitted sinusoids:</p>"
             f"{report.image_html(folder / best.feet, title + ': foot heights')}")
-    return ('<section id="gaits"><h2>Gaits to watch</h2><p>Each group\'s best gait on each '
-            "reward it was trained on: its run with the highest robust value (the median over "
-            "imperceptibly perturbed replays, docs/methods.md §10.4) among the runs without a "
-            "physics flag or a robust mark (§10); where every run of a group has one, the "
-            "heading says so and shows its best run, marked. Run folders: gaits/gaits.csv. Each "
+    return Section("gaits", "Gaits to watch", (
+            "<p>Each group's best gait on each reward it was trained on: its run with the "
+            "highest robust value (the median over imperceptibly perturbed replays, "
+            "docs/methods.md §10.4) among the runs without a physics flag or a robust mark "
+            "(§10); where every run of a group has one, the heading says so and shows its best "
+            "run, marked. Run folders: gaits/gaits.csv. Each "
             "is its champion's final episode replayed, filmed by a camera following the core "
             "(10 s at 20 frames/s, the control rate; the poster is the frame at 5 s), "
             "six frames of it, and its feet's heights with the sinusoids of the gait-diversity "
             "analysis. <code>cpgmlp render RUN --video gait.mp4</code> films any run.</p>"
-            + "".join(entries) + "</section>")
+            + "".join(entries)), shows=bool(entries))
 
 
 def gait_title(best: Any) -> str:
@@ -616,7 +589,8 @@ def gait_title(best: Any) -> str:
 
 
 def gait_and_cross_performance(gait_pca: pd.DataFrame, gait_fits: pd.DataFrame,
-                               cross_performance: pd.DataFrame, runs: pd.DataFrame) -> str:
+                               cross_performance: pd.DataFrame,
+                               runs: pd.DataFrame) -> list[Section]:
     """The gait PCA (whether it is over the paper's whole grid), the fits and the
     cross-performance of every condition."""
     paper = paper_numbers()["gait_pca_explained_variance_ratio"]
@@ -628,24 +602,24 @@ def gait_and_cross_performance(gait_pca: pd.DataFrame, gait_fits: pd.DataFrame,
              f" Fitted on the {fitted} runs of the paper's groups here, not on the paper's "
              "whole grid (105 conditions × 10 seeds): a different set of runs gives different "
              "components, so the ratios are not comparable with the paper's.")
-    return report.table_html(
+    return [report.table_html(
         gait_pca, "table-gait-pca", artefacts.title("gait_pca"),
         f"Explained variance ratios: ours {percent(ratios.iloc[0])} and "
         f"{percent(ratios.iloc[1])}; the paper's {paper[0]:.1%} and {paper[1]:.1%}.{scale}"
-    ) + report.table_html(
+    ), report.table_html(
         gait_fits, "table-gait-fits", artefacts.title("gait_fits"),
         f"Per group, the feet (four per run) whose sinusoid is kept, and why the others are "
         f"rejected (docs/methods.md §7.6: no convergence, |A| ≥ 0.5, |c| ≥ 0.5 or f < 0.25 "
         f"Hz); a rejected foot's four values are 0. {failed} of {drawn} runs "
         "have every fit rejected: they share one point of the PCA, drawn apart in the "
-        "figure.") + report.table_html(
+        "figure."), report.table_html(
         cross_performance, "table-cross-performance", artefacts.title("cross_performance"),
         "Median over seeds of each metric in the final episode, per reward trained on; "
         "flagged: how many of the n runs have a champion flagged by the physics checks "
-        "(docs/methods.md §10), counted in the medians.")
+        "(docs/methods.md §10), counted in the medians.")]
 
 
-def quirks_and_errata(quirk_set: str) -> str:
+def quirks_and_errata(quirk_set: str) -> list[Section]:
     """The quirks of the authors' code (on or off here), what is not replicated, the errata."""
     on = set(named_quirk_set(quirk_set).quirks)
     table = pd.DataFrame({"quirk": list(QUIRKS),
@@ -654,16 +628,15 @@ def quirks_and_errata(quirk_set: str) -> str:
                           "what it does": [DESCRIPTIONS[q] for q in QUIRKS]})
     missing = "".join(f"<li>{text}</li>" for text in NOT_REPLICATED)
     errata = "".join(f"<li>{text}</li>" for text in report.ERRATA)
-    return ('<section id="quirks"><h2>Quirks of the authors’ released code</h2>'
-            "<p>Named switches, all on in the paper quirk set and all off in the corrected "
-            f"quirk set.</p>{table.to_html(index=False, border=0)}"
-            f"<h3>Known and not replicated</h3><ul>{missing}</ul></section>"
-            '<section id="errata"><h2>Paper errata: where we follow the code</h2>'
-            f"<ul>{errata}</ul></section>")
+    return [Section("quirks", "Quirks of the authors’ released code",
+                    "<p>Named switches, all on in the paper quirk set and all off in the "
+                    f"corrected quirk set.</p>{table.to_html(index=False, border=0)}"
+                    f"<h3>Known and not replicated</h3><ul>{missing}</ul>", shows=True),
+            Section("errata", "Paper errata: where we follow the code", f"<ul>{errata}</ul>")]
 
 
 def provenance(config: Mapping[str, Any], config_files: Sequence[str],
-               made_with: Mapping[str, Any]) -> str:
+               made_with: Mapping[str, Any]) -> Section:
     """What the runs and the report were made with (``made_with``: the runs' provenance)."""
     builder = {**versions(), **{name: metadata.version(name) for name in REPORT_PACKAGES}}
     rows = [("config", config["name"]), ("config files", ", ".join(config_files)),
@@ -695,20 +668,21 @@ def _not_run(expected: Sequence[workflow.Run], config: Mapping[str, Any]) -> str
     return f"; not run: {', '.join(absent)}" if absent else ""
 
 
-def wall_time(expected: Sequence[workflow.Run], data_root: str | Path) -> str:
-    finished = workflow.finished_runs(expected, data_root)
-    benchmarks, missing = workflow.read_benchmarks(finished, data_root)
-    jobs_have = "job has" if len(missing) == 1 else "jobs have"
-    note = (f"{len(missing)} finished training {jobs_have} no benchmark file (made outside the "
+def wall_time(wall: pd.DataFrame, jobs: pd.DataFrame) -> Section:
+    """The wall time of the training jobs per group (the ``wall_time`` table), and which of the
+    finished runs' jobs (``training_jobs``) it cannot time or times only in part."""
+    benchmarked = jobs["benchmarked"].astype(bool)
+    missing = int((~benchmarked).sum())
+    jobs_have = "job has" if missing == 1 else "jobs have"
+    note = (f"{missing} finished training {jobs_have} no benchmark file (made outside the "
             "workflow)." if missing else "")
-    resumed = int((benchmarks["attempts"] > 1).sum())
+    resumed = int((jobs.loc[benchmarked, "attempts"] > 1).sum())
     if resumed:
         note += (f" {resumed} job{'' if resumed == 1 else 's'} resumed a run from the "
                  "checkpoint of an earlier, killed attempt: such a row times the last attempt "
                  "only (the run's summary.json sums the wall time of every attempt).")
     return report.table_html(
-        workflow.wall_time_by_group(benchmarks), "wall-time",
-        "Wall time of the training jobs per group",
+        wall, "wall-time", artefacts.title("wall_time"),
         "From Snakemake's benchmark files: jobs, total wall and CPU hours, median and maximum "
         f"minutes per job. {note}")
 
@@ -718,24 +692,19 @@ IMPACT_SCALE = ("Parameter Impact (I) is min–max normalised over the runs pres
                 "§7.2).")
 """The note of every section that shows Parameter Impact, when the runs are not the paper's
 whole grid."""
-_SECTION = re.compile(r'<section id="(?P<id>[^"]+)"[^>]*>.*?</section>', re.S)
 
 
-def with_impact_scale(html: str, runs: pd.DataFrame,
-                      config: Mapping[str, Any] | None = None) -> str:
-    """``html`` with :data:`IMPACT_SCALE` closing every section whose artefacts show Parameter
-    Impact (:func:`cpgmlp.artefacts.impact_sections`) and that holds a table or figure, unless
-    ``runs`` are the paper's whole grid."""
+def with_impact_scale(sections: Sequence[Section], runs: pd.DataFrame,
+                      config: Mapping[str, Any] | None = None) -> list[Section]:
+    """``sections`` with :data:`IMPACT_SCALE` closing every one whose artefacts show Parameter
+    Impact (:func:`cpgmlp.artefacts.impact_sections`), that shows a table or figure and does not
+    state the scale itself, unless ``runs`` are the paper's whole grid."""
     if is_whole_grid(runs):
-        return html
+        return list(sections)
     showing = set(artefacts.impact_sections(config))
-
-    def close(section: re.Match) -> str:
-        shown = "<table" in section[0] or "<figure" in section[0]
-        if section["id"] not in showing or not shown:
-            return section[0]
-        return section[0].removesuffix("</section>") + f"<p>{IMPACT_SCALE}</p></section>"
-    return _SECTION.sub(close, html)
+    return [section.noted(IMPACT_SCALE)
+            if section.anchor in showing and section.shows and not section.states_impact_scale
+            else section for section in sections]
 
 
 class Page(NamedTuple):
@@ -743,8 +712,8 @@ class Page(NamedTuple):
     sections in order."""
 
     title: str
-    lead: str
-    sections: list[str]
+    lead: Section
+    sections: list[Section]
 
 
 def page(config: Mapping[str, Any], config_files: Sequence[str], runs: pd.DataFrame,
@@ -755,32 +724,31 @@ def page(config: Mapping[str, Any], config_files: Sequence[str], runs: pd.DataFr
     table = {name: pd.read_csv(root / "tables" / f"{name}.csv")
              for name in artefacts.names("table", None, config)}
     expected = workflow.expand_runs(config["rewards"], config["conditions"], config["seeds"])
-    identified = (identification(config["calibration_root"])
-                  if config.get("calibration_root") else None)
+    identified = (read_identification(root / "tables") if config.get("calibration_root")
+                  else None)
     lead = answer(table["answer"], config)
-    sections = [settings(config, config_files, runs, expected, root),
+    sections = [settings(config, config_files, runs, expected),
                 claims(table["claims"], table["claims_needing_runs"], table["answer"],
                        len(config["seeds"])),
                 table1(table["table1"]), robot_choice(identified, config),
-                table2(table["paper_comparison"], table["paper_comparison_fresh"], runs),
+                *table2(table["paper_comparison"], table["paper_comparison_fresh"], runs),
                 parameter_impact(table["parameter_impact"], runs),
                 uncertainty(table["uncertainty"], table["improvement"], table["held_out"]),
                 beyond_paper(table["beyond_paper"], expected),
                 baselines(table["baselines"], table["against_untrained"], table["floors"]),
-                tests(table["tests"], table["tests_exact"], table["tests_robust"]),
-                physics_checks(runs)]
+                tests(table["tests_compared"]),
+                physics_checks(table["physics_checks"], table["physics_flagged"])]
     if identified is not None:
         sections.append(calibration(identified, table["calibration_transfer"]))
     if config.get("other_settings"):
         sections.append(robots(table["robot_outcomes"], table["robot_cells"],
                                table["claims_by_setting"], config["servo"]))
-    sections += [figures(root / "figures", config), gaits(root / "gaits"),
-                 gait_and_cross_performance(table["gait_pca"], table["gait_fits"],
-                                            table["cross_performance"], runs),
-                 quirks_and_errata(config["quirk_set"]),
+    sections += [*figures(root / "figures", config), gaits(root / "gaits"),
+                 *gait_and_cross_performance(table["gait_pca"], table["gait_fits"],
+                                             table["cross_performance"], runs),
+                 *quirks_and_errata(config["quirk_set"]),
                  provenance(config, config_files, made_with),
-                 wall_time(expected, config["data_root"])]
-    sections.append(declared_tables(table, lead + "".join(sections), config))
+                 wall_time(table["wall_time"], table["training_jobs"])]
+    sections += declared_tables(table, [lead.anchor, *(s.anchor for s in sections)], config)
     return Page(page_title(config), lead,
-                [*(with_impact_scale(section, runs, config) for section in sections),
-                 report.files_html(config)])
+                [*with_impact_scale(sections, runs, config), report.files_html(config)])

@@ -1,5 +1,5 @@
 """Helpers of the Snakemake workflow and its notebooks: the run list, the file layout, resource
-estimates, the report's provenance and the check that a rendered report is complete.
+estimates and the runs' provenance.
 
 The Snakefile (``rules/common.smk``) and the notebooks both call these, so the folders a rule
 declares and the folders a notebook reads are the same by construction. Layout under a config's
@@ -24,8 +24,6 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
-
-import pandas as pd
 
 from cpgmlp import trainers
 from cpgmlp.conditions import Condition, cells
@@ -289,38 +287,3 @@ def run_provenance(folders: Sequence[str | Path]) -> dict[str, Any]:
         "stop_reason": tally(f"{s['trainer']}: {s['stop_reason']}" for s in summaries),
         "wall_time_s": sum(float(s.get("wall_time_s", 0.0)) for s in summaries),
     }
-
-
-def read_benchmarks(runs: Sequence[Run], data_root: str | Path) -> tuple[pd.DataFrame, list[str]]:
-    """One row per finished run's training job with a benchmark file: reward, condition, group,
-    seed, the run's ``attempts`` (a resumed job's benchmark times its last attempt only) and
-    Snakemake's benchmark columns (``s`` wall seconds, ``cpu_time``, ``max_rss`` MB, …); and the
-    missing files (runs made outside the workflow have none). With no benchmark file the frame
-    is empty but has the columns :func:`wall_time_by_group` reads."""
-    rows, missing = [], []
-    for run in runs:
-        path = run.benchmark(data_root)
-        if not path.is_file():
-            missing.append(str(path))
-            continue
-        table = pd.read_csv(path, sep="\t")
-        attempts = read_summary(run.folder(data_root)).get("attempts", 1)
-        rows.append({"reward": run.reward, "condition": run.condition.name,
-                     "group": run.condition.group, "seed": run.seed, "attempts": attempts,
-                     **table.iloc[-1].to_dict()})
-    columns = ["reward", "condition", "group", "seed", "attempts", "s", "cpu_time"]
-    return (pd.DataFrame(rows) if rows else pd.DataFrame(columns=columns)), missing
-
-
-def wall_time_by_group(benchmarks: pd.DataFrame) -> pd.DataFrame:
-    """Per group (and in total) the number of training jobs and their wall and CPU time:
-    total hours, median and maximum minutes per job."""
-    def summary(frame: pd.DataFrame) -> dict[str, float]:
-        return {"jobs": len(frame), "wall_h": frame["s"].sum() / 3600,
-                "cpu_h": frame["cpu_time"].sum() / 3600,
-                "median_min": frame["s"].median() / 60, "max_min": frame["s"].max() / 60}
-
-    rows = [{"group": group, **summary(frame)}
-            for group, frame in benchmarks.groupby("group", sort=True)]
-    rows.append({"group": "all", **summary(benchmarks)})
-    return pd.DataFrame(rows)

@@ -1,4 +1,6 @@
-"""Which robot produced the paper's numbers: the servo identification (docs/methods.md §11).
+"""Which robot produced the paper's numbers: the servo identification's statistics
+(docs/methods.md §11), from a run table (:mod:`cpgmlp.calibration_runs` loads the runs and
+replays their champions; :mod:`cpgmlp.analysis.screen` states the outcome).
 
 The servo constants behind the paper's data are not recorded. The identification trains CMA-ES
 at the paper's budget on the paper's CMA champion cells of Table 2 (``c6`` on R_s, ``c4`` on R_g,
@@ -33,7 +35,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -41,10 +42,10 @@ from scipy import stats
 
 from cpgmlp.analysis.aggregate import flagged as is_flagged
 from cpgmlp.analysis.columns import SUMMARY_COLUMNS
-from cpgmlp.analysis.formats import markdown_table, number, ratio
+from cpgmlp.analysis.formats import number, ratio
 from cpgmlp.analysis.labels import paper_label
 from cpgmlp.analysis.paper import paper_table2
-from cpgmlp.robot import SERVO_SETS, ServoSet, servo_set
+from cpgmlp.robot import ServoSet, servo_set
 
 ALPHA = 0.05
 """The family-wise level of the identification, Bonferroni-corrected over its tests."""
@@ -271,18 +272,6 @@ def identification(runs: pd.DataFrame, screen: tuple[str, ...] = SCREEN,
     return tested, settings, identify(settings, tested)
 
 
-def markdown(runs: pd.DataFrame, per_cell: bool = True) -> str:
-    """The identification as ``cpgmlp calibration`` prints it and docs/results.md shows it: the
-    per-cell tests (unless not ``per_cell``, as in the README), the per-setting table and the
-    outcome, in Markdown."""
-    tested, settings, outcome = identification(runs)
-    tables = [cell_report(tested)] if per_cell else []
-    tables.append(settings.drop(columns=["CMA/CPG cells run", "CMA/CPG plausible"]))
-    outcome_line = (f"Outcome: **{outcome.status}**; the study's servo setting: "
-                    f"**{outcome.study_servo}**. {outcome.reason[0].upper()}{outcome.reason[1:]}.")
-    return "\n\n".join([*map(markdown_table, tables), outcome_line])
-
-
 def cell_report(tested: pd.DataFrame) -> pd.DataFrame:
     """The per-cell tests as the report and ``cpgmlp calibration`` print them."""
     return pd.DataFrame({
@@ -296,43 +285,3 @@ def cell_report(tested: pd.DataFrame) -> pd.DataFrame:
                                            zip(tested["flagged"], tested["n"], strict=True)],
         "verdict": tested["verdict"],
     })
-
-
-def load_calibration_runs(root: str | Path) -> pd.DataFrame:
-    """The run table of every servo setting's calibration runs under ``root``
-    (``<root>/<setting>/runs/...``), one row per finished run."""
-    from cpgmlp.analysis.aggregate import collect_runs
-    from cpgmlp.run_folder import SUMMARY
-
-    folders = sorted(path.parent for path in Path(root).glob(f"*/runs/*/*/seed-*/{SUMMARY}"))
-    if not folders:
-        raise ValueError(f"no finished calibration runs under {str(root)!r}")
-    return collect_runs(folders)
-
-
-TRANSFER_SETS = tuple(sorted(SERVO_SETS, key=setting_order))
-"""Every documented servo set (:data:`cpgmlp.robot.SERVO_SETS`), in the identification's order:
-the sets each calibration champion is replayed on by :func:`transfer`."""
-
-
-def transfer(runs: pd.DataFrame, servos: tuple[str, ...] = TRANSFER_SETS) -> pd.DataFrame:
-    """Each calibration champion's final episode replayed on every setting of ``servos``: per
-    (setting trained on, group, architecture, reward trained on), the median over seeds of
-    the trained reward's value on each setting (column ``on <setting>``). A gait that holds only
-    on the physics it was trained on points to that physics, not to the controller."""
-    from cpgmlp.champion import replay
-    from cpgmlp.rewards import episodic
-
-    rows = []
-    keys = ["servo", "group", "arch", "reward"]
-    for (servo, group, arch, reward), chosen in runs.groupby(keys, sort=False):
-        row = {"trained with": servo, "group": group, "arch": paper_label(arch),
-               "trained on": reward, "n": len(chosen)}
-        for other in servos:
-            values = [episodic(reward, replay(Path(run), other)) for run in chosen["run"]]
-            row[f"on {other}"] = float(np.median(values))
-        rows.append(row)
-    table = pd.DataFrame(rows)
-    order = table["trained with"].map(setting_order)
-    return table.assign(_order=order).sort_values(["_order", "group", "trained on"]).drop(
-        columns="_order").reset_index(drop=True)

@@ -1,7 +1,8 @@
 """The servo identification as the report states it (docs/methods.md §11): the screen of settings
 with one verdict word per setting and the seeds behind it, and the identification in three
 sentences (why, what was tried, the outcome), from :func:`~cpgmlp.analysis.calibration.
-identification`'s tables.
+identification`'s tables. :func:`identify_servo` computes the identification once, the stats rule
+writes its tables, and the report and the README read them back (:func:`read_identification`).
 
 Per setting the verdict is the rule's (``consistent``, ``rejected``, ``incomplete``); each
 family's column says which of its cells reject it and how (``below`` or ``above`` the paper's
@@ -11,9 +12,21 @@ the runs whose champion fails a physics check, so that no column contradicts the
 
 from __future__ import annotations
 
+from dataclasses import asdict
+from pathlib import Path
+from typing import NamedTuple
+
 import pandas as pd
 
-from cpgmlp.analysis.calibration import FAMILIES, SCREEN, Outcome, paper_cells
+from cpgmlp.analysis.calibration import (
+    FAMILIES,
+    SCREEN,
+    Outcome,
+    cell_report,
+    identification,
+    paper_cells,
+)
+from cpgmlp.analysis.formats import markdown_table
 
 SCREEN_COLUMNS = ("servo", "kp", "kv", "armature", "cells", "seeds a cell", *FAMILIES,
                   "flagged champions", *(f"loglik {family}" for family in FAMILIES), "loglik",
@@ -117,3 +130,56 @@ def brief(screen: pd.DataFrame, outcome: Outcome) -> tuple[str, str, str]:
               f"runs on {outcome.study_servo}, with {words}, on {seeds} "
               f"({study['flagged champions']} champions flagged).")
     return why, tried, result
+
+
+class Identification(NamedTuple):
+    """The servo identification as its tables hold it: the screen (:func:`screen_table`), each
+    setting's cells against the paper's (:func:`~cpgmlp.analysis.calibration.cell_report`), the
+    rule's per-setting table and its outcome."""
+
+    screen: pd.DataFrame
+    cells: pd.DataFrame
+    settings: pd.DataFrame
+    outcome: Outcome
+
+    def tables(self) -> dict[str, pd.DataFrame]:
+        """Its tables by artefact name (:data:`TABLES`), the outcome a one-row table."""
+        frames = {**self._asdict(), "outcome": pd.DataFrame([asdict(self.outcome)])}
+        return {TABLES[field]: frame for field, frame in frames.items()}
+
+
+TABLES = {"screen": "calibration_screen", "cells": "calibration_cells",
+          "settings": "calibration_settings", "outcome": "calibration_outcome"}
+"""The artefact (:mod:`cpgmlp.artefacts`) of each table of an :class:`Identification`."""
+_TEXT = {"calibration_screen": ["seeds a cell"], "calibration_cells": ["ours (per seed)"],
+         "calibration_outcome": list(Outcome.__dataclass_fields__)}
+"""The columns read back as text, whose values may look like numbers (``1``, ``0.48``)."""
+
+
+def identify_servo(runs: pd.DataFrame) -> Identification:
+    """The :class:`Identification` of the calibration ``runs``: the one place it is computed
+    (the stats rule writes its tables, which the report and the README read back)."""
+    tested, settings, outcome = identification(runs)
+    return Identification(screen_table(tested, settings), cell_report(tested),
+                          settings.drop(columns=["CMA/CPG cells run", "CMA/CPG plausible"]),
+                          outcome)
+
+
+def read_identification(tables_dir: str | Path) -> Identification:
+    """The :class:`Identification` whose tables (:meth:`Identification.tables`) are in
+    ``tables_dir``."""
+    frames = {field: pd.read_csv(Path(tables_dir) / f"{name}.csv",
+                                 dtype=dict.fromkeys(_TEXT.get(name, []), str))
+              for field, name in TABLES.items()}
+    outcome = Outcome(**frames.pop("outcome").iloc[0].to_dict())
+    return Identification(**frames, outcome=outcome)
+
+
+def markdown(identified: Identification) -> str:
+    """The identification as ``cpgmlp calibration`` prints it and docs/results.md shows it: the
+    per-cell tests, the per-setting table and the outcome, in Markdown."""
+    outcome = identified.outcome
+    outcome_line = (f"Outcome: **{outcome.status}**; the study's servo setting: "
+                    f"**{outcome.study_servo}**. {outcome.reason[0].upper()}{outcome.reason[1:]}.")
+    return "\n\n".join([markdown_table(identified.cells), markdown_table(identified.settings),
+                         outcome_line])

@@ -56,3 +56,23 @@ def group_tests(runs: pd.DataFrame, columns: Iterable[Column] = SUMMARY_COLUMNS,
     """Every test of every column (by default Table 2's left columns), as one tidy table."""
     return pd.concat([column_tests(runs, column, method) for column in columns],
                      ignore_index=True)
+
+
+TEST_KEYS = ["column", "group_a", "group_b"]
+COMPARED_COLUMNS = ["column", "group_a", "arch_a", "group_b", "arch_b", "n_a", "n_b", "u", "p_raw",
+                    "p_corrected", "stars", "a12", "p_corrected_verdicts", "method_verdicts",
+                    "p_corrected_robust", "a12_robust", "method_robust"]
+"""The columns of :func:`tests_compared`."""
+
+
+def tests_compared(asymptotic: pd.DataFrame, verdicts: pd.DataFrame,
+                   robust: pd.DataFrame) -> pd.DataFrame:
+    """Every test of :func:`group_tests` by the paper's method (``asymptotic``) beside the same
+    pair's test as the verdicts make it (``verdicts``: ``_verdicts`` columns) and on the robust
+    values (``robust``: ``_robust`` columns; missing where the pair has none)."""
+    merged = asymptotic.merge(verdicts[[*TEST_KEYS, "p_corrected", "method"]], on=TEST_KEYS,
+                              suffixes=("", "_verdicts"))
+    merged = merged.merge(robust[[*TEST_KEYS, "p_corrected", "a12", "method"]].rename(
+        columns={"p_corrected": "p_corrected_robust", "a12": "a12_robust",
+                 "method": "method_robust"}), on=TEST_KEYS, how="left")
+    return merged[COMPARED_COLUMNS]
