@@ -131,3 +131,19 @@ def test_with_no_plausible_cpg_setting_the_study_falls_back_on_the_released_code
                            + runs("kp5-kv0.5-arm0.002", SPREAD, cells=only("CMA/MLP")))
     _, _, outcome = identification(flagged, screen=())
     assert outcome.study_servo == "legacy"  # not the package's default, the outcome itself
+
+
+def test_the_identification_reads_back_from_its_tables_as_it_was_computed(tmp_path):
+    from cpgmlp.analysis import write_table
+    from cpgmlp.analysis.screen import brief, identify_servo, markdown, read_identification
+
+    # one seed a cell: "1" seed a cell and one value per seed, text that looks like a number
+    identified = identify_servo(pd.DataFrame(runs("legacy", {1: 1.0})))
+    for name, table in identified.tables().items():
+        write_table(table, tmp_path, name)
+    again = read_identification(tmp_path)
+    assert again.outcome == identified.outcome
+    assert again.screen["seeds a cell"].tolist() == identified.screen["seeds a cell"].tolist()
+    assert again.cells["ours (per seed)"].tolist() == identified.cells["ours (per seed)"].tolist()
+    assert brief(again.screen, again.outcome) == brief(identified.screen, identified.outcome)
+    assert markdown(again) == markdown(identified)
