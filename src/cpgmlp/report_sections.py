@@ -415,7 +415,8 @@ def tests(compared: pd.DataFrame) -> Section:
 
 def physics_checks(counts: pd.DataFrame, flagged: pd.DataFrame) -> Section:
     """How many champions per group raise a physics flag or carry a robust evaluation's mark
-    (the ``physics_checks`` table), and which (``physics_flagged``)."""
+    (the ``physics_checks`` table), and which (``physics_flagged``, whose empty flags and marks
+    read back from the CSV as missing are shown empty, as in the run table)."""
     return report.table_html(
         counts, "physics-checks", artefacts.title("physics_checks"),
         "Each champion's final episode is replayed one physics step at a time, and again with "
