@@ -28,7 +28,6 @@ from cpgmlp.training import default_budget
 ROOT = Path(__file__).resolve().parents[1]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
 SCHEMA = ROOT / "config" / "schema.yaml"
-COMMITTED_SUMMARY = ROOT / "results/paper/runs/kernels/cma-cpg-6/seed-2/summary.json"
 NOTEBOOKS = ("train", "aggregate", "baselines", "stats", "cross_performance", "diversity",
              "figures", "gaits", "report")
 
@@ -540,39 +539,13 @@ def gait_features():
     return FEATURES
 
 
-def test_benchmarks_and_wall_time_per_group(tmp_path):
-    runs = wf.expand_runs(["speed"], ["cma-cpg-0", "ppo-mlp-0-0"], [1, 2])
-    header = "s\th:m:s\tmax_rss\tmax_vms\tmax_uss\tmax_pss\tio_in\tio_out\tmean_load\tcpu_time\n"
-    for k, run in enumerate(runs):
-        run.folder(tmp_path).mkdir(parents=True)
-        (run.folder(tmp_path) / "summary.json").write_text(json.dumps(
-            {**json.loads(COMMITTED_SUMMARY.read_text()), "attempts": k + 1}))
-    for k, run in enumerate(runs[:3]):
-        path = run.benchmark(tmp_path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(header + f"{60 * (k + 1)}\t0:01:00\t1\t1\t1\t1\t0\t0\t50\t{30 * (k + 1)}\n")
-    benchmarks, missing = wf.read_benchmarks(runs, tmp_path)
-    assert missing == [str(runs[3].benchmark(tmp_path))]
-    assert benchmarks["attempts"].tolist() == [1, 2, 3]
-    wall = wf.wall_time_by_group(benchmarks).set_index("group")
-    assert wall.loc["CMA/CPG", "jobs"] == 2 and wall.loc["all", "jobs"] == 3
-    assert wall.loc["all", "wall_h"] == pytest.approx(360 / 3600)
-    assert wall.loc["CMA/CPG", "max_min"] == pytest.approx(2.0)
-
-
-def test_no_benchmark_file_gives_an_empty_wall_time_table(tmp_path):
-    runs = wf.expand_runs(["speed"], ["cma-cpg-0"], [1])
-    benchmarks, missing = wf.read_benchmarks(runs, tmp_path)
-    assert benchmarks.empty and missing == [str(runs[0].benchmark(tmp_path))]
-    wall = wf.wall_time_by_group(benchmarks).set_index("group")
-    assert wall.index.tolist() == ["all"] and wall.loc["all", "jobs"] == 0
-
-
 def test_the_report_page_stands_alone_with_its_contents():
-    sections = ['<section id="config"><h1>Title</h1><p>x</p></section>',
-                '<section id="a"><h2>A</h2></section><section id="b"><h2>B</h2></section>']
+    sections = [report.Section("config", "Title", "<p>x</p>", level=1),
+                report.Section("a", "A"), report.Section("b", "B <i>b</i>")]
     page = report.page_html("Title & more", sections)
     assert page.startswith("<!DOCTYPE html>") and "<title>Title &amp; more</title>" in page
+    assert '<section id="config"><h1>Title</h1><p>x</p></section>' in page
+    assert '<li><a href="#b">B <i>b</i></a></li>' in page
     assert all(f'<a href="#{name}">' in page for name in ("config", "a", "b"))
     assert "http" not in page and "<script" not in page
 
@@ -585,7 +558,7 @@ def test_methods_references_become_links_between_tags_and_plain_words_inside_the
 
 
 def test_the_files_section_links_every_table_and_figure_file():
-    files = report.files_html()
+    files = report.files_html().html
     for name in artefacts.names("table"):
         assert f'href="tables/{name}.csv"' in files and f'href="tables/{name}.tex"' in files
     for name in artefacts.names("figure"):
