@@ -292,9 +292,12 @@ def plain_table(frame: pd.DataFrame, index: bool = False, escape: bool = True,
     if len(cells.columns) > WIDE_TABLE and 0 < rows <= 3 and not index:
         cells, index = cells.set_index(cells.columns[0]).T, True
     columns = len(cells.columns) + (cells.index.nlevels if index else 0)
-    table = _HEADER.sub(_breakable, cells.to_html(
+    cells = cells.rename(columns=_breakable, index=_breakable if index else None)
+    cells.columns.names = [_breakable(name) for name in cells.columns.names]
+    cells.index.names = [_breakable(name) for name in cells.index.names]
+    table = cells.to_html(
         index=index, escape=False, border=0, na_rep="–",
-        classes=["wide"] if columns > WIDE_TABLE else None))
+        classes=["wide"] if columns > WIDE_TABLE else None)
     if rows <= LONG_TABLE:
         return table
     label = f"{title}: {rows} rows" if title else f"Show all {rows} rows"
@@ -316,14 +319,13 @@ def _cell(write: Callable[[Any], str], escape: bool) -> Callable[[Any], str]:
     return cell
 
 
-_HEADER = re.compile(r"(<th[^>]*>)(.*?)(</th>)", re.S)
-
-
-def _breakable(header: re.Match[str]) -> str:
-    """A header cell with a line break allowed after each ``_`` of its text (not its tags)."""
-    text = "".join(part if part.startswith("<") else part.replace("_", "_<wbr>")
-                   for part in _TAG.split(header[2]))
-    return f"{header[1]}{text}{header[3]}"
+def _breakable(label: Any) -> Any:
+    """A header label (HTML) with a line break allowed after each ``_`` of its text, not of its
+    tags."""
+    if not isinstance(label, str):
+        return label
+    return "".join(part if part.startswith("<") else part.replace("_", "_<wbr>")
+                   for part in _TAG.split(label))
 
 
 def _escape_label(label: Any) -> Any:
