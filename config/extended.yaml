@@ -1,14 +1,10 @@
-# extended: the paper's grid plus the conditions beyond it (docs/methods.md §5.4, §5.5, §6.2): sep-CMA-ES and
-# VkD-CMA-ES on all 17 MLPs and on c6, PPO on the four CPGs. The paper config stays exactly the paper's.
-# Validated by config/schema.yaml (every key required; see its descriptions).
+# extended: the paper's grid (config/paper.yaml) plus the conditions beyond it (docs/methods.md §5.4,
+# §5.5, §6.2): sep-CMA-ES and VkD-CMA-ES on all 17 MLPs and on c6, PPO on the four CPGs. The paper
+# config stays exactly the paper's. Resolved over its base, validated by config/schema.yaml.
+extends: paper.yaml
 name: extended
 description: "The paper's grid (35 conditions) plus the conditions beyond it: sep-CMA-ES and VkD-CMA-ES on the 17 MLPs and c6, PPO on the 4 CPGs (40 conditions), x 3 rewards x 10 seeds, full budgets, every quirk of the released code on."
-smoke: false
-quirk_set: paper
-# The servo setting of every group: the study's one robot, the servo identification's outcome
-# (docs/methods.md §11.4; `cpgmlp calibration` prints it).
-servo: kp5-kv0.5-arm0.002
-rewards: [speed, gym, kernels]
+# A list replaces its base's: the paper's 35 conditions, then the 40 beyond the paper.
 # docs/methods.md §6: 35 conditions per reward.
 conditions:
   # CMA/CPG: c0, c2, c4, c6
@@ -91,12 +87,9 @@ conditions:
   - ppocpg-cpg-2
   - ppocpg-cpg-4
   - ppocpg-cpg-6
-seeds: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]
-budgets:
-  cma: 10000     # evaluations (2,000,000 control steps / 200)
-  ppo: 2000000   # timesteps
+budgets:         # merged with the paper's cma and ppo
   sepcma: 10000  # evaluations, as CMA-ES
   vkd: 10000     # evaluations, as CMA-ES
   ppocpg: 2000000  # timesteps, as PPO
-data_root: data   # the paper config's: its runs are shared, only the new ones train
+# data_root: the paper config's (data): its runs are shared, only the new ones train
 report_root: report/extended

@@ -1,5 +1,6 @@
 # paper: The paper's grid: 35 conditions x 3 rewards x 10 seeds = 1,050 runs, full budgets, every quirk of the released code on (docs/methods.md §8).
-# Validated by config/schema.yaml (every key required; see its descriptions).
+# The base of the other study configs (their `extends`); validated by config/schema.yaml (every key
+# required; see its descriptions).
 name: paper
 description: "The paper's grid: 35 conditions x 3 rewards x 10 seeds = 1,050 runs, full budgets, every quirk of the released code on (docs/methods.md §8)."
 smoke: false

@@ -1,22 +1,14 @@
 # results: the report on the committed runs at the paper's budget (results/), training nothing.
-# Validated by config/schema.yaml (every key required but train and calibration_root).
+# The paper's config (config/paper.yaml) on its champion cells; validated by config/schema.yaml.
+extends: paper.yaml
 name: results
 description: "The committed runs at the paper's budget (results/): the paper's champion cells of Table 2 on the study's one robot (servo setting kp5-kv0.5-arm0.002, the servo identification's outcome), seeds 1-10 (seed 1 of the CMA-ES cells is the identification's, the rest fresh), and PPO/CPG on c6 beyond the paper; runs not yet trained are marked not run."
-smoke: false
-quirk_set: paper
-# The servo setting of every group: the study's one robot, the servo identification's outcome
-# (docs/methods.md §11.4; `cpgmlp calibration` prints it).
-servo: kp5-kv0.5-arm0.002
-rewards: [speed, gym, kernels]
 conditions:
   # the paper's champion cells; beyond the paper: ppocpg-cpg-6
   speed: [cma-cpg-6, cma-mlp-2-8, ppo-mlp-2-64, ppocpg-cpg-6]
   gym: [cma-cpg-4, cma-mlp-0-0, ppo-mlp-0-0]
   kernels: [cma-cpg-6, cma-mlp-1-16, ppo-mlp-2-8]
-seeds: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]
-budgets:
-  cma: 10000     # evaluations, the paper's
-  ppo: 2000000   # timesteps, the paper's
+budgets:           # merged with the paper's cma and ppo
   ppocpg: 2000000  # timesteps, as PPO
 # scripts/link-results.py links the identification's runs of the study's servo setting here, one
 # link per run; the runs trained for the report itself are real folders beside them

@@ -1,11 +1,13 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
 description: >
-  A cpgmlp workflow config (config/paper.yaml, config/corrected.yaml, config/smoke.yaml), validated
-  by snakemake.utils.validate in rules/common.smk before any job starts. Every key is required, so
-  a config given with --configfile replaces the Snakefile's default (config/paper.yaml) whole
-  instead of inheriting some of its keys. rules/common.smk then checks what a schema cannot: each
-  condition with cpgmlp.conditions.parse_condition, and each budget against one generation (cma) or
-  one rollout (ppo).
+  A cpgmlp workflow config (config/paper.yaml, config/smoke.yaml, ...), validated by
+  snakemake.utils.validate in rules/common.smk before any job starts, once resolved over its
+  bases: a config file that says `extends: <file>` (relative to itself) holds only what differs
+  from that file (cpgmlp.configs.load_config: mappings merge, lists and scalars replace, null
+  removes a key). Every key is required of the resolved config; a config given with --configfile
+  replaces the Snakefile's default (config/paper.yaml) whole. rules/common.smk then checks what a
+  schema cannot: each condition with cpgmlp.conditions.parse_condition, and each budget against
+  one generation (cma) or one rollout (ppo).
 type: object
 additionalProperties: false
 required: [name, description, smoke, quirk_set, servo, rewards, conditions, seeds, budgets,
@@ -108,6 +110,18 @@ properties:
       whose comparison with the paper the report then shows
     type: string
     minLength: 1
+  settings:
+    description: >
+      optional: servo settings (config/calibration.yaml's), each mapped to what differs for it
+      (often nothing); the workflow then trains the runs of every setting, the config of setting
+      <s> being this one with servo <s>, name <name>-<s>, data_root <data_root>/<s> and
+      report_root <report_root>/<s>, merged with the setting's own keys
+      (cpgmlp.configs.setting_configs), each validated by this schema
+    type: object
+    minProperties: 1
+    propertyNames: {$ref: "#/$defs/servo_set"}
+    additionalProperties:
+      type: [object, "null"]
   other_settings:
     description: >
       optional: config files of the same study on other servo settings, training nothing

@@ -1,13 +1,10 @@
 # smoke: the whole workflow on a budget one machine runs in minutes. Its numbers are not results.
-# Validated by config/schema.yaml (every key required; see its descriptions).
+# The paper's config (config/paper.yaml) with its own grid and budgets; validated by
+# config/schema.yaml.
+extends: paper.yaml
 name: smoke
 description: "Every rule on tiny budgets: 8 conditions covering each group and sub-group (CC, CM0, CM1, CM2, PM0, PM1, PM2), 3 rewards, 2 seeds (48 runs), plus one condition of each group beyond the paper on R_s (10 runs), 2-3 CMA-ES generations, one PPO rollout."
 smoke: true
-quirk_set: paper
-# The servo setting of every group: the study's one robot, the servo identification's outcome
-# (docs/methods.md §11.4; `cpgmlp calibration` prints it).
-servo: kp5-kv0.5-arm0.002
-rewards: [speed, gym, kernels]
 conditions:
   # The paper's groups on every reward: 8 conditions covering each group and sub-group.
   speed:

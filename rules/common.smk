@@ -3,15 +3,15 @@
 
 import json
 import os
+import re
 import sys
 from pathlib import Path
 
-import yaml
 
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import min_version, validate
 
-from cpgmlp import artefacts
+from cpgmlp import artefacts, configs
 from cpgmlp import workflow as wf
 from cpgmlp.conditions import parse_condition
 from cpgmlp.controllers import ARCH_PATTERN
@@ -28,15 +28,46 @@ if workflow.is_main_process:
     if stale := recover_stale_locks():
         print(recovery_message(stale), file=sys.stderr)
 
+
+
+def given_config_files():
+    """The config files of the workflow in the order they apply: those of --configfile, else the
+    Snakefile's default (a later file's keys replace an earlier one's)."""
+    given = workflow.config_settings.configfiles
+    return [Path(path) for path in given] if given else [Path(workflow.configfiles[-1])]
+
+
+def resolved_config():
+    """The config files with their bases (``extends``, cpgmlp.configs.load_config), merged in
+    order, then --config's values over them."""
+    resolved = {}
+    for path in given_config_files():
+        resolved = configs.merged(resolved, configs.load_config(path))
+    return configs.merged(resolved, workflow.config_settings.config)
+
+
+try:
+    resolved = resolved_config()
+except ValueError as error:
+    raise WorkflowError(str(error)) from None
+config.clear()
+config.update(resolved)
+
+# A config with settings (config/calibration.yaml) stands for one study per servo setting, each
+# with its own data_root: the workflow trains the runs of all of them and reports on none.
+STUDIES = list(configs.setting_configs(config).values()) or [config]
+SCREEN = configs.SETTINGS in config
+
 # A typo'd key, a bad reward, quirk set or servo set, or a seed < 1 fails here, naming it.
 # Once, in the main process: a job's own snakemake (a cluster job) gets the checked config,
 # and importing the schema's format checkers costs it seconds.
 if workflow.is_main_process:
-    validate(config, "../config/schema.yaml")
+    for study in [config, *STUDIES] if SCREEN else STUDIES:
+        validate(study, "../config/schema.yaml")
 # What the schema cannot check: conditions (parse_condition), repeated seeds, budgets of at
 # least one generation (cma) or one rollout (ppo).
 try:
-    RUNS = wf.check_config(config)
+    GRIDS = {study["data_root"]: (study, wf.check_config(study)) for study in STUDIES}
 except ValueError as error:
     raise WorkflowError(str(error)) from None
 
@@ -45,10 +76,11 @@ REPORT = config["report_root"]
 # train: false reports on the finished runs only and trains nothing (e.g. the committed results/).
 TRAIN = config.get("train", True)
 if not TRAIN:
-    RUNS = wf.finished_runs(RUNS, DATA)
-    if not RUNS:
+    GRIDS = {root: (study, wf.finished_runs(runs, root)) for root, (study, runs) in GRIDS.items()}
+    if not any(runs for _, runs in GRIDS.values()):
         raise WorkflowError(f"config {config['name']!r} trains nothing and no run of its grid "
                             f"is finished under {DATA}")
+RUNS = [run for _, runs in GRIDS.values() for run in runs]
 # The interpreter running snakemake: its venv has papermill, nbconvert, the kernel and cpgmlp.
 PYTHON = sys.executable
 NOTEBOOKS = Path(workflow.basedir) / "notebooks"
@@ -56,6 +88,7 @@ PAPERMILL = "-m papermill --kernel python3 --no-progress-bar --log-output"
 
 
 wildcard_constraints:
+    data_root="|".join(re.escape(root) for root in GRIDS),
     reward="|".join(config["rewards"]),
     arch=ARCH_PATTERN,
     seed=r"\d+",
@@ -75,9 +108,9 @@ def stage_log(name):
     return f"{DATA}/workflow/logs/{name}.log"
 
 
-def run_folders(trainer=None):
-    """The run folders of the config (of one trainer, if given)."""
-    return [str(run.folder(DATA)) for run in RUNS if trainer in (None, run.trainer)]
+def run_folders():
+    """The run folders of the config (of every setting's study, for a config with settings)."""
+    return [str(run.folder(root)) for root, (_, runs) in GRIDS.items() for run in runs]
 
 
 def tables(*names):
@@ -110,7 +143,7 @@ def other_setting_runs():
     same study on other servo settings, which the report's claims-by-setting map reads."""
     folders = []
     for path in config.get("other_settings", []):
-        other = yaml.safe_load(Path(path).read_text())
+        other = configs.load_config(path)
         validate(other, "../config/schema.yaml")
         runs = wf.finished_runs(wf.check_config(other), other["data_root"])
         folders += [str(run.folder(other["data_root"])) for run in runs]
@@ -140,11 +173,10 @@ def grid_parameters():
 
 
 def config_sources():
-    """The config files in the order they apply (the Snakefile's default, then --configfile:
-    each key of a later file replaces the earlier one's), then any --config overrides."""
-    given = [os.path.relpath(path) for path in workflow.config_settings.configfiles]
-    default = [os.path.relpath(path) for path in workflow.configfiles]
-    sources = [path for path in default if path not in given] + given
+    """The config files in the order they apply (each file's bases, ``extends``, before it),
+    then any --config overrides."""
+    files = [os.path.relpath(file) for path in given_config_files() for file in configs.chain(path)]
+    sources = list(dict.fromkeys(files))
     overrides = workflow.config_settings.config
     if overrides:
         sources.append("--config " + " ".join(f"{key}={value}" for key, value in overrides.items()))
@@ -182,18 +214,23 @@ TRAIN_SHELL = (
 )
 
 
-def budget_of(trainer):
-    """The config's budget of a trainer; a trainer the config does not name (so none of its
+def study_of(wildcards):
+    """The config of a training job's data root (the config's own, or a setting's)."""
+    return GRIDS[wildcards.data_root][0]
+
+
+def budget_of(trainer, study):
+    """A study's budget of a trainer; a trainer the study does not name (so none of its
     conditions: wf.check_config requires the budget) gets the paper's, for its unused rule."""
-    return config["budgets"].get(trainer, wf.trainers.get(trainer).default_budget)
+    return study["budgets"].get(trainer, wf.trainers.get(trainer).default_budget)
 
 
 def train_resources(trainer):
     """A training job's memory (growing with each retry) and runtime, from its trainer."""
-    budget = budget_of(trainer)
     return {
         "mem_mb": lambda wildcards, attempt: wf.MEM_MB[trainer] * attempt,
-        "runtime": lambda wildcards, threads: wf.runtime_minutes(trainer, budget, threads),
+        "runtime": lambda wildcards, threads: wf.runtime_minutes(
+            trainer, budget_of(trainer, study_of(wildcards)), threads),
     }
 
 
@@ -203,10 +240,10 @@ def train_params(trainer):
         "papermill": PAPERMILL,
         "notebook": notebook("train"),
         "trainer": trainer,
-        "budget": budget_of(trainer),
-        "quirk_set": config["quirk_set"],
-        # The config's servo set, or its group's (a per-group servo setting).
-        "servo": lambda wildcards: wf.servo_of(config["servo"],
+        "budget": lambda wildcards: budget_of(trainer, study_of(wildcards)),
+        "quirk_set": lambda wildcards: study_of(wildcards)["quirk_set"],
+        # The study's servo set, or its group's (a per-group servo setting).
+        "servo": lambda wildcards: wf.servo_of(study_of(wildcards)["servo"],
                                                parse_condition(f"{trainer}-{wildcards.arch}")),
         "pending": lambda wildcards, output: str(wf.pending_notebook_stem(output.run)),
         "finished": lambda wildcards, output: str(Path(output.run) / SUMMARY),

@@ -24,11 +24,11 @@ for trainer_name in TRAINERS:
         name:
             f"train_{trainer_name}"
         output:
-            run=directory(str(wf.run_folder(DATA, "{reward}", trainer_name, "{arch}", "{seed}"))),
+            run=directory(str(wf.run_folder("{data_root}", "{reward}", trainer_name, "{arch}", "{seed}"))),
         log:
-            str(wf.log_file(DATA, "{reward}", trainer_name, "{arch}", "{seed}")),
+            str(wf.log_file("{data_root}", "{reward}", trainer_name, "{arch}", "{seed}")),
         benchmark:
-            str(wf.benchmark_file(DATA, "{reward}", trainer_name, "{arch}", "{seed}"))
+            str(wf.benchmark_file("{data_root}", "{reward}", trainer_name, "{arch}", "{seed}"))
         threads: 1
         resources:
             **train_resources(trainer_name),

@@ -13,6 +13,7 @@ import pytest
 import yaml
 
 from cpgmlp import artefacts, report
+from cpgmlp.configs import load_config
 from cpgmlp.report_sections import declared_tables
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -35,7 +36,7 @@ def test_a_declared_table_is_an_output_of_its_stage_and_an_input_of_the_report(t
     (tmp_path / "site" / "sitecustomize.py").write_text(
         "from cpgmlp import artefacts\n"
         f"artefacts.ARTEFACTS += (artefacts.{THROWAWAY!r},)\n")
-    smoke = yaml.safe_load((ROOT / "config" / "smoke.yaml").read_text())
+    smoke = load_config(ROOT / "config" / "smoke.yaml")
     config = {**smoke, "name": "throwaway", "rewards": ["speed"], "conditions": ["cma-cpg-0"],
               "seeds": [1, 2], "data_root": str(tmp_path / "data"),
               "report_root": str(tmp_path / "report")}

@@ -22,6 +22,7 @@ import pytest
 import yaml
 
 from cpgmlp import artefacts, report
+from cpgmlp.configs import load_config
 from pdf_text import pieces
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -49,7 +50,7 @@ def rendered(tmp_path_factory) -> Path:
         assert page.is_file(), f"CPGMLP_BROWSER_REPORT={given}: no such report page"
         return page
     folder = tmp_path_factory.mktemp("report")
-    smoke = yaml.safe_load((ROOT / "config" / "smoke.yaml").read_text())
+    smoke = load_config(ROOT / "config" / "smoke.yaml")
     config = {**smoke, "name": "browser", "rewards": ["speed"],
               "conditions": ["cma-cpg-0", "cma-mlp-0-0", "ppo-mlp-0-0"], "seeds": [1, 2],
               "data_root": str(folder / "data"), "report_root": str(folder / "report")}

@@ -140,13 +140,12 @@ def test_the_claims_come_in_two_parts_and_each_claim_in_one_of_them():
 def test_the_answer_box_leads_with_the_paper_and_links_each_line_to_its_section():
     from pathlib import Path
 
-    import yaml
-
     from cpgmlp.analysis.answer import CITATION
+    from cpgmlp.configs import load_config
     from cpgmlp.report_sections import answer, page_title
 
     root = Path(__file__).resolve().parents[1]
-    config = yaml.safe_load((root / "config" / "results.yaml").read_text())
+    config = load_config(root / "config" / "results.yaml")
     rows = pd.DataFrame([("paper", CITATION.text(), ""), ("run", "90 runs.", "config"),
                          ("verdicts", "26 claims.", "claims"),
                          ("Table 2", "×0.84 & below.", "table-2-left"),

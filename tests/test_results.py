@@ -90,13 +90,12 @@ STUDIES = ("paper", "corrected", "results", "extended", "smoke")
 
 @pytest.mark.parametrize("name", STUDIES)
 def test_every_study_runs_all_its_groups_on_the_identifications_one_robot(name):
-    import yaml
-
     from cpgmlp.analysis.calibration import identification, load_calibration_runs
+    from cpgmlp.configs import load_config
     from cpgmlp.robot import DEFAULT_SERVO
 
     outcome = identification(load_calibration_runs(ROOT / "results" / "calibration"))[2]
-    config = yaml.safe_load((ROOT / "config" / f"{name}.yaml").read_text())
+    config = load_config(ROOT / "config" / f"{name}.yaml")
     assert isinstance(config["servo"], str), f"{name}: a servo setting per group"
     assert config["servo"] == outcome.study_servo, (name, outcome)
     assert outcome.study_servo == DEFAULT_SERVO  # what a reviewer's `cpgmlp train` uses
@@ -104,11 +103,10 @@ def test_every_study_runs_all_its_groups_on_the_identifications_one_robot(name):
 
 @pytest.mark.parametrize("name", ["results", "legacy", "early"])
 def test_a_report_data_root_links_every_identification_run_and_trains_the_others_beside(name):
-    import yaml
-
     from cpgmlp import workflow as wf
+    from cpgmlp.configs import load_config
 
-    config = yaml.safe_load((ROOT / "config" / f"{name}.yaml").read_text())
+    config = load_config(ROOT / "config" / f"{name}.yaml")
     runs = wf.expand_runs(config["rewards"], config["conditions"], config["seeds"])
     for reward, condition in {(run.reward, run.condition) for run in runs}:
         if condition.trainer != "cma":

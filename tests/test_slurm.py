@@ -22,6 +22,8 @@ from pathlib import Path
 import pytest
 import yaml
 
+from cpgmlp.configs import load_config
+
 REPO = Path(__file__).resolve().parents[1]
 SCRIPT = REPO / "scripts" / "local-slurm.sh"
 PROFILE = REPO / "profiles" / "slurm"
@@ -247,7 +249,7 @@ def test_local_slurm_start_is_idempotent(slurm_env):
 
 def tiny_study(folder: Path, budget: int) -> Path:
     """A config of one CMA-ES run of ``budget`` evaluations writing into ``folder``."""
-    smoke = yaml.safe_load((REPO / "config" / "smoke.yaml").read_text())
+    smoke = load_config(REPO / "config" / "smoke.yaml")
     config = {**smoke, "name": "tiny", "rewards": ["speed"], "conditions": ["cma-cpg-0"],
               "seeds": [1], "budgets": {**smoke["budgets"], "cma": budget},
               "data_root": str(folder / "data"), "report_root": str(folder / "report")}

@@ -1,5 +1,6 @@
 """The Snakemake workflow: job counts, config validation, lint, notebooks, interruption, helpers."""
 
+import ast
 import json
 import os
 import re
@@ -20,6 +21,7 @@ from cpgmlp import workflow as wf  # not "workflow": snakemake.utils.validate re
 from cpgmlp.analysis import GROUPS, SUBGROUPS, align_gait, cross_performance_matrix
 from cpgmlp.analysis.labels import BEYOND_GROUPS
 from cpgmlp.conditions import GRID, parse_condition
+from cpgmlp.configs import load_config, setting_configs
 from cpgmlp.quirks import DESCRIPTIONS, QUIRK_SETS, QUIRKS
 from cpgmlp.rewards import REWARDS
 from cpgmlp.robot import SERVO_PATTERN, SERVO_SETS
@@ -28,12 +30,11 @@ from cpgmlp.training import default_budget
 ROOT = Path(__file__).resolve().parents[1]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
 SCHEMA = ROOT / "config" / "schema.yaml"
-NOTEBOOKS = ("train", "aggregate", "baselines", "stats", "cross_performance", "diversity",
-             "figures", "gaits", "report")
+NOTEBOOKS = sorted(path.stem for path in (ROOT / "notebooks").glob("*.ipynb"))
 
 
 def load(name):
-    return yaml.safe_load((ROOT / "config" / f"{name}.yaml").read_text())
+    return load_config(ROOT / "config" / f"{name}.yaml")
 
 
 def snakemake(*args, cwd=ROOT, check=False, **kwargs):
@@ -105,23 +106,29 @@ CALIBRATION_CELLS = {
 }
 
 
-@pytest.mark.parametrize(("servo", "cells", "seeds"), [
-    ("legacy", CALIBRATION_CELLS, [1, 2, 3]),
-    ("early", CALIBRATION_CELLS, [1, 2, 3]),
-    ("optuna", {("speed", "cma-cpg-6"), ("gym", "cma-cpg-4")}, [1]),
-    *[(f"kp{kp}-kv{kv}-arm{armature}", CALIBRATION_CELLS, [1, 2, 3])
-      for kp in (4, 5) for kv in (0.05, 0.5) for armature in (0.002, 0.1)
-      if (kp, kv, armature) not in {(4, 0.5, 0.1), (5, 0.05, 0.002)}],
-])
-def test_calibration_configs_run_the_papers_champion_cells(servo, cells, seeds):
-    config = load(f"calibration-{servo}")
-    validate(config, str(SCHEMA))
-    runs = wf.check_config(config)
-    assert config["servo"] == servo and config["quirk_set"] == "paper"
-    assert config["budgets"] == {t: default_budget(t) for t in ("cma", "ppo")}
-    assert {(run.reward, run.condition.name) for run in runs} == cells
-    assert sorted({run.seed for run in runs}) == seeds and len(runs) == len(cells) * len(seeds)
-    assert config["data_root"] == f"results/calibration/{servo}"
+SCREEN = {"legacy": [1, 2, 3], "early": [1, 2, 3], "optuna": [1],
+          **{f"kp{kp}-kv{kv}-arm{armature}": [1, 2, 3]
+             for kp in (4, 5) for kv in (0.05, 0.5) for armature in (0.002, 0.1)
+             if (kp, kv, armature) not in {(4, 0.5, 0.1), (5, 0.05, 0.002)}}}
+"""The servo screen: each setting's seeds (docs/methods.md §11)."""
+
+
+def test_the_calibration_config_runs_the_papers_champion_cells_on_each_setting():
+    studies = setting_configs(load("calibration"))
+    assert set(studies) == set(SCREEN)
+    for servo, config in studies.items():
+        validate(config, str(SCHEMA))
+        runs = wf.check_config(config)
+        cells = CALIBRATION_CELLS if servo != "optuna" else {
+            ("speed", "cma-cpg-6"), ("gym", "cma-cpg-4")}
+        assert config["servo"] == servo and config["quirk_set"] == "paper"
+        assert config["name"] == f"calibration-{servo}"
+        assert config["budgets"] == {t: default_budget(t) for t in ("cma", "ppo")}
+        assert {(run.reward, run.condition.name) for run in runs} == cells
+        assert sorted({run.seed for run in runs}) == SCREEN[servo]
+        assert len(runs) == len(cells) * len(SCREEN[servo])
+        assert config["data_root"] == f"results/calibration/{servo}"
+        assert config["report_root"] == f"report/calibration/{servo}"
 
 
 def test_conditions_per_reward():
@@ -148,6 +155,8 @@ def test_schema_enums_and_names_match_the_package():
     schema = yaml.safe_load(SCHEMA.read_text())["properties"]
     assert schema["rewards"]["items"]["enum"] == list(REWARDS)
     assert schema["quirk_set"]["enum"] == list(QUIRK_SETS)
+    assert list(schema["conditions"]["oneOf"][1]["properties"]) == list(REWARDS)
+    assert list(schema["budgets"]["properties"]) == list(TRAINERS)
     named, constants = yaml.safe_load(SCHEMA.read_text())["$defs"]["servo_set"]["oneOf"]
     assert named["enum"] == list(SERVO_SETS)
     assert constants["pattern"] == SERVO_PATTERN
@@ -232,6 +241,42 @@ def test_each_training_job_gets_its_groups_servo_set(tmp_path):
         assert f"-p servo {servo} " in command, command
 
 
+def papermill_options(output):
+    """{option: value} of each training command of `snakemake -n --printshellcmds`."""
+    return [dict(re.findall(r"-p (\w+) (\S+)", line))
+            for line in output.splitlines() if "papermill" in line]
+
+
+def test_a_config_with_settings_trains_every_settings_runs_on_its_servo_set(tmp_path):
+    path = tiny_config(tmp_path, settings={"legacy": None, "early": {"seeds": [2]}})
+    result = snakemake("-n", "--printshellcmds", "--configfile", str(path), cwd=tmp_path,
+                       check=True)
+    trained = {(options["servo"], options["out"]) for options in papermill_options(result.stdout)}
+    runs = "runs/speed/cma-cpg-0"
+    assert trained == {("legacy", f"{tmp_path}/data/legacy/{runs}/seed-1"),
+                       ("legacy", f"{tmp_path}/data/legacy/{runs}/seed-2"),
+                       ("early", f"{tmp_path}/data/early/{runs}/seed-2")}
+    assert job_counts(result.stdout) == {"train_cma": 3, "all": 1, "total": 4}  # no report
+
+
+def test_snakemake_resolves_a_config_that_extends_another(tmp_path):
+    path = tmp_path / "tiny.yaml"
+    path.write_text(yaml.safe_dump({
+        "extends": str(ROOT / "config" / "smoke.yaml"), "name": "tiny", "rewards": ["gym"],
+        "conditions": ["cma-cpg-0"], "seeds": [3], "data_root": "data",
+        "report_root": "report"}))
+    result = snakemake("runs", "-n", "--printshellcmds", "--configfile", str(path),
+                       cwd=tmp_path, check=True)
+    [options] = papermill_options(result.stdout)
+    assert options["reward"] == "gym" and options["seed"] == "3"
+    assert options["budget"] == str(load("smoke")["budgets"]["cma"])  # the base's
+    path.write_text("extends: nowhere.yaml\n")
+    result = snakemake("-n", "--configfile", str(path), cwd=tmp_path)
+    assert result.returncode != 0
+    assert f"config {path} extends {tmp_path}/nowhere.yaml, which does not exist" in (
+        result.stdout + result.stderr)
+
+
 def test_a_typo_in_a_config_stops_snakemake_before_any_job(tmp_path):
     path = tiny_config(tmp_path)
     text = path.read_text()
@@ -283,12 +328,26 @@ def test_lint_is_clean():
     assert "good condition" in output
 
 
+def parameter_defaults(notebook):
+    """{name: value} of the assignments of a notebook's parameters cell."""
+    tree = ast.parse(notebook.cells[0].source)
+    return {node.targets[0].id: ast.literal_eval(node.value) for node in tree.body
+            if isinstance(node, ast.Assign)}
+
+
 def test_notebooks_are_thin_parameterised_and_without_outputs():
     for name in NOTEBOOKS:
         notebook = nbformat.read(ROOT / "notebooks" / f"{name}.ipynb", as_version=4)
         nbformat.validate(notebook)
         first = notebook.cells[0]
         assert first.cell_type == "code" and "parameters" in first.metadata.get("tags", []), name
+        defaults = parameter_defaults(notebook)
+        assert defaults, name
+        # The study's values come from the workflow (or, for a reviewer's train notebook, from
+        # the package's defaults: None), never from a notebook of its own.
+        study_values = defaults if name != "train" else {
+            key: defaults[key] for key in ("budget", "quirk_set", "servo", "workers")}
+        assert {key for key, value in study_values.items() if value is not None} == set(), name
         assert notebook.metadata["kernelspec"]["name"] == "python3"
         for cell in notebook.cells:
             if cell.cell_type == "code":

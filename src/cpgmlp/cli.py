@@ -249,18 +249,16 @@ def _calibration(args: argparse.Namespace) -> None:
 def _nine_cells(config_path: Path) -> None:
     """The nine champion cells of a study config and of its ``other_settings`` against the
     paper's, per servo setting, with each setting's outcome (docs/methods.md §11.5)."""
-    import yaml
-
     from cpgmlp import workflow
     from cpgmlp.analysis import collect_runs
     from cpgmlp.analysis.labels import GROUPS
     from cpgmlp.analysis.robots import cell_fits, setting_outcomes
+    from cpgmlp.configs import load_config
 
     with _bad_input():
         folders = []
-        for path in [config_path, *yaml.safe_load(config_path.read_text()).get(
-                "other_settings", [])]:
-            config = yaml.safe_load(Path(path).read_text())
+        for path in [config_path, *load_config(config_path).get("other_settings", [])]:
+            config = load_config(path)
             runs = workflow.finished_runs(workflow.check_config(config), config["data_root"])
             folders += [run.folder(config["data_root"]) for run in runs]
         runs = collect_runs(folders)
