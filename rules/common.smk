@@ -7,7 +7,6 @@ import re
 import sys
 from pathlib import Path
 
-
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import min_version, validate
 
@@ -29,7 +28,6 @@ if workflow.is_main_process:
         print(recovery_message(stale), file=sys.stderr)
 
 
-
 def given_config_files():
     """The config files of the workflow in the order they apply: those of --configfile, else the
     Snakefile's default (a later file's keys replace an earlier one's)."""
@@ -46,6 +44,8 @@ def resolved_config():
     return configs.merged(resolved, workflow.config_settings.config)
 
 
+# Snakemake merged the config files as they are; the workflow's config is them resolved over
+# their bases instead. A missing base or a cycle stops here, naming the file.
 try:
     resolved = resolved_config()
 except ValueError as error:

@@ -16,6 +16,9 @@
 # PPO runs torch on one thread. Memory grows with each retry (attempt 1, 2, 3), so a job killed
 # for memory does not fail the same way again.
 
+# {data_root} is the config's, or for a config with settings (config/calibration.yaml) each
+# setting's own, whose study gives the job its budget, quirk set and servo set (study_of).
+#
 # One rule per trainer of the registry (cpgmlp.trainers.TRAINERS: train_cma, train_ppo, then
 # those beyond the paper), so that a new trainer is one new module and one registry entry.
 for trainer_name in TRAINERS:
@@ -24,7 +27,9 @@ for trainer_name in TRAINERS:
         name:
             f"train_{trainer_name}"
         output:
-            run=directory(str(wf.run_folder("{data_root}", "{reward}", trainer_name, "{arch}", "{seed}"))),
+            run=directory(
+                str(wf.run_folder("{data_root}", "{reward}", trainer_name, "{arch}", "{seed}"))
+            ),
         log:
             str(wf.log_file("{data_root}", "{reward}", trainer_name, "{arch}", "{seed}")),
         benchmark:
