@@ -177,6 +177,8 @@ def test_schema_enums_and_names_match_the_package():
      "'cma-cpg-4', 'ppo-mlp-1-2', 'cma-cpg-4'"),
     ({"seeds": [1, 2, 1]}, "[1, 2, 1]"),
     ({"budgets": {"cma": 30, "ppo": -5}}, "-5"),
+    ({"settings": {"legacy": None, "fast": None}}, "fast"),
+    ({"extends": "paper.yaml"}, "extends"),  # resolved before validation, never left in
 ])
 def test_schema_rejects_a_bad_key_or_value_naming_it(change, named):
     config = {**load("smoke"), **change}
