@@ -5,6 +5,5 @@ extends: legacy.yaml
 name: early
 description: "The paper's nine champion cells of Table 2 on the early servo set, seeds 1-5 at the paper's budget (seeds 1-3 of the CMA-ES calibration cells are the servo screen's runs), for the claims-by-setting map; runs not yet trained are marked not run."
 servo: early
-# scripts/link-results.py links the servo screen's runs of this set here, one link per run
 data_root: results/early
 report_root: report/early

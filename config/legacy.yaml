@@ -12,8 +12,10 @@ conditions:
   gym: [cma-cpg-4, cma-mlp-0-0, ppo-mlp-0-0]
   kernels: [cma-cpg-6, cma-mlp-1-16, ppo-mlp-2-8]
 seeds: [1, 2, 3, 4, 5]
-# scripts/link-results.py links the servo screen's runs of this set here, one link per run
 data_root: results/legacy
 report_root: report/legacy
 train: false
 calibration_root: results/calibration
+# seeds 1-3 of the five CMA-ES calibration cells are the servo screen's runs on this set
+# (fitted), read from the calibration config's data root
+fitted: {config: config/calibration.yaml, seeds: [1, 2, 3]}

@@ -10,11 +10,13 @@ conditions:
   kernels: [cma-cpg-6, cma-mlp-1-16, ppo-mlp-2-8]
 budgets:           # merged with the paper's cma and ppo
   ppocpg: 2000000  # timesteps, as PPO
-# scripts/link-results.py links the identification's runs of the study's servo setting here, one
-# link per run; the runs trained for the report itself are real folders beside them
+# the runs trained for the report itself (fresh)
 data_root: results/paper
 report_root: report/results
 train: false
 calibration_root: results/calibration
+# seed 1 of the five CMA-ES calibration cells is the identification's run on the study's servo
+# setting (fitted: it chose the robot), read from the calibration config's data root
+fitted: {config: config/calibration.yaml, seeds: [1]}
 # the same nine cells on the other documented servo settings: which verdicts depend on the robot
 other_settings: [config/legacy.yaml, config/early.yaml]

@@ -110,6 +110,26 @@ properties:
       whose comparison with the paper the report then shows
     type: string
     minLength: 1
+  fitted:
+    description: >
+      optional: the runs of the servo identification among this config's, fitted (they chose
+      the robot), not fresh: a run of the identification's config (one with settings) on the
+      run's servo setting at one of the given seeds is read from that setting's data_root, not
+      from this config's (cpgmlp.workflow.with_fitted)
+    type: object
+    additionalProperties: false
+    required: [config, seeds]
+    properties:
+      config:
+        type: string
+        minLength: 1
+      seeds:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items:
+          type: integer
+          minimum: 1
   settings:
     description: >
       optional: servo settings (config/calibration.yaml's), each mapped to what differs for it

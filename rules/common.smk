@@ -168,6 +168,7 @@ def grid_parameters():
         "quirk_set": config["quirk_set"],
         "servo": config["servo"],
         "budgets": dict(config["budgets"]),
+        "fitted": config.get("fitted"),
         "only_finished": not TRAIN,
     }
 

@@ -102,24 +102,24 @@ def test_every_study_runs_all_its_groups_on_the_identifications_one_robot(name):
 
 
 @pytest.mark.parametrize("name", ["results", "legacy", "early"])
-def test_a_report_data_root_links_every_identification_run_and_trains_the_others_beside(name):
+def test_a_report_reads_every_identification_run_from_the_calibration_and_trains_the_others_beside(
+        name):
     from cpgmlp import workflow as wf
     from cpgmlp.configs import load_config
 
     config = load_config(ROOT / "config" / f"{name}.yaml")
-    runs = wf.expand_runs(config["rewards"], config["conditions"], config["seeds"])
-    for reward, condition in {(run.reward, run.condition) for run in runs}:
+    runs = {(run.reward, run.condition, run.seed): run for run in wf.check_config(config)}
+    for reward, condition in {(reward, condition) for reward, condition, _ in runs}:
         if condition.trainer != "cma":
             continue
         servo = wf.servo_of(config["servo"], condition)
         identified = ROOT / config["calibration_root"] / servo / "runs" / reward / condition.name
         folder = ROOT / config["data_root"] / "runs" / reward / condition.name
         for seed in identified.glob("seed-*[0-9]"):
-            linked = folder / seed.name
-            assert linked.is_symlink(), f"{linked} is not linked (scripts/link-results.py)"
-            assert linked.resolve() == seed.resolve()
+            run = runs[reward, condition, int(seed.name.removeprefix("seed-"))]
+            assert ROOT / run.folder(config["data_root"]) == seed, f"{seed} is not read (fitted)"
         for run in folder.glob("seed-*[0-9]"):
-            assert run.is_symlink() or not (identified / run.name).exists(), (
+            assert not run.is_symlink() and not (identified / run.name).exists(), (
                 f"{run}: a fresh run with the seed of an identification run")
 
 

@@ -131,6 +131,24 @@ def test_the_calibration_config_runs_the_papers_champion_cells_on_each_setting()
         assert config["report_root"] == f"report/calibration/{servo}"
 
 
+def test_a_fitted_run_is_read_from_the_identifications_data_root(tmp_path):
+    calibration = tmp_path / "calibration.yaml"
+    calibration.write_text(yaml.safe_dump({
+        "name": "screen", "rewards": ["speed"], "conditions": ["cma-cpg-0"], "seeds": [1, 2],
+        "data_root": str(tmp_path / "screen"), "report_root": "report",
+        "settings": {"legacy": None}}))
+    runs = wf.expand_runs(["speed", "gym"], ["cma-cpg-0", "ppo-mlp-0-0"], [1, 2, 3])
+    fitted = {"config": str(calibration), "seeds": [1]}
+    read_there = [run for run in wf.with_fitted(runs, fitted, "legacy") if run.identified_in]
+    assert [(run.reward, run.condition.name, run.seed) for run in read_there] == [
+        ("speed", "cma-cpg-0", 1)]
+    assert read_there[0].folder("data") == tmp_path / "screen/legacy/runs/speed/cma-cpg-0/seed-1"
+    assert read_there[0].benchmark("data") == (
+        tmp_path / "screen/legacy/workflow/benchmarks/train/speed/cma-cpg-0/seed-1.tsv")
+    assert wf.with_fitted(runs, fitted, "early") == runs  # the screen has no early runs
+    assert wf.with_fitted(runs, None, "legacy") == runs
+
+
 def test_conditions_per_reward():
     runs = wf.expand_runs(["speed", "gym"], {"gym": ["cma-cpg-4", "ppo-mlp-0-0"]}, [2])
     assert [(run.reward, run.condition.name, run.seed) for run in runs] == [

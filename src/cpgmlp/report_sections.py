@@ -754,7 +754,7 @@ def page(config: Mapping[str, Any], config_files: Sequence[str], runs: pd.DataFr
     root = Path(report_root)
     table = {name: pd.read_csv(root / "tables" / f"{name}.csv")
              for name in artefacts.names("table", None, config)}
-    expected = workflow.expand_runs(config["rewards"], config["conditions"], config["seeds"])
+    expected = workflow.config_runs(config)
     identified = (identification(config["calibration_root"])
                   if config.get("calibration_root") else None)
     lead = answer(table["answer"], config)

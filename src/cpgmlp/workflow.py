@@ -21,7 +21,7 @@ import math
 import signal
 import sys
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -29,6 +29,7 @@ import pandas as pd
 
 from cpgmlp import trainers
 from cpgmlp.conditions import Condition, cells
+from cpgmlp.configs import load_config, setting_configs
 from cpgmlp.run_folder import read_summary, run_dir, used
 from cpgmlp.training import make_spec
 
@@ -45,6 +46,10 @@ class Run:
     reward: str
     condition: Condition
     seed: int
+    identified_in: Path | None = None
+    """For a run that the config's ``fitted`` names, the data root of the servo identification
+    that trained it (``<calibration_root>/<servo setting>``): it is read there, not under the
+    config's data root."""
 
     @property
     def trainer(self) -> str:
@@ -55,10 +60,12 @@ class Run:
         return self.condition.arch
 
     def folder(self, data_root: str | Path) -> Path:
-        return run_folder(data_root, self.reward, self.trainer, self.arch, self.seed)
+        return run_folder(self.identified_in or data_root, self.reward, self.trainer, self.arch,
+                          self.seed)
 
     def benchmark(self, data_root: str | Path) -> Path:
-        return benchmark_file(data_root, self.reward, self.trainer, self.arch, self.seed)
+        return benchmark_file(self.identified_in or data_root, self.reward, self.trainer,
+                              self.arch, self.seed)
 
 
 ConditionsByReward = Sequence[str] | Mapping[str, Sequence[str]]
@@ -124,6 +131,33 @@ def expand_runs(rewards: Iterable[str], conditions: ConditionsByReward,
             for reward, condition, seed in cells(seeds, rewards=[reward], conditions=names)]
 
 
+Fitted = Mapping[str, Any]
+"""A config's ``fitted``: the ``config`` of the servo identification (one with settings,
+config/calibration.yaml) and the ``seeds`` of its runs that are among this config's runs, fitted
+(they chose the robot)."""
+
+
+def with_fitted(runs: Iterable[Run], fitted: Fitted | None, servo: ServoSetting) -> list[Run]:
+    """``runs`` with each that ``fitted`` names (a run of the identification's setting of its
+    servo set, at one of its seeds) read from that setting's data root (all of them as they
+    are without ``fitted``)."""
+    if not fitted:
+        return list(runs)
+    identified = {(setting, run.reward, run.condition, run.seed): Path(study["data_root"])
+                  for setting, study in setting_configs(load_config(fitted["config"])).items()
+                  for run in expand_runs(study["rewards"], study["conditions"], study["seeds"])
+                  if run.seed in fitted["seeds"]}
+    return [replace(run, identified_in=root) if (root := identified.get(
+                (servo_of(servo, run.condition), run.reward, run.condition, run.seed))) else run
+            for run in runs]
+
+
+def config_runs(config: Mapping[str, Any]) -> list[Run]:
+    """Every run of a config, those it names ``fitted`` read from the identification's."""
+    return with_fitted(expand_runs(config["rewards"], config["conditions"], config["seeds"]),
+                       config.get("fitted"), config["servo"])
+
+
 def check_config(config: Mapping[str, Any]) -> list[Run]:
     """The runs of a schema-validated config, after checking what the schema cannot: every
     condition parses, seeds are distinct, a per-group servo setting names only groups and a set
@@ -132,7 +166,7 @@ def check_config(config: Mapping[str, Any]) -> list[Run]:
     first bad value, prefixed by the config's name."""
     name = config.get("name", "?")
     try:
-        runs = expand_runs(config["rewards"], config["conditions"], config["seeds"])
+        runs = config_runs(config)
         servo = config["servo"]
         if not isinstance(servo, str):
             from cpgmlp.analysis.labels import ALL_GROUPS
