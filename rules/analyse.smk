@@ -37,7 +37,6 @@ rule stats:
             baselines_csv=input.baselines,
             budgets=dict(config["budgets"]),
             robots=bool(input.robots),
-            data_root=DATA,
             calibration_root=config.get("calibration_root"),
         ),
     conda:

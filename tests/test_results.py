@@ -87,39 +87,37 @@ STUDIES = ("paper", "corrected", "results", "extended", "smoke")
 
 @pytest.mark.parametrize("name", STUDIES)
 def test_every_study_runs_all_its_groups_on_the_identifications_one_robot(name):
-    import yaml
-
     from cpgmlp.analysis.calibration import identification
     from cpgmlp.calibration_runs import load_calibration_runs
+    from cpgmlp.configs import load_config
     from cpgmlp.robot import DEFAULT_SERVO
 
     outcome = identification(load_calibration_runs(ROOT / "results" / "calibration"))[2]
-    config = yaml.safe_load((ROOT / "config" / f"{name}.yaml").read_text())
+    config = load_config(ROOT / "config" / f"{name}.yaml")
     assert isinstance(config["servo"], str), f"{name}: a servo setting per group"
     assert config["servo"] == outcome.study_servo, (name, outcome)
     assert outcome.study_servo == DEFAULT_SERVO  # what a reviewer's `cpgmlp train` uses
 
 
 @pytest.mark.parametrize("name", ["results", "legacy", "early"])
-def test_a_report_data_root_links_every_identification_run_and_trains_the_others_beside(name):
-    import yaml
-
+def test_a_report_reads_every_identification_run_from_the_calibration_and_trains_the_others_beside(
+        name):
     from cpgmlp import workflow as wf
+    from cpgmlp.configs import load_config
 
-    config = yaml.safe_load((ROOT / "config" / f"{name}.yaml").read_text())
-    runs = wf.expand_runs(config["rewards"], config["conditions"], config["seeds"])
-    for reward, condition in {(run.reward, run.condition) for run in runs}:
+    config = load_config(ROOT / "config" / f"{name}.yaml")
+    runs = {(run.reward, run.condition, run.seed): run for run in wf.check_config(config)}
+    for reward, condition in {(reward, condition) for reward, condition, _ in runs}:
         if condition.trainer != "cma":
             continue
         servo = wf.servo_of(config["servo"], condition)
         identified = ROOT / config["calibration_root"] / servo / "runs" / reward / condition.name
         folder = ROOT / config["data_root"] / "runs" / reward / condition.name
         for seed in identified.glob("seed-*[0-9]"):
-            linked = folder / seed.name
-            assert linked.is_symlink(), f"{linked} is not linked (scripts/link-results.py)"
-            assert linked.resolve() == seed.resolve()
+            run = runs[reward, condition, int(seed.name.removeprefix("seed-"))]
+            assert ROOT / run.folder(config["data_root"]) == seed, f"{seed} is not read (fitted)"
         for run in folder.glob("seed-*[0-9]"):
-            assert run.is_symlink() or not (identified / run.name).exists(), (
+            assert not run.is_symlink() and not (identified / run.name).exists(), (
                 f"{run}: a fresh run with the seed of an identification run")
 
 
