@@ -10,6 +10,8 @@ from pathlib import Path
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import min_version, validate
 
+from cpgmlp import run_list
+
 from cpgmlp import artefacts, configs
 from cpgmlp import workflow as wf
 from cpgmlp.conditions import parse_condition
@@ -76,7 +78,7 @@ REPORT = config["report_root"]
 # train: false reports on the finished runs only and trains nothing (e.g. the committed results/).
 TRAIN = config.get("train", True)
 if not TRAIN:
-    GRIDS = {root: (study, wf.finished_runs(runs, root)) for root, (study, runs) in GRIDS.items()}
+    GRIDS = {root: (study, run_list.finished_runs(runs, root)) for root, (study, runs) in GRIDS.items()}
     if not any(runs for _, runs in GRIDS.values()):
         raise WorkflowError(f"config {config['name']!r} trains nothing and no run of its grid "
                             f"is finished under {DATA}")
@@ -145,7 +147,7 @@ def other_setting_runs():
     for path in config.get("other_settings", []):
         other = configs.load_config(path)
         validate(other, "../config/schema.yaml")
-        runs = wf.finished_runs(wf.check_config(other), other["data_root"])
+        runs = run_list.finished_runs(wf.check_config(other), other["data_root"])
         folders += [str(run.folder(other["data_root"])) for run in runs]
     return folders
 
@@ -153,13 +155,13 @@ def other_setting_runs():
 def finished_benchmarks():
     """The benchmark file of every run finished when the workflow starts (the wall-time table;
     a run trained in this invocation adds its file before the stats rule runs)."""
-    return [str(path) for run in wf.finished_runs(RUNS, DATA)
+    return [str(path) for run in run_list.finished_runs(RUNS, DATA)
             if (path := run.benchmark(DATA)).is_file()]
 
 
 def grid_parameters():
-    """The notebook parameters naming the config's runs (see cpgmlp.workflow.expand_runs) and
-    what each must have been made with (cpgmlp.workflow.expected_summary)."""
+    """The notebook parameters naming the config's runs (see cpgmlp.run_list.expand_runs) and
+    what each must have been made with (cpgmlp.run_list.expected_summary)."""
     return {
         "data_root": DATA,
         "rewards": list(config["rewards"]),
@@ -244,7 +246,7 @@ def train_params(trainer):
         "budget": lambda wildcards: budget_of(trainer, study_of(wildcards)),
         "quirk_set": lambda wildcards: study_of(wildcards)["quirk_set"],
         # The study's servo set, or its group's (a per-group servo setting).
-        "servo": lambda wildcards: wf.servo_of(study_of(wildcards)["servo"],
+        "servo": lambda wildcards: run_list.servo_of(study_of(wildcards)["servo"],
                                                parse_condition(f"{trainer}-{wildcards.arch}")),
         "pending": lambda wildcards, output: str(wf.pending_notebook_stem(output.run)),
         "finished": lambda wildcards, output: str(Path(output.run) / SUMMARY),

@@ -28,12 +28,12 @@ for trainer_name in TRAINERS:
             f"train_{trainer_name}"
         output:
             run=directory(
-                str(wf.run_folder("{data_root}", "{reward}", trainer_name, "{arch}", "{seed}"))
+                str(run_list.run_folder("{data_root}", "{reward}", trainer_name, "{arch}", "{seed}"))
             ),
         log:
-            str(wf.log_file("{data_root}", "{reward}", trainer_name, "{arch}", "{seed}")),
+            str(run_list.log_file("{data_root}", "{reward}", trainer_name, "{arch}", "{seed}")),
         benchmark:
-            str(wf.benchmark_file("{data_root}", "{reward}", trainer_name, "{arch}", "{seed}"))
+            str(run_list.benchmark_file("{data_root}", "{reward}", trainer_name, "{arch}", "{seed}"))
         threads: 1
         resources:
             **train_resources(trainer_name),

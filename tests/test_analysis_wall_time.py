@@ -7,7 +7,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from cpgmlp import workflow as wf
+from cpgmlp import run_list
 
 COMMITTED_SUMMARY = (Path(__file__).resolve().parents[1]
                      / "results/paper/runs/kernels/cma-cpg-6/seed-2/summary.json")
@@ -33,7 +33,7 @@ def _jobs(runs, root):
 def test_benchmarks_and_wall_time_per_group(tmp_path):
     from cpgmlp.analysis.wall_time import training_jobs, wall_time_by_group
 
-    runs = wf.expand_runs(["speed"], ["cma-cpg-0", "ppo-mlp-0-0"], [1, 2])
+    runs = run_list.expand_runs(["speed"], ["cma-cpg-0", "ppo-mlp-0-0"], [1, 2])
     header = "s\th:m:s\tmax_rss\tmax_vms\tmax_uss\tmax_pss\tio_in\tio_out\tmean_load\tcpu_time\n"
     for k, run in enumerate(runs):
         run.folder(tmp_path).mkdir(parents=True)
@@ -54,7 +54,7 @@ def test_benchmarks_and_wall_time_per_group(tmp_path):
 def test_no_benchmark_file_gives_an_empty_wall_time_table(tmp_path):
     from cpgmlp.analysis.wall_time import training_jobs, wall_time_by_group
 
-    runs = wf.expand_runs(["speed"], ["cma-cpg-0"], [1])
+    runs = run_list.expand_runs(["speed"], ["cma-cpg-0"], [1])
     runs[0].folder(tmp_path).mkdir(parents=True)
     (runs[0].folder(tmp_path) / "summary.json").write_text(_summary(attempts=None))
     jobs = training_jobs(*_jobs(runs, tmp_path))

@@ -4,8 +4,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from cpgmlp import report
-from cpgmlp import workflow as wf
+from cpgmlp import report, run_list
 from cpgmlp.report_sections import beyond_paper
 
 NBSP = "\u00a0"
@@ -20,14 +19,14 @@ def html(sections) -> str:
 
 
 def test_beyond_paper_names_the_planned_conditions_that_have_no_finished_run():
-    expected = wf.expand_runs(["speed"], {"speed": ["cma-cpg-6", "sepcma-mlp-2-64"]}, [1])
+    expected = run_list.expand_runs(["speed"], {"speed": ["cma-cpg-6", "sepcma-mlp-2-64"]}, [1])
     section = html(beyond_paper(NO_CHAMPIONS, expected))
     assert "sepcma-mlp-2-64 on speed" in section and "not run" in section
     assert "cma-cpg-6" not in section
 
 
 def test_beyond_paper_says_when_a_config_has_no_condition_beyond_the_paper():
-    expected = wf.expand_runs(["speed"], {"speed": ["cma-cpg-6"]}, [1])
+    expected = run_list.expand_runs(["speed"], {"speed": ["cma-cpg-6"]}, [1])
     assert "trains no condition beyond the paper" in html(beyond_paper(NO_CHAMPIONS, expected))
 
 
@@ -309,7 +308,7 @@ def test_the_settings_and_provenance_give_every_trainers_budget_with_its_unit(tm
               "conditions": [f"{name}-{'cpg-6' if 'cpg' in trainers.get(name).kinds else 'mlp-0-0'}"
                              for name in trainers.TRAINERS],
               "budgets": budgets, "data_root": str(tmp_path)}
-    expected = wf.expand_runs(config["rewards"], config["conditions"], config["seeds"])
+    expected = run_list.expand_runs(config["rewards"], config["conditions"], config["seeds"])
     made_with = {key: {} for key in ("quirk_set", "servo", "budget", "used", "stop_reason",
                                      "git_commit", "host", "versions")} | {"wall_time_s": 0.0}
     for section in (settings(config, ["every.yaml"], pd.DataFrame(), expected),

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pytest
 
+from cpgmlp import run_list
 from cpgmlp.champion import verified_replay
 from cpgmlp.rewards import episodic_all
 from cpgmlp.run_folder import SUMMARY, RunRecord
@@ -110,7 +111,7 @@ def test_a_report_reads_every_identification_run_from_the_calibration_and_trains
     for reward, condition in {(reward, condition) for reward, condition, _ in runs}:
         if condition.trainer != "cma":
             continue
-        servo = wf.servo_of(config["servo"], condition)
+        servo = run_list.servo_of(config["servo"], condition)
         identified = ROOT / config["calibration_root"] / servo / "runs" / reward / condition.name
         folder = ROOT / config["data_root"] / "runs" / reward / condition.name
         for seed in identified.glob("seed-*[0-9]"):

@@ -16,7 +16,7 @@ import pytest
 import yaml
 from snakemake.utils import validate
 
-from cpgmlp import artefacts, report, training
+from cpgmlp import artefacts, report, run_list, training
 from cpgmlp import workflow as wf  # not "workflow": snakemake.utils.validate reads that global
 from cpgmlp.analysis import GROUPS, SUBGROUPS, align_gait, cross_performance_matrix
 from cpgmlp.analysis.labels import BEYOND_GROUPS
@@ -137,24 +137,24 @@ def test_a_fitted_run_is_read_from_the_identifications_data_root(tmp_path):
         "name": "screen", "rewards": ["speed"], "conditions": ["cma-cpg-0"], "seeds": [1, 2],
         "data_root": str(tmp_path / "screen"), "report_root": "report",
         "settings": {"legacy": None}}))
-    runs = wf.expand_runs(["speed", "gym"], ["cma-cpg-0", "ppo-mlp-0-0"], [1, 2, 3])
+    runs = run_list.expand_runs(["speed", "gym"], ["cma-cpg-0", "ppo-mlp-0-0"], [1, 2, 3])
     fitted = {"config": str(calibration), "seeds": [1]}
-    read_there = [run for run in wf.with_fitted(runs, fitted, "legacy") if run.identified_in]
+    read_there = [run for run in run_list.with_fitted(runs, fitted, "legacy") if run.identified_in]
     assert [(run.reward, run.condition.name, run.seed) for run in read_there] == [
         ("speed", "cma-cpg-0", 1)]
     assert read_there[0].folder("data") == tmp_path / "screen/legacy/runs/speed/cma-cpg-0/seed-1"
     assert read_there[0].benchmark("data") == (
         tmp_path / "screen/legacy/workflow/benchmarks/train/speed/cma-cpg-0/seed-1.tsv")
-    assert wf.with_fitted(runs, fitted, "early") == runs  # the screen has no early runs
-    assert wf.with_fitted(runs, None, "legacy") == runs
+    assert run_list.with_fitted(runs, fitted, "early") == runs  # the screen has no early runs
+    assert run_list.with_fitted(runs, None, "legacy") == runs
 
 
 def test_conditions_per_reward():
-    runs = wf.expand_runs(["speed", "gym"], {"gym": ["cma-cpg-4", "ppo-mlp-0-0"]}, [2])
+    runs = run_list.expand_runs(["speed", "gym"], {"gym": ["cma-cpg-4", "ppo-mlp-0-0"]}, [2])
     assert [(run.reward, run.condition.name, run.seed) for run in runs] == [
         ("gym", "cma-cpg-4", 2), ("gym", "ppo-mlp-0-0", 2)]
     with pytest.raises(ValueError, match="'kernels'"):
-        wf.expand_runs(["speed"], {"kernels": ["cma-cpg-4"]}, [1])
+        run_list.expand_runs(["speed"], {"kernels": ["cma-cpg-4"]}, [1])
     config = {**load("smoke"), "conditions": {"speed": ["cma-cpg-4"], "gym": ["cma-cpg-44"]}}
     with pytest.raises(Exception, match="cma-cpg4"):
         validate({**config, "conditions": {"speed": ["cma-cpg4"]}}, str(SCHEMA))
@@ -233,12 +233,13 @@ def test_a_servo_set_per_group():
               "conditions": ["cma-cpg-0", "cma-mlp-0-0", "ppo-mlp-0-0"]}
     validate(config, str(SCHEMA))
     runs = wf.check_config(config)
-    expected = {run.condition.name: wf.expected_summary(run, "paper", PER_GROUP,
+    expected = {run.condition.name: run_list.expected_summary(run, "paper", PER_GROUP,
                                                         config["budgets"])["servo"]
                 for run in runs}
     assert expected == {"cma-cpg-0": "legacy", "cma-mlp-0-0": "early", "ppo-mlp-0-0": "legacy"}
-    assert wf.servo_sets(PER_GROUP) == ["legacy", "early"] and wf.servo_sets("early") == ["early"]
-    assert wf.servo_text(PER_GROUP) == "CMA/CPG: legacy, CMA/MLP: early, PPO/MLP: legacy"
+    assert run_list.servo_sets(PER_GROUP) == ["legacy", "early"]
+    assert run_list.servo_sets("early") == ["early"]
+    assert run_list.servo_text(PER_GROUP) == "CMA/CPG: legacy, CMA/MLP: early, PPO/MLP: legacy"
     with pytest.raises(Exception, match="earley"):
         validate({**config, "servo": {**PER_GROUP, "CMA/MLP": "earley"}}, str(SCHEMA))
     with pytest.raises(ValueError, match=re.escape("'CMA/MPL', which is no group")):
@@ -480,10 +481,10 @@ def test_a_run_whose_checkpoint_is_damaged_is_finished_by_its_one_job(tmp_path, 
 
 
 def test_run_layout_and_patterns():
-    run = wf.expand_runs(["gym"], ["cma-cpg-4"], [3])[0]
+    run = run_list.expand_runs(["gym"], ["cma-cpg-4"], [3])[0]
     assert run.folder("d") == Path("d/runs/gym/cma-cpg-4/seed-3")
     assert run.benchmark("d") == Path("d/workflow/benchmarks/train/gym/cma-cpg-4/seed-3.tsv")
-    assert str(wf.run_folder("d", "{reward}", "ppo", "{arch}", "{seed}")) == \
+    assert str(run_list.run_folder("d", "{reward}", "ppo", "{arch}", "{seed}")) == \
         "d/runs/{reward}/ppo-{arch}/seed-{seed}"
     assert wf.pending_notebook_stem(run.folder("d")) == \
         Path("d/runs/gym/cma-cpg-4/seed-3.train")

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cpgmlp import rewards
+from cpgmlp import rewards, run_list
 from cpgmlp.gl import RenderingUnavailable
 from cpgmlp.quirks import DEFAULT_QUIRK_SET, QUIRK_SETS
 from cpgmlp.robot import DEFAULT_SERVO, SERVO_SETS, servo_set
@@ -255,7 +255,7 @@ def _nine_cells(config_path: Path) -> None:
         folders = []
         for path in [config_path, *load_config(config_path).get("other_settings", [])]:
             config = load_config(path)
-            runs = workflow.finished_runs(workflow.check_config(config), config["data_root"])
+            runs = run_list.finished_runs(workflow.check_config(config), config["data_root"])
             folders += [run.folder(config["data_root"]) for run in runs]
         runs = collect_runs(folders)
     fits = cell_fits(runs[runs["group"].isin(GROUPS)])

@@ -17,7 +17,7 @@ from typing import Any, NamedTuple
 
 import pandas as pd
 
-from cpgmlp import artefacts, report, workflow
+from cpgmlp import artefacts, report, run_list
 from cpgmlp.analysis import paper_numbers
 from cpgmlp.analysis.aggregate import fresh
 from cpgmlp.analysis.answer import CITATION, budgets_text
@@ -83,14 +83,14 @@ def _see(section: str) -> str:
 
 
 def settings(config: Mapping[str, Any], config_files: Sequence[str], runs: pd.DataFrame,
-             expected: Sequence[workflow.Run]) -> Section:
+             expected: Sequence[run_list.Run]) -> Section:
     """What the config is for, a link to docs/methods.md and the settings."""
     rows = {"config": config["name"], "config files": ", ".join(config_files),
             "quirk set": config["quirk_set"],
             "quirks on": ", ".join(named_quirk_set(config["quirk_set"]).quirks) or "none",
-            "servo set": workflow.servo_text(config["servo"]),
+            "servo set": run_list.servo_text(config["servo"]),
             "rewards": ", ".join(config["rewards"]),
-            "conditions": workflow.conditions_text(config),
+            "conditions": run_list.conditions_text(config),
             "seeds": ", ".join(map(str, config["seeds"])),
             "budgets": budgets_text(config["budgets"]),
             "runs": f"{len(runs)} of {len(expected)} expected" + _not_run(expected, config)}
@@ -102,12 +102,12 @@ def settings(config: Mapping[str, Any], config_files: Sequence[str], runs: pd.Da
                    shows=True)
 
 
-def mixed_physics(servo: workflow.ServoSetting) -> str:
+def mixed_physics(servo: run_list.ServoSetting) -> str:
     """The plain statement a per-group servo setting needs: its groups ran on other physics."""
-    if len(workflow.servo_sets(servo)) < 2:
+    if len(run_list.servo_sets(servo)) < 2:
         return ""
     return ('<p style="background:#ffd;padding:0.5em"><b>Mixed physics.</b> The groups of this '
-            f"report ran on different servo settings ({workflow.servo_text(servo)}): a "
+            f"report ran on different servo settings ({run_list.servo_text(servo)}): a "
             "sensitivity config, not a study (docs/methods.md §11.4). A comparison between "
             "groups here compares controllers on different robots, and no verdict of it "
             "speaks for the paper's claims.</p>")
@@ -348,7 +348,7 @@ def _plain(frame: pd.DataFrame) -> str:
     return report.plain_table(frame)
 
 
-def beyond_paper(table: pd.DataFrame, expected: Sequence[workflow.Run] = ()) -> Section:
+def beyond_paper(table: pd.DataFrame, expected: Sequence[run_list.Run] = ()) -> Section:
     """Each group's champion per column, the groups beyond the paper marked (or that this
     config's ``expected`` runs have none, or none finished)."""
     extra = table[table["beyond_paper"].astype(bool)]
@@ -441,7 +441,7 @@ def robot_choice(identified: Identification | None, config: Mapping[str, Any]) -
     """Before Table 2, the robot its numbers come from: the servo identification in three
     sentences (why, what was tried, the outcome), or the config's setting without one."""
     if identified is None:
-        text = (f"This config's robot: servo setting {workflow.servo_text(config['servo'])}; "
+        text = (f"This config's robot: servo setting {run_list.servo_text(config['servo'])}; "
                 "the paper does not record its servo constants (docs/methods.md §1.5, §11).")
     else:
         text = escape(" ".join(brief(identified.screen, identified.outcome)), quote=False)
@@ -642,7 +642,7 @@ def provenance(config: Mapping[str, Any], config_files: Sequence[str],
     builder = {**versions(), **{name: metadata.version(name) for name in REPORT_PACKAGES}}
     rows = [("config", config["name"]), ("config files", ", ".join(config_files)),
             ("quirk set", config["quirk_set"]),
-            ("servo set", workflow.servo_text(config["servo"])),
+            ("servo set", run_list.servo_text(config["servo"])),
             ("budgets", budgets_text(config["budgets"])),
             ("seeds", ", ".join(map(str, config["seeds"]))),
             *((f"runs: {key}", "; ".join(f"{value} ({count})" for value, count in
@@ -661,9 +661,9 @@ def provenance(config: Mapping[str, Any], config_files: Sequence[str],
                              "Provenance")
 
 
-def _not_run(expected: Sequence[workflow.Run], config: Mapping[str, Any]) -> str:
+def _not_run(expected: Sequence[run_list.Run], config: Mapping[str, Any]) -> str:
     """"; not run: <run>, ..." naming the expected runs that have no finished folder."""
-    done = set(workflow.finished_runs(expected, config["data_root"]))
+    done = set(run_list.finished_runs(expected, config["data_root"]))
     absent = [f"{run.reward} {run.condition.name} seed {run.seed}" for run in expected
               if run not in done]
     return f"; not run: {', '.join(absent)}" if absent else ""
@@ -724,7 +724,7 @@ def page(config: Mapping[str, Any], config_files: Sequence[str], runs: pd.DataFr
     root = Path(report_root)
     table = {name: pd.read_csv(root / "tables" / f"{name}.csv")
              for name in artefacts.names("table", None, config)}
-    expected = workflow.config_runs(config)
+    expected = run_list.config_runs(config)
     identified = (read_identification(root / "tables") if config.get("calibration_root")
                   else None)
     lead = answer(table["answer"], config)
