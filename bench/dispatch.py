@@ -22,7 +22,7 @@ import sys
 
 import numpy as np
 
-from cpgmlp.dispatch import NATIVE, NUMPY_FEATURES, OPENBLAS_CORE
+from cpgmlp.training.dispatch import NATIVE, NUMPY_FEATURES, OPENBLAS_CORE
 
 SETTINGS = {
     "native": {NATIVE: "1"},
@@ -32,11 +32,11 @@ SETTINGS = {
 
 _MEASURE = """
 import json, sys, time
-from cpgmlp import dispatch
+from cpgmlp.training import dispatch
 from cpgmlp.controllers import architecture
-from cpgmlp.episode import NUM_HINGES, SUBSTEPS
+from cpgmlp.simulation.episode import NUM_HINGES, SUBSTEPS
 from cpgmlp.robot import build_model
-from cpgmlp.trainers.base import popsize
+from cpgmlp.training.trainers.base import popsize
 from train import STEPS_PER_EVALUATION, cma_rate, population_actions, raw_rate
 
 def cpu_seconds(run, *args):

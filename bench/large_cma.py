@@ -23,9 +23,9 @@ import cma as pycma
 import mujoco
 import numpy as np
 
-from cpgmlp.episode import EPISODE_STEPS, SUBSTEPS
 from cpgmlp.robot import build_model
-from cpgmlp.trainers import cma, large_cma
+from cpgmlp.simulation.episode import EPISODE_STEPS, SUBSTEPS
+from cpgmlp.training.trainers import cma, large_cma
 
 FULL_CMA_MAX_DIMENSION = 6000
 """Above this the full covariance (n² doubles, several copies) would not fit this machine."""

@@ -4,7 +4,7 @@
 
 Prints the median physics steps per second, over interleaved repeats, of the raw ``mj_step``
 loop (zero control, and a 1 Hz sinusoidal gait written every 25 steps) and of
-``cpgmlp.rollout.rollout`` on the same gait, and their ratio.
+``cpgmlp.simulation.rollout.rollout`` on the same gait, and their ratio.
 """
 
 from __future__ import annotations
@@ -16,10 +16,10 @@ import time
 import mujoco
 import numpy as np
 
-from cpgmlp.episode import CONTROL_PERIOD, EPISODE_STEPS, SUBSTEPS
-from cpgmlp.physics import ACTION_SCALE, SpiderSim
 from cpgmlp.robot import DEFAULT_SERVO, build_model
-from cpgmlp.rollout import rollout
+from cpgmlp.simulation.episode import CONTROL_PERIOD, EPISODE_STEPS, SUBSTEPS
+from cpgmlp.simulation.physics import ACTION_SCALE, SpiderSim
+from cpgmlp.simulation.rollout import rollout
 
 
 def sinusoidal_gait(frequency: float = 1.0) -> np.ndarray:

@@ -3,7 +3,8 @@
     python bench/robust.py [--runs N] [--repeats R] [--workers W] [--json]
 
 Evaluates the champions of the first ``N`` committed runs of each group under ``results/paper``
-robustly (cpgmlp.robust: 12 perturbed spawns at the recorded timestep, half and a quarter of it,
+robustly (cpgmlp.evaluation.robust: 12 perturbed spawns at the recorded timestep, half and a
+quarter of it,
 plus the unperturbed check), and in the same run measures bare ``mj_step`` calls on the same
 model. Prints physics steps per second of both, their ratio, the episodes per second of the
 evaluation (an episode at a quarter of the timestep counting as one) and the projected time for
@@ -19,11 +20,11 @@ from pathlib import Path
 
 import numpy as np
 
-from cpgmlp import trainers
-from cpgmlp.episode import EPISODE_STEPS, SUBSTEPS
+from cpgmlp.evaluation.robust import ENSEMBLE, ensemble_metrics
 from cpgmlp.robot import build_model
-from cpgmlp.robust import ENSEMBLE, ensemble_metrics
-from cpgmlp.run_folder import RunRecord
+from cpgmlp.simulation.episode import EPISODE_STEPS, SUBSTEPS
+from cpgmlp.training import trainers
+from cpgmlp.training.run_folder import RunRecord
 
 ROOT = Path(__file__).resolve().parents[1]
 

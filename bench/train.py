@@ -22,14 +22,14 @@ import mujoco
 import numpy as np
 import torch
 
-from cpgmlp.conditions import GRID
-from cpgmlp.episode import EPISODE_STEPS, NUM_HINGES, SUBSTEPS
-from cpgmlp.physics import ACTION_SCALE
-from cpgmlp.quirks import quirk_set
 from cpgmlp.robot import DEFAULT_SERVO, build_model
-from cpgmlp.rollout import rollout_many
-from cpgmlp.trainers import cma, ppo
-from cpgmlp.trainers.base import DEFAULT_BUDGETS, RunSpec, popsize
+from cpgmlp.simulation.episode import EPISODE_STEPS, NUM_HINGES, SUBSTEPS
+from cpgmlp.simulation.physics import ACTION_SCALE
+from cpgmlp.simulation.quirks import quirk_set
+from cpgmlp.simulation.rollout import rollout_many
+from cpgmlp.training.conditions import GRID
+from cpgmlp.training.trainers import cma, ppo
+from cpgmlp.training.trainers.base import DEFAULT_BUDGETS, RunSpec, popsize
 
 STEPS_PER_EVALUATION = EPISODE_STEPS * SUBSTEPS
 SEEDS = 10

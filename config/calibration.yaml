@@ -3,7 +3,7 @@
 # the screen (kp in {4, 5} x kv in {0.05, 0.5} x armature in {0.002, 0.1}) and the documented sets.
 # The workflow trains every setting's runs (the runs are committed under results/); the config of
 # setting <s> is this one with servo <s>, named calibration-<s>, under <data_root>/<s> and
-# <report_root>/<s> (cpgmlp.configs.setting_configs). Validated by config/schema.yaml.
+# <report_root>/<s> (cpgmlp.training.configs.setting_configs). Validated by config/schema.yaml.
 extends: paper.yaml
 name: calibration
 description: "Servo calibration: CMA-ES at the paper's budget on the five calibration cells of Table 2, seeds 1-3, on each servo setting."

@@ -3,10 +3,10 @@ description: >
   A cpgmlp workflow config (config/paper.yaml, config/smoke.yaml, ...), validated by
   snakemake.utils.validate in rules/common.smk before any job starts, once resolved over its
   bases: a config file that says `extends: <file>` (relative to itself) holds only what differs
-  from that file (cpgmlp.configs.load_config: mappings merge, lists and scalars replace, null
+  from that file (cpgmlp.training.configs.load_config: mappings merge, lists and scalars replace, null
   removes a key). Every key is required of the resolved config; a config given with --configfile
   replaces the Snakefile's default (config/paper.yaml) whole. rules/common.smk then checks what a
-  schema cannot: each condition with cpgmlp.conditions.parse_condition, and each budget against
+  schema cannot: each condition with cpgmlp.training.conditions.parse_condition, and each budget against
   one generation (cma) or one rollout (ppo).
 type: object
 additionalProperties: false
@@ -24,7 +24,7 @@ properties:
     description: true if the numbers are not results (the report says so in its title)
     type: boolean
   quirk_set:
-    description: the quirk switches of docs/methods.md §8 on (paper) or off (corrected) (cpgmlp.quirks.QUIRK_SETS)
+    description: the quirk switches of docs/methods.md §8 on (paper) or off (corrected) (cpgmlp.simulation.quirks.QUIRK_SETS)
     enum: [paper, corrected]
   servo:
     description: >-
@@ -37,7 +37,7 @@ properties:
         minProperties: 1
         additionalProperties: {$ref: "#/$defs/servo_set"}
   rewards:
-    description: rewards to train on (cpgmlp.rewards.REWARDS)
+    description: rewards to train on (cpgmlp.simulation.rewards.REWARDS)
     type: array
     minItems: 1
     uniqueItems: true
@@ -136,7 +136,7 @@ properties:
       (often nothing); the workflow then trains the runs of every setting, the config of setting
       <s> being this one with servo <s>, name <name>-<s>, data_root <data_root>/<s> and
       report_root <report_root>/<s>, merged with the setting's own keys
-      (cpgmlp.configs.setting_configs), each validated by this schema
+      (cpgmlp.training.configs.setting_configs), each validated by this schema
     type: object
     minProperties: 1
     propertyNames: {$ref: "#/$defs/servo_set"}

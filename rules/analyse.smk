@@ -1,5 +1,5 @@
 # Analysis: tables and figures from the aggregated run table, one notebook per topic; each
-# rule's outputs are the artefacts declared for it in cpgmlp.artefacts.
+# rule's outputs are the artefacts declared for it in cpgmlp.report.artefacts.
 # Tables go to <report_root>/tables/ as CSV and LaTeX, figures to <report_root>/figures/ as PNG
 # and PDF.
 
@@ -47,7 +47,7 @@ rule stats:
 
 rule baselines:
     """What each reward gives without training on the config's servo setting(s): a robot
-    holding its spawn pose and one under random actions (cpgmlp.baselines). It simulates (as the
+    holding its spawn pose and one under random actions (cpgmlp.evaluation.baselines). It simulates (as the
     gaits rule does); the analysis and the report read its table only."""
     input:
         notebook=notebook("baselines"),
@@ -206,7 +206,7 @@ rule robot:
 
 rule gaits:
     """The best run of each group on each reward: its video, filmstrip and foot heights with the
-    fitted sinusoids (cpgmlp.gait_media), listed in gaits.csv; filmed by {threads} processes
+    fitted sinusoids (cpgmlp.evaluation.gait_media), listed in gaits.csv; filmed by {threads} processes
     side by side (--set-threads gaits=N)."""
     threads: 2
     input:

@@ -10,14 +10,15 @@ from pathlib import Path
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import min_version, validate
 
-from cpgmlp import run_list
+from cpgmlp.training import run_list
 
-from cpgmlp import artefacts, configs
+from cpgmlp.report import artefacts
+from cpgmlp.training import configs
 from cpgmlp import workflow as wf
-from cpgmlp.conditions import parse_condition
+from cpgmlp.training.conditions import parse_condition
 from cpgmlp.controllers import ARCH_PATTERN
-from cpgmlp.run_folder import SUMMARY
-from cpgmlp.trainers import TRAINERS
+from cpgmlp.training.run_folder import SUMMARY
+from cpgmlp.training.trainers import TRAINERS
 from cpgmlp.workdir import recover_stale_locks, recovery_message
 
 min_version("9.0")
@@ -38,7 +39,7 @@ def given_config_files():
 
 
 def resolved_config():
-    """The config files with their bases (``extends``, cpgmlp.configs.load_config), merged in
+    """The config files with their bases (``extends``, cpgmlp.training.configs.load_config), merged in
     order, then --config's values over them."""
     resolved = {}
     for path in given_config_files():
@@ -160,8 +161,8 @@ def finished_benchmarks():
 
 
 def grid_parameters():
-    """The notebook parameters naming the config's runs (see cpgmlp.run_list.expand_runs) and
-    what each must have been made with (cpgmlp.run_list.expected_summary)."""
+    """The notebook parameters naming the config's runs (see cpgmlp.training.run_list.expand_runs) and
+    what each must have been made with (cpgmlp.training.run_list.expected_summary)."""
     return {
         "data_root": DATA,
         "rewards": list(config["rewards"]),
@@ -194,7 +195,7 @@ def as_yaml(parameters):
 # ------------------------------------------------------------------ shell commands and params
 
 # A job of a run that another process trains (a workflow restarted while its killed
-# predecessor's cluster jobs go on) first waits for that holder (cpgmlp.claim): a failed job
+# predecessor's cluster jobs go on) first waits for that holder (cpgmlp.training.claim): a failed job
 # would have Snakemake remove its output, the folder the holder publishes. The job then has
 # nothing to do if the holder finished the run, and resumes it otherwise. Each attempt writes its
 # executed notebook and its log under names of its own (<run>.train.<pid>.ipynb, <log>.<pid>),
@@ -202,7 +203,7 @@ def as_yaml(parameters):
 # files. Snakemake deletes {log} before every job, so an attempt's log takes that name only when
 # the attempt ends; the finished one also clears what killed attempts left.
 TRAIN_SHELL = (
-    "{params.python} -m cpgmlp.claim {output.run:q} || exit $?; "
+    "{params.python} -m cpgmlp.training.claim {output.run:q} || exit $?; "
     "if [ -f {params.finished:q} ]; then exit 0; fi; "
     "notebook={params.pending:q}.$$.ipynb; attempt_log={log:q}.$$; "
     "if OMP_NUM_THREADS={threads} MKL_NUM_THREADS={threads} OPENBLAS_NUM_THREADS={threads} "

@@ -1,6 +1,6 @@
 # Training: one job per (reward, condition, seed), executing notebooks/train.ipynb.
 #
-# cpgmlp.training.train_run works in <run>.partial/ (its checkpoint: a re-run resumes) and renames it
+# cpgmlp.train.train_run works in <run>.partial/ (its checkpoint: a re-run resumes) and renames it
 # to <run>, without the checkpoint, when finished. papermill writes the executed notebook beside the
 # run folder, one file per attempt (<run>.train.<pid>.ipynb, see TRAIN_SHELL), moved in only after
 # papermill has finished, so nothing writes into <run> or <run>.partial while train_run works.
@@ -19,7 +19,7 @@
 # {data_root} is the config's, or for a config with settings (config/calibration.yaml) each
 # setting's own, whose study gives the job its budget, quirk set and servo set (study_of).
 #
-# One rule per trainer of the registry (cpgmlp.trainers.TRAINERS: train_cma, train_ppo, then
+# One rule per trainer of the registry (cpgmlp.training.trainers.TRAINERS: train_cma, train_ppo, then
 # those beyond the paper), so that a new trainer is one new module and one registry entry.
 for trainer_name in TRAINERS:
 

@@ -28,7 +28,7 @@ from cpgmlp.analysis.labels import GROUPS, STILL
 from cpgmlp.analysis.robots import SAME
 from cpgmlp.analysis.screen import markdown, read_identification
 from cpgmlp.analysis.untrained import LEGEND
-from cpgmlp.run_folder import SUMMARY, RunRecord
+from cpgmlp.training.run_folder import SUMMARY, RunRecord
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -29,7 +29,7 @@ class Interruptions:
 
     def at_evaluation(self, n: int) -> None:
         """At CMA-ES's ``n``-th evaluation of a population."""
-        from cpgmlp.trainers import cma
+        from cpgmlp.training.trainers import cma
 
         evaluate = cma.evaluate_genomes
         calls = itertools.count(1)

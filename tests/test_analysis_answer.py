@@ -185,7 +185,7 @@ def test_parameter_impact_is_marked_only_over_the_papers_whole_grid() -> None:
     cells = impact_cells(comparison(), nine_cells())
     assert cells["column"].tolist() == ["I_s"]
     assert not any(name.startswith("best") for name in cells.columns)
-    from cpgmlp.conditions import GRID
+    from cpgmlp.training.conditions import GRID
 
     grid = pd.DataFrame([{"group": c.group, "trainer": c.trainer, "arch": c.arch,
                           "reward": reward, "seed": seed}

@@ -47,7 +47,7 @@ from cpgmlp.analysis.labels import RANDOM, STILL
 from cpgmlp.analysis.paper import paper_table2
 from cpgmlp.analysis.stats import EXACT_IF_NO_TIES
 from cpgmlp.analysis.untrained import FLOOR_COLUMNS, LEARNED, NOT_LEARNED
-from cpgmlp.conditions import GRID
+from cpgmlp.training.conditions import GRID
 
 NBSP = "\u00a0"
 TRAINER = {"CMA/CPG": "cma", "CMA/MLP": "cma", "PPO/MLP": "ppo"}
@@ -611,8 +611,8 @@ def test_claims_needing_runs_count_the_missing_runs_and_cost_them_at_measured_ti
 
 
 def test_claims_needing_runs_name_the_missing_seeds_and_cost_an_unrun_class_by_its_rate() -> None:
-    from cpgmlp import trainers
     from cpgmlp.analysis.needed_runs import class_hours, needing_runs
+    from cpgmlp.training import trainers
 
     runs = champion_cells({"cma-cpg": 3600.0, "cma-mlp": 1800.0, "ppo-mlp": 7200.0}, seeds=3)
     needing = needing_runs(runs, claim_rows(HOLDS, rg_ppo_below=UNDECIDABLE)).set_index("id")

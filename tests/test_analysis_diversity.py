@@ -8,7 +8,6 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from cpgmlp import gait_media
 from cpgmlp.analysis import diversity
 from cpgmlp.analysis.diversity import (
     FEATURES,
@@ -28,8 +27,9 @@ from cpgmlp.analysis.diversity import (
     loading_shares,
     sinusoid,
 )
-from cpgmlp.episode import EpisodeRecord
-from cpgmlp.run_folder import write_episode
+from cpgmlp.evaluation import gait_media
+from cpgmlp.simulation.episode import EpisodeRecord
+from cpgmlp.training.run_folder import write_episode
 
 T = 0.05 * np.arange(1, 201)  # rows k = 1…200: 20 Hz for 10 s
 
@@ -136,8 +136,8 @@ def test_a_foot_moves_from_the_minimum_amplitude_on(scale: float, moving: bool) 
 def test_a_robot_holding_a_pose_has_no_moving_foot(pose: float) -> None:
     # The derivation of MIN_AMPLITUDE (docs/methods.md §7.6): constant actions on the study's
     # servo set leave each foot settling after the dropped transient, never a gait.
-    from cpgmlp.episode import EPISODE_STEPS, NUM_HINGES
-    from cpgmlp.rollout import rollout
+    from cpgmlp.simulation.episode import EPISODE_STEPS, NUM_HINGES
+    from cpgmlp.simulation.rollout import rollout
 
     episode = rollout(np.full((EPISODE_STEPS, NUM_HINGES), pose))
     assert [foot.rejection for foot in diversity.foot_fits(episode)] == [NOT_MOVING] * 4

@@ -255,9 +255,9 @@ def test_learning_curves_read_each_runs_curve_in_its_unit(tmp_path):
 
 
 def test_untrained_baselines():
-    from cpgmlp.baselines import baselines
-    from cpgmlp.episode import EPISODE_DURATION, EPISODE_STEPS
-    from cpgmlp.rewards import rest_reward
+    from cpgmlp.evaluation.baselines import baselines
+    from cpgmlp.simulation.episode import EPISODE_DURATION, EPISODE_STEPS
+    from cpgmlp.simulation.rewards import rest_reward
 
     table = baselines("legacy").set_index("baseline")
     still, random = table.iloc[0], table.iloc[1]
@@ -271,7 +271,7 @@ def test_untrained_baselines():
 
 def test_baselines_per_servo_set_and_each_panel_draws_its_own():
     from cpgmlp.analysis.figures import _baselines_of
-    from cpgmlp.baselines import baselines
+    from cpgmlp.evaluation.baselines import baselines
 
     table = baselines("legacy", "early")
     assert table["servo"].tolist() == ["legacy", "legacy", "early", "early"]

@@ -296,7 +296,7 @@ def test_table2_has_both_halves_in_table2_csv_order() -> None:
 
 def test_table2_counts_flagged_runs_and_without_them_chooses_again() -> None:
     from cpgmlp.analysis.aggregate import flagged
-    from cpgmlp.report import FLAG_MARK, side_by_side
+    from cpgmlp.report.page import FLAG_MARK, side_by_side
 
     exploit = runs_of("CMA/MLP", "mlp-1-1", [2.0, 2.2, 0.1])
     for row in exploit[:2]:

@@ -7,7 +7,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from cpgmlp import run_list
+from cpgmlp.training import run_list
 
 COMMITTED_SUMMARY = (Path(__file__).resolve().parents[1]
                      / "results/paper/runs/kernels/cma-cpg-6/seed-2/summary.json")

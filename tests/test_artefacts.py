@@ -1,4 +1,4 @@
-"""The report's tables and figures are declared once (cpgmlp.artefacts): the analysis rules'
+"""The report's tables and figures are declared once (cpgmlp.report.artefacts): the analysis rules'
 outputs, the report rule's inputs, the page's sections and its file list follow the
 declarations."""
 
@@ -13,9 +13,10 @@ import pandas as pd
 import pytest
 import yaml
 
-from cpgmlp import artefacts, report
-from cpgmlp.configs import load_config
-from cpgmlp.report_sections import declared_tables
+from cpgmlp.report import artefacts
+from cpgmlp.report import page as report
+from cpgmlp.report.sections import declared_tables
+from cpgmlp.training.configs import load_config
 
 ROOT = Path(__file__).resolve().parents[1]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
@@ -35,7 +36,7 @@ def test_every_artefact_has_one_declaration_and_a_stage_that_is_a_rule():
 def test_a_declared_table_is_an_output_of_its_stage_and_an_input_of_the_report(tmp_path):
     (tmp_path / "site").mkdir()
     (tmp_path / "site" / "sitecustomize.py").write_text(
-        "from cpgmlp import artefacts\n"
+        "from cpgmlp.report import artefacts\n"
         f"artefacts.ARTEFACTS += (artefacts.{THROWAWAY!r},)\n")
     smoke = load_config(ROOT / "config" / "smoke.yaml")
     config = {**smoke, "name": "throwaway", "rewards": ["speed"], "conditions": ["cma-cpg-0"],
@@ -81,18 +82,17 @@ def test_a_declared_table_that_no_renderer_shows_gets_its_own_section(monkeypatc
     assert "table-throwaway" in report.report_sections()
 
 
-SIMULATING = ("mujoco", "torch", "stable_baselines3", "gymnasium", "cma", "cpgmlp.physics",
-              "cpgmlp.rollout", "cpgmlp.env", "cpgmlp.champion",
-              "cpgmlp.robust", "cpgmlp.render", "cpgmlp.gl", "cpgmlp.gait_media",
-              "cpgmlp.baselines", "cpgmlp.diagnostics", "cpgmlp.training",
-              "cpgmlp.calibration_runs", "cpgmlp.robot.build", "cpgmlp.trainers.cma",
-              "cpgmlp.trainers.ppo", "cpgmlp.trainers.ppo_cpg", "cpgmlp.trainers.ppo_cpg_policy",
-              "cpgmlp.trainers.large_cma")
+SIMULATING = ("mujoco", "torch", "stable_baselines3", "gymnasium", "cma", "cpgmlp.evaluation",
+              "cpgmlp.simulation.physics", "cpgmlp.simulation.rollout", "cpgmlp.simulation.env",
+              "cpgmlp.simulation.render", "cpgmlp.simulation.gl", "cpgmlp.train",
+              "cpgmlp.robot.build", *(f"cpgmlp.training.trainers.{name}" for name in
+                                      ("cma", "ppo", "ppo_cpg", "ppo_cpg_policy", "large_cma")))
 """The modules that simulate, or load what does. Facts are not: the trainer registry
-(:mod:`cpgmlp.trainers`), the robot's module tree and servo constants (:mod:`cpgmlp.robot`) and
-an episode's constants and record (:mod:`cpgmlp.episode`)."""
+(:mod:`cpgmlp.training.trainers`), the robot's module tree and servo constants
+(:mod:`cpgmlp.robot`) and
+an episode's constants and record (:mod:`cpgmlp.simulation.episode`)."""
 READING = sorted([*(ROOT / "src" / "cpgmlp" / "analysis").glob("*.py"),
-                  *(ROOT / "src" / "cpgmlp").glob("report*.py")])
+                  *(ROOT / "src" / "cpgmlp" / "report").glob("*.py")])
 """The modules that read data only: the analysis and the report."""
 
 
@@ -120,12 +120,13 @@ def simulating(names: set[str]) -> set[str]:
 def test_the_import_walk_finds_a_simulating_import_inside_a_function():
     source = ("from cpgmlp.analysis.labels import GROUPS\n"
               "def transfer(runs):\n"
-              "    from cpgmlp.champion import replay\n"
-              "    from cpgmlp import physics\n"
+              "    from cpgmlp.evaluation.champion import replay\n"
+              "    from cpgmlp.simulation import physics\n"
               "    from cpgmlp.robot import build_model, servo_set\n"
               "    import torch.nn\n")
-    assert simulating(imported(source)) == {"cpgmlp.champion", "cpgmlp.champion.replay",
-                                            "cpgmlp.physics", "cpgmlp.robot.build", "torch.nn"}
+    assert simulating(imported(source)) == {
+        "cpgmlp.evaluation.champion", "cpgmlp.evaluation.champion.replay",
+        "cpgmlp.simulation.physics", "cpgmlp.robot.build", "torch.nn"}
 
 
 @pytest.mark.parametrize("path", READING, ids=lambda path: path.stem)

@@ -12,14 +12,14 @@ from pathlib import Path
 
 import pytest
 
-from cpgmlp.gl import INSTALL_COMMAND, osmesa_loads
+from cpgmlp.simulation.gl import INSTALL_COMMAND, osmesa_loads
 
 GL_LIBRARIES = ("libOSMesa*", "libGL*", "libEGL*", "libOpenGL*", "libglapi*")
 
 SCRIPT = textwrap.dedent("""
     import os, sys
     import cpgmlp, mujoco
-    from cpgmlp.gl import osmesa_loads
+    from cpgmlp.simulation.gl import osmesa_loads
     assert not osmesa_loads(), "OSMesa is still loadable"
     assert os.environ.get("MUJOCO_GL") in (None, ""), os.environ.get("MUJOCO_GL")
     from cpgmlp.cli import main

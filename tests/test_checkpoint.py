@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 import cpgmlp
-from cpgmlp import checkpoint
-from cpgmlp.provenance import git_commit
-from cpgmlp.run_folder import RunFolderError
+from cpgmlp.training import checkpoint
+from cpgmlp.training.provenance import git_commit
+from cpgmlp.training.run_folder import RunFolderError
 
 RUN = {"trainer": "cma", "reward": "speed", "arch": "cpg-0", "seed": 1}
 STATE = {"generation": 3, "mean": [0.5, 0.25]}

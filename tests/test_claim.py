@@ -1,4 +1,5 @@
-"""The claim on a run folder (cpgmlp.claim): a job waits for the holder, which it names, and goes
+"""The claim on a run folder (cpgmlp.training.claim): a job waits for the holder, which it names,
+and goes
 on when the holder ends, however it ends."""
 
 import signal
@@ -7,9 +8,9 @@ import sys
 import textwrap
 import time
 
-from cpgmlp import claim
+from cpgmlp.training import claim
 
-WAIT = [sys.executable, "-m", "cpgmlp.claim"]
+WAIT = [sys.executable, "-m", "cpgmlp.training.claim"]
 
 
 def test_nobody_to_wait_for_returns_at_once_and_creates_nothing(tmp_path):
@@ -42,7 +43,7 @@ def test_a_holder_killed_hard_ends_the_wait(tmp_path):
     hold = textwrap.dedent(f"""
         import time
         from pathlib import Path
-        from cpgmlp.claim import claimed
+        from cpgmlp.training.claim import claimed
         with claimed(Path({str(out)!r})):
             print("held", flush=True)
             time.sleep(600)
@@ -66,4 +67,5 @@ def test_a_holder_killed_hard_ends_the_wait(tmp_path):
 
 def test_a_bad_command_line_is_a_usage_error(tmp_path):
     done = subprocess.run(WAIT, capture_output=True, text=True, check=False)
-    assert done.returncode == 2 and "usage: python -m cpgmlp.claim <run folder>" in done.stderr
+    assert done.returncode == 2
+    assert "usage: python -m cpgmlp.training.claim <run folder>" in done.stderr

@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 from cpgmlp.cli import main
-from cpgmlp.physics import SpiderSim
-from cpgmlp.rewards import episodic_all
-from cpgmlp.rollout import rollout
+from cpgmlp.simulation.physics import SpiderSim
+from cpgmlp.simulation.rewards import episodic_all
+from cpgmlp.simulation.rollout import rollout
 
 
 def run_cli(*args):
@@ -175,7 +175,7 @@ def test_an_internal_error_keeps_its_traceback_and_exits_1(tmp_path):
     out = tmp_path / "run"
     assert main(["train", "--reward", "speed", "--trainer", "cma", "--arch", "cpg-0",
                  "--seed", "1", "--budget", "10", "--out", str(out)]) == 0
-    script = ("import sys, cpgmlp.trainers.cma as cma\n"
+    script = ("import sys, cpgmlp.training.trainers.cma as cma\n"
               "cma.load_genome = lambda path, arch: 1 / 0\n"
               "from cpgmlp.cli import main\n"
               f"sys.exit(main(['evaluate', {str(out)!r}]))\n")

@@ -4,14 +4,14 @@ import cma as pycma
 import numpy as np
 import pytest
 
-from cpgmlp import trainers
-from cpgmlp.checkpoint import read_state
 from cpgmlp.controllers import architecture
-from cpgmlp.quirks import quirk_set
-from cpgmlp.rewards import episodic, episodic_all
 from cpgmlp.robot import DEFAULT_SERVO, build_model
-from cpgmlp.trainers import cma
-from cpgmlp.trainers.base import RunSpec, popsize
+from cpgmlp.simulation.quirks import quirk_set
+from cpgmlp.simulation.rewards import episodic, episodic_all
+from cpgmlp.training import trainers
+from cpgmlp.training.checkpoint import read_state
+from cpgmlp.training.trainers import cma
+from cpgmlp.training.trainers.base import RunSpec, popsize
 
 
 def spec(arch="cpg-0", budget=20, seed=1, reward="speed", workers=1, checkpoint_every=10):
@@ -121,7 +121,7 @@ def test_a_cma_es_run_never_imports_torch(tmp_path):
     import sys
 
     code = ("import sys\n"
-            "from cpgmlp.training import make_spec, train_run\n"
+            "from cpgmlp.train import make_spec, train_run\n"
             "spec = make_spec(reward='speed', trainer='cma', arch='cpg-0', seed=1, budget=10)\n"
             f"train_run(spec, {str(tmp_path / 'run')!r})\n"
             "print('torch' in sys.modules)\n")

@@ -1,4 +1,4 @@
-"""Tests of cpgmlp.conditions: the grid of docs/methods.md §6, names, runs and Table 1."""
+"""Tests of cpgmlp.training.conditions: the grid of docs/methods.md §6, names, runs and Table 1."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from cpgmlp.conditions import (
+from cpgmlp.training.conditions import (
     GRID,
     Condition,
     cells,

@@ -1,4 +1,4 @@
-"""Config files that extend a base, and configs with servo settings (cpgmlp.configs)."""
+"""Config files that extend a base, and configs with servo settings (cpgmlp.training.configs)."""
 
 import re
 from pathlib import Path
@@ -6,7 +6,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from cpgmlp.configs import chain, load_config, merged, setting_configs
+from cpgmlp.training.configs import chain, load_config, merged, setting_configs
 
 
 def write(folder: Path, name: str, content: dict) -> Path:

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from cpgmlp.controllers import CPG, MLP, architecture
-from cpgmlp.trainers.ppo_policy import ppo_num_params, ppo_policy_kwargs
+from cpgmlp.training.trainers.ppo_policy import ppo_num_params, ppo_policy_kwargs
 
 S = math.sqrt(2) / 2
 H = 0.05
@@ -390,7 +390,7 @@ def test_ppo_count_leaves_torch_random_state_alone() -> None:
 def test_ppo_count_matches_a_ppo_model_on_the_spider_env() -> None:
     from stable_baselines3 import PPO
 
-    from cpgmlp.env import SpiderEnv
+    from cpgmlp.simulation.env import SpiderEnv
 
     model = PPO("MlpPolicy", SpiderEnv(), policy_kwargs=ppo_policy_kwargs(1, 8), device="cpu")
     assert sum(p.numel() for p in model.policy.parameters()) == ppo_num_params(1, 8) == 233

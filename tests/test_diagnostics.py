@@ -3,10 +3,9 @@
 import numpy as np
 import pytest
 
-from cpgmlp import run_folder, training
-from cpgmlp.atomic import write_json_atomic
+from cpgmlp import train
 from cpgmlp.cli import main
-from cpgmlp.diagnostics import (
+from cpgmlp.evaluation.diagnostics import (
     BOUNDS,
     WARNINGS,
     checked_rollout,
@@ -14,9 +13,11 @@ from cpgmlp.diagnostics import (
     tilted_rollout,
     with_tilt,
 )
-from cpgmlp.physics import SpiderSim
 from cpgmlp.robot import build_model
-from cpgmlp.rollout import rollout
+from cpgmlp.simulation.physics import SpiderSim
+from cpgmlp.simulation.rollout import rollout
+from cpgmlp.training import run_folder
+from cpgmlp.training.atomic import write_json_atomic
 
 TIME = np.arange(1, 201) * 0.05
 
@@ -91,9 +92,9 @@ def test_each_bound_raises_its_flag(change, flag):
 
 
 def test_the_finer_timestep_replays_keep_the_control_schedule_and_a_plain_gait_keeps_its_speed():
-    from cpgmlp.diagnostics import REFINEMENTS, refined_replays, timestep_retention
-    from cpgmlp.physics import control_substeps
-    from cpgmlp.rewards import episodic_all
+    from cpgmlp.evaluation.diagnostics import REFINEMENTS, refined_replays, timestep_retention
+    from cpgmlp.simulation.physics import control_substeps
+    from cpgmlp.simulation.rewards import episodic_all
 
     model = build_model("legacy")
     assert REFINEMENTS == (2, 4) and control_substeps(model) == 25
@@ -158,7 +159,7 @@ def test_stored_checks_that_this_version_cannot_complete_are_refused(change, mes
 @pytest.fixture(scope="module")
 def finished_run(tmp_path_factory):
     out = run_folder.run_dir(tmp_path_factory.mktemp("runs"), "speed", "cma", "cpg-0", 2)
-    return training.train_run(training.make_spec("speed", "cma", "cpg-0", seed=2, budget=10), out)
+    return train.train_run(train.make_spec("speed", "cma", "cpg-0", seed=2, budget=10), out)
 
 
 def test_a_new_run_is_checked_for_tilt_and_an_older_summary_gains_it_alone(finished_run,
@@ -188,7 +189,7 @@ def test_complete_checks_are_left_as_they_are(finished_run, monkeypatch):
     def no_replay(*_):
         raise AssertionError("replayed")
 
-    monkeypatch.setattr("cpgmlp.diagnostics.tilted_rollout", no_replay)
+    monkeypatch.setattr("cpgmlp.evaluation.diagnostics.tilted_rollout", no_replay)
     before = (finished_run / run_folder.SUMMARY).read_text()
     assert main(["check", str(finished_run), "--add-missing"]) == 0
     assert (finished_run / run_folder.SUMMARY).read_text() == before

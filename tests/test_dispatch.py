@@ -8,7 +8,7 @@ import sys
 
 import pytest
 
-from cpgmlp import dispatch
+from cpgmlp.training import dispatch
 
 AVX2_FMA = frozenset({"sse4_2", "avx", "avx2", "fma"})
 PINNED = (dispatch.NUMPY_FEATURES, dispatch.OPENBLAS_CORE, dispatch.NATIVE)
@@ -40,10 +40,10 @@ def test_cpu_flags_of_a_missing_file_are_empty(tmp_path):
 _TRAIN = """
 import json, sys
 from pathlib import Path
-from cpgmlp import dispatch
-from cpgmlp.quirks import quirk_set
-from cpgmlp.trainers import cma
-from cpgmlp.trainers.base import RunSpec
+from cpgmlp.training import dispatch
+from cpgmlp.simulation.quirks import quirk_set
+from cpgmlp.training.trainers import cma
+from cpgmlp.training.trainers.base import RunSpec
 
 spec = RunSpec("kernels", "cma", "cpg-2", 1, 24, quirk_set("paper"), "early")
 result = cma.train(spec, Path(sys.argv[1]))

@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 
 from cpgmlp.controllers import CPG, architecture
-from cpgmlp.episode import EPISODE_STEPS
-from cpgmlp.physics import SpiderSim
-from cpgmlp.rewards import GYM, REWARDS, MissingContactError, episodic, episodic_all
 from cpgmlp.robot import build_model
-from cpgmlp.rollout import rollout, rollout_many
-from cpgmlp.trainers.cma import evaluate_genomes
+from cpgmlp.simulation.episode import EPISODE_STEPS
+from cpgmlp.simulation.physics import SpiderSim
+from cpgmlp.simulation.rewards import GYM, REWARDS, MissingContactError, episodic, episodic_all
+from cpgmlp.simulation.rollout import rollout, rollout_many
+from cpgmlp.training.trainers.cma import evaluate_genomes
 
 FIELDS = ("core_pos", "action", "contact", "feet")
 

@@ -8,11 +8,11 @@ from gymnasium.utils.env_checker import check_env as gym_check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import cpgmlp  # noqa: F401  (registers the environment)
-from cpgmlp import rewards
-from cpgmlp.env import ENV_ID, SpiderEnv
-from cpgmlp.episode import CONTROL_PERIOD, EPISODE_STEPS
-from cpgmlp.physics import SpiderSim
-from cpgmlp.rollout import rollout
+from cpgmlp.simulation import rewards
+from cpgmlp.simulation.env import ENV_ID, SpiderEnv
+from cpgmlp.simulation.episode import CONTROL_PERIOD, EPISODE_STEPS
+from cpgmlp.simulation.physics import SpiderSim
+from cpgmlp.simulation.rollout import rollout
 
 
 def gait(steps: int = EPISODE_STEPS, frequency: float = 1.0) -> np.ndarray:

@@ -13,9 +13,10 @@ import time
 import numpy as np
 import pytest
 
-from cpgmlp import checkpoint, training
-from cpgmlp.run_folder import CHECKPOINT, partial_dir
-from cpgmlp.trainers import cma, ppo
+from cpgmlp import train
+from cpgmlp.training import checkpoint
+from cpgmlp.training.run_folder import CHECKPOINT, partial_dir
+from cpgmlp.training.trainers import cma, ppo
 
 TRAIN = ["train", "--reward", "speed", "--trainer", "cma", "--arch", "cpg-0", "--seed", "4",
          "--budget", "40", "--checkpoint-every", "2"]
@@ -90,8 +91,8 @@ def trained(tmp_path_factory):
     def train(trainer):
         if trainer not in made:
             reward, trainer_, arch, seed, budget, options = RUNS[trainer]
-            spec = training.make_spec(reward, trainer_, arch, seed, budget, **options)
-            reference = training.train_run(spec, root / f"{trainer}-reference")
+            spec = train.make_spec(reward, trainer_, arch, seed, budget, **options)
+            reference = train.train_run(spec, root / f"{trainer}-reference")
             stopped = root / f"{trainer}-stopped"
             module = MODULES[trainer]
             save = module.save_checkpoint
@@ -103,7 +104,7 @@ def trained(tmp_path_factory):
             with pytest.MonkeyPatch.context() as patches:
                 patches.setattr(module, "save_checkpoint", save_then_stop)
                 with pytest.raises(KeyboardInterrupt):
-                    training.train_run(spec, stopped)
+                    train.train_run(spec, stopped)
             made[trainer] = reference, partial_dir(stopped)
         return made[trainer]
 
@@ -199,7 +200,7 @@ def test_a_damaged_record_of_attempts_is_set_aside_and_the_run_resumes(trained, 
     reference, stopped = trained("cma")
     out = tmp_path / "run"
     shutil.copytree(stopped, partial_dir(out))
-    ledger = partial_dir(out) / training.ATTEMPTS
+    ledger = partial_dir(out) / train.ATTEMPTS
     ledger.write_text(content)
     result = cpgmlp(*train_args("cma"), "--out", str(out))
     assert result.returncode == 0, result.stderr

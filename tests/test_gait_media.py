@@ -8,12 +8,15 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from cpgmlp import artefacts, gait_media, run_folder, training
+from cpgmlp import train
 from cpgmlp.analysis.diversity import FootFit, fit_foot
+from cpgmlp.analysis.gait_files import GAIT_COLUMNS, REPORT_MEDIA
 from cpgmlp.cli import main
-from cpgmlp.episode import EpisodeRecord
-from cpgmlp.gl import RenderingUnavailable, require_rendering
-from cpgmlp.physics import SpiderSim
+from cpgmlp.evaluation import gait_media
+from cpgmlp.simulation.episode import EpisodeRecord
+from cpgmlp.simulation.gl import RenderingUnavailable, require_rendering
+from cpgmlp.simulation.physics import SpiderSim
+from cpgmlp.training import run_folder
 
 T = 0.05 * np.arange(1, 201)
 
@@ -21,7 +24,7 @@ T = 0.05 * np.arange(1, 201)
 @pytest.fixture(scope="module")
 def run(tmp_path_factory):
     out = run_folder.run_dir(tmp_path_factory.mktemp("runs"), "speed", "cma", "cpg-0", 2)
-    training.train_run(training.make_spec("speed", "cma", "cpg-0", seed=2, budget=10), out)
+    train.train_run(train.make_spec("speed", "cma", "cpg-0", seed=2, budget=10), out)
     return out
 
 
@@ -152,7 +155,7 @@ def test_render_command_without_rendering_says_so(run, tmp_path, monkeypatch, ca
     def unavailable() -> None:
         raise RenderingUnavailable("rendering needs a display or libosmesa6")
 
-    monkeypatch.setattr("cpgmlp.gl.require_rendering", unavailable)
+    monkeypatch.setattr("cpgmlp.simulation.gl.require_rendering", unavailable)
     assert main(["render", str(run), "--video", str(tmp_path / "v.mp4")]) == 1
     assert capsys.readouterr().err == "cpgmlp render: error: rendering needs a display or " \
                                       "libosmesa6\n"
@@ -193,7 +196,7 @@ def test_gaits_filmed_side_by_side_are_the_same_files(run, tmp_path):
     one = gait_media.best_run_gaits(table, tmp_path / "one", width=64, height=48)
     two = gait_media.best_run_gaits(table, tmp_path / "two", width=64, height=48, workers=2)
     assert one.equals(two) and len(two) == 2
-    for name in one[list(artefacts.REPORT_MEDIA)].to_numpy().ravel():
+    for name in one[list(REPORT_MEDIA)].to_numpy().ravel():
         assert (tmp_path / "one" / name).read_bytes() == (tmp_path / "two" / name).read_bytes()
     with pytest.raises(ValueError, match="workers must be at least 1, not 0"):
         gait_media.best_run_gaits(table, tmp_path / "none", workers=0)
@@ -204,13 +207,13 @@ def test_the_best_run_of_each_group_and_reward_is_filmed(run, tmp_path):
     record = run_folder.RunRecord.load(run)
     table = pd.DataFrame([run_row(run, marks="fragile")])
     gaits = gait_media.best_run_gaits(table, tmp_path / "gaits", width=64, height=48)
-    assert list(gaits.columns) == list(artefacts.GAIT_COLUMNS)
+    assert list(gaits.columns) == list(GAIT_COLUMNS)
     assert gaits.loc[0, ["value", "robust", "flags", "marks"]].tolist() == [
         record.metrics["speed"], record.robust["metrics"]["speed"], "", "fragile"]
     assert gaits[["reward", "group", "video"]].values.tolist() == [
         ["speed", "CMA/CPG", "speed-cma-cpg.mp4"]]
     assert pd.read_csv(tmp_path / "gaits" / "gaits.csv", keep_default_na=False).equals(gaits)
-    for column in artefacts.REPORT_MEDIA:
+    for column in REPORT_MEDIA:
         assert (tmp_path / "gaits" / gaits.loc[0, column]).stat().st_size > 0
     poster = iio.imread(tmp_path / "gaits" / gaits.loc[0, "poster"])
     assert poster.shape[:2] == (48, 64)

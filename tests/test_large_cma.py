@@ -4,26 +4,28 @@ import numpy as np
 import pytest
 from cma.restricted_gaussian_sampler import GaussVkDSampler
 
-from cpgmlp import champion, run_folder, trainers, training
-from cpgmlp.checkpoint import read_state
-from cpgmlp.conditions import CMA_EXCLUDED, LARGE_CMA, parse_condition
+from cpgmlp import train
 from cpgmlp.controllers import architecture
-from cpgmlp.env import SpiderEnv
-from cpgmlp.rewards import episodic_all
-from cpgmlp.trainers import cma, large_cma
-from cpgmlp.trainers.base import popsize
+from cpgmlp.evaluation import champion
+from cpgmlp.simulation.env import SpiderEnv
+from cpgmlp.simulation.rewards import episodic_all
+from cpgmlp.training import run_folder, trainers
+from cpgmlp.training.checkpoint import read_state
+from cpgmlp.training.conditions import CMA_EXCLUDED, LARGE_CMA, parse_condition
+from cpgmlp.training.trainers import cma, large_cma
+from cpgmlp.training.trainers.base import popsize
 
 VARIANTS = ("sepcma", "vkd")
 
 
 def spec(trainer, arch="mlp-1-2", budget=45, seed=1, checkpoint_every=10):
-    return training.make_spec("speed", trainer, arch, seed, budget,
+    return train.make_spec("speed", trainer, arch, seed, budget,
                           checkpoint_every=checkpoint_every)
 
 
 @pytest.mark.parametrize("trainer", VARIANTS)
 def test_a_run_folder_is_complete_and_replays_to_its_metrics(trainer, tmp_path):
-    out = training.train_run(spec(trainer), tmp_path / "run")
+    out = train.train_run(spec(trainer), tmp_path / "run")
     record = run_folder.RunRecord.load(out)
     assert record.trainer == trainer
     assert record.group == f"{trainers.get(trainer).label}/MLP"
@@ -48,7 +50,7 @@ def test_pycma_runs_the_variants_covariance_model(trainer, tmp_path):
 
 @pytest.mark.parametrize("trainer", VARIANTS)
 def test_a_variant_differs_from_full_cma_es_on_the_same_seed(trainer, tmp_path):
-    full = cma.train(training.make_spec("speed", "cma", "mlp-1-2", 1, 45), tmp_path / "cma")
+    full = cma.train(train.make_spec("speed", "cma", "mlp-1-2", 1, 45), tmp_path / "cma")
     variant = large_cma.train(spec(trainer), tmp_path / trainer)
     assert not np.array_equal(full.champion, variant.champion)
 
@@ -67,7 +69,7 @@ def test_resume_after_interruption_gives_the_same_champion(trainer, tmp_path, in
 
 
 def test_a_full_cma_es_checkpoint_is_not_resumed_by_a_variant(tmp_path):
-    cma.train(training.make_spec("speed", "cma", "mlp-1-2", 1, 15), tmp_path)
+    cma.train(train.make_spec("speed", "cma", "mlp-1-2", 1, 15), tmp_path)
     with pytest.raises(ValueError, match="another run"):
         large_cma.train(spec("sepcma", budget=15), tmp_path)
 

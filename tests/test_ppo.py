@@ -11,14 +11,14 @@ import pytest
 import torch
 from stable_baselines3.common.vec_env import DummyVecEnv
 
-from cpgmlp import trainers
-from cpgmlp.episode import EPISODE_STEPS
-from cpgmlp.physics import SpiderSim
-from cpgmlp.quirks import QUIRKS, quirk_set
-from cpgmlp.rewards import REWARDS, episodic_all
-from cpgmlp.rollout import rollout
-from cpgmlp.trainers import ppo
-from cpgmlp.trainers.base import RunSpec, TrainingResult
+from cpgmlp.simulation.episode import EPISODE_STEPS
+from cpgmlp.simulation.physics import SpiderSim
+from cpgmlp.simulation.quirks import QUIRKS, quirk_set
+from cpgmlp.simulation.rewards import REWARDS, episodic_all
+from cpgmlp.simulation.rollout import rollout
+from cpgmlp.training import trainers
+from cpgmlp.training.trainers import ppo
+from cpgmlp.training.trainers.base import RunSpec, TrainingResult
 
 ROLLOUT = ppo.HYPERPARAMETERS.rollout_size
 BUDGET = 2 * ROLLOUT

@@ -8,15 +8,17 @@ import pandas as pd
 import pytest
 import torch
 
-from cpgmlp import champion, trainers, training
-from cpgmlp.conditions import GRID, PPO_CPG, parse_condition
+from cpgmlp import train
 from cpgmlp.controllers import CPG, NEIGHBOURHOODS
-from cpgmlp.episode import EPISODE_STEPS, NUM_HINGES
-from cpgmlp.rewards import episodic_all
+from cpgmlp.evaluation import champion
 from cpgmlp.robot import build_model
-from cpgmlp.run_folder import CURVE, FINAL_EPISODE, SUMMARY, read_episode
-from cpgmlp.trainers import cma, ppo, ppo_cpg
-from cpgmlp.trainers.ppo_cpg_policy import (
+from cpgmlp.simulation.episode import EPISODE_STEPS, NUM_HINGES
+from cpgmlp.simulation.rewards import episodic_all
+from cpgmlp.training import trainers
+from cpgmlp.training.conditions import GRID, PPO_CPG, parse_condition
+from cpgmlp.training.run_folder import CURVE, FINAL_EPISODE, SUMMARY, read_episode
+from cpgmlp.training.trainers import cma, ppo, ppo_cpg
+from cpgmlp.training.trainers.ppo_cpg_policy import (
     X0,
     _ClippedRecurrence,
     cpg_trajectory,
@@ -33,13 +35,13 @@ BUDGET = 2 * ROLLOUT
 def make_spec(**changes):
     arguments = {"reward": "speed", "trainer": "ppocpg", "arch": "cpg-4", "seed": 1,
                  "budget": BUDGET, **changes}
-    return training.make_spec(**arguments)
+    return train.make_spec(**arguments)
 
 
 @pytest.fixture(scope="module")
 def run_folder(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("runs") / "speed" / "ppocpg-cpg-4" / "seed-1"
-    return training.train_run(make_spec(), out)
+    return train.train_run(make_spec(), out)
 
 
 def random_genome(cpg: CPG, seed: int) -> np.ndarray:
@@ -159,3 +161,11 @@ def test_a_killed_and_resumed_run_is_identical_to_an_uninterrupted_one(run_folde
     assert resumed.curve == curve.to_dict("records")
     summary = json.loads((run_folder / SUMMARY).read_text())
     assert episodic_all(resumed.final_episode) == summary["metrics"]
+
+
+def test_a_committed_model_loads_with_its_genome_as_the_champion():
+    """A committed PPO/CPG run's model.zip names its policy class at the module path of the
+    version that trained it; it loads, and its policy's genome is the run's champion."""
+    folder = Path(__file__).resolve().parents[1] / "results/paper/runs/speed/ppocpg-cpg-6/seed-1"
+    model = ppo_cpg.load_model(folder / "model.zip")
+    assert np.array_equal(ppo_cpg.champion_genome(model), np.load(folder / "champion.npy"))

@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 
 from cpgmlp.cli import main
-from cpgmlp.gl import RenderingUnavailable
+from cpgmlp.simulation.gl import RenderingUnavailable
 
 
 def render_or_skip():
-    from cpgmlp.render import robot_image
+    from cpgmlp.simulation.render import robot_image
 
     try:
         return robot_image(width=320, height=240)
@@ -44,7 +44,7 @@ def test_render_command_writes_png_and_pdf(tmp_path):
 @pytest.mark.parametrize(("width", "height", "texels"),
                          [(320, 240, 1024), (640, 480, 2048), (800, 600, 4096), (4000, 3000, 4096)])
 def test_the_shadow_map_is_sized_for_the_picture(width, height, texels):
-    from cpgmlp.render import render_model, sized
+    from cpgmlp.simulation.render import render_model, sized
 
     model = sized(render_model(), width, height)
     assert model.vis.quality.shadowsize == texels
@@ -54,7 +54,7 @@ def test_the_shadow_map_is_sized_for_the_picture(width, height, texels):
 def test_the_floor_is_drawn_where_a_fast_gait_ends():
     import mujoco
 
-    from cpgmlp.render import camera, draw, render_model, sized
+    from cpgmlp.simulation.render import camera, draw, render_model, sized
 
     render_or_skip()
     model = sized(render_model(), 160, 120)

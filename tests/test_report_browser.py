@@ -21,8 +21,9 @@ from urllib.parse import unquote, urlparse
 import pytest
 import yaml
 
-from cpgmlp import artefacts, report
-from cpgmlp.configs import load_config
+from cpgmlp.report import artefacts
+from cpgmlp.report import page as report
+from cpgmlp.training.configs import load_config
 from pdf_text import pieces
 
 ROOT = Path(__file__).resolve().parents[1]

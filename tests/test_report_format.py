@@ -1,4 +1,4 @@
-"""How the report page writes numbers, verdicts and tables (cpgmlp.report, its number format
+"""How the report page writes numbers, verdicts and tables (cpgmlp.report.page, its number format
 from cpgmlp.analysis.formats)."""
 
 import re
@@ -7,8 +7,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from cpgmlp import report
 from cpgmlp.analysis import formats
+from cpgmlp.report import page as report
 
 NBSP = "\u00a0"
 

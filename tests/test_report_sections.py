@@ -4,8 +4,9 @@ from pathlib import Path
 
 import pandas as pd
 
-from cpgmlp import report, run_list
-from cpgmlp.report_sections import beyond_paper
+from cpgmlp.report import page as report
+from cpgmlp.report.sections import beyond_paper
+from cpgmlp.training import run_list
 
 NBSP = "\u00a0"
 NO_CHAMPIONS = pd.DataFrame(columns=["group", "column", "median", "arch", "n", "beyond_paper"])
@@ -31,7 +32,7 @@ def test_beyond_paper_says_when_a_config_has_no_condition_beyond_the_paper():
 
 
 def test_a_flagged_gait_says_its_group_has_no_unflagged_run(tmp_path):
-    from cpgmlp.report_sections import gaits
+    from cpgmlp.report.sections import gaits
 
     png = tmp_path / "a.png"
     png.write_bytes(b"\x89PNG\r\n")
@@ -54,8 +55,8 @@ def test_table_2_names_the_fitted_runs_from_the_data_and_shows_the_fresh_ones_al
 
     from cpgmlp.analysis import add_impact, compare_with_paper, table2
     from cpgmlp.analysis.comparable import with_choices
-    from cpgmlp.report_sections import fitted_runs_text
-    from cpgmlp.report_sections import table2 as table2_html
+    from cpgmlp.report.sections import fitted_runs_text
+    from cpgmlp.report.sections import table2 as table2_html
 
     runs = pd.DataFrame([{"reward": "speed", "trainer": "cma", "arch": "cpg-6",
                           "condition": "cma-cpg-6", "group": "CMA/CPG", "subgroup": "CC",
@@ -79,7 +80,7 @@ def test_table_2_names_the_fitted_runs_from_the_data_and_shows_the_fresh_ones_al
 
 def test_the_wall_time_table_says_which_jobs_timed_only_the_last_attempt_of_a_run():
     from cpgmlp.analysis.wall_time import wall_time_by_group
-    from cpgmlp.report_sections import wall_time
+    from cpgmlp.report.sections import wall_time
 
     # the third job has no benchmark file: it is not in the table
     jobs = pd.DataFrame({"reward": "speed", "condition": "cma-cpg-0", "group": "CMA/CPG",
@@ -103,7 +104,7 @@ def claim_row(claim_id: str, verdict: str) -> dict:
 
 def test_the_claims_caption_states_the_bound_of_the_configs_seeds_as_a_ceiling():
     from cpgmlp.analysis.needed_runs import NEEDED_COLUMNS
-    from cpgmlp.report_sections import claims
+    from cpgmlp.report.sections import claims
 
     table = pd.DataFrame([claim_row("x", "not decidable")])
     none = pd.DataFrame(columns=list(NEEDED_COLUMNS))
@@ -121,7 +122,7 @@ def test_the_claims_come_in_two_parts_and_each_claim_in_one_of_them():
     import re
 
     from cpgmlp.analysis.needed_runs import NEEDED_COLUMNS, TOGETHER
-    from cpgmlp.report_sections import claims
+    from cpgmlp.report.sections import claims
 
     table = pd.DataFrame([claim_row("tested-one", "holds"), claim_row("needs-a", "not decidable"),
                           claim_row("needs-b", "not comparable")])
@@ -145,8 +146,8 @@ def test_the_claims_come_in_two_parts_and_each_claim_in_one_of_them():
 def test_the_answer_box_leads_with_the_paper_and_links_each_line_to_its_section():
 
     from cpgmlp.analysis.answer import CITATION
-    from cpgmlp.configs import load_config
-    from cpgmlp.report_sections import answer, page_title
+    from cpgmlp.report.sections import answer, page_title
+    from cpgmlp.training.configs import load_config
 
     root = Path(__file__).resolve().parents[1]
     config = load_config(root / "config" / "results.yaml")
@@ -173,7 +174,7 @@ def test_the_answer_box_leads_with_the_paper_and_links_each_line_to_its_section(
 
 
 def test_table_2_counts_an_architecture_match_only_where_a_group_had_a_choice():
-    from cpgmlp.report_sections import same_architecture
+    from cpgmlp.report.sections import same_architecture
 
     cells = pd.DataFrame({"table": ["summary"] * 3, "column": ["R_s", "R_g", "I_s"],
                           "choices": [1, 1, 3], "same_arch": [True, True, False]})
@@ -188,7 +189,7 @@ def test_table_2_counts_an_architecture_match_only_where_a_group_had_a_choice():
 
 def test_parameter_impact_has_its_own_section_without_bold_or_stars_off_the_whole_grid():
     from cpgmlp.analysis.comparable import impact_cells
-    from cpgmlp.report_sections import parameter_impact
+    from cpgmlp.report.sections import parameter_impact
 
     comparison = pd.DataFrame([{"table": "summary", "group": "CMA/CPG", "column": "I_s",
                                 "value_robust": 0.3, "arch_robust": "c6", "value_ours": 0.4,
@@ -208,7 +209,7 @@ def test_parameter_impact_has_its_own_section_without_bold_or_stars_off_the_whol
 def test_the_robot_behind_table_2_is_stated_in_the_identifications_three_sentences():
     from cpgmlp.analysis.calibration import Outcome
     from cpgmlp.analysis.screen import Identification
-    from cpgmlp.report_sections import robot_choice
+    from cpgmlp.report.sections import robot_choice
 
     screen = pd.DataFrame([{"servo": "legacy", "cells": "5 of 5", "seeds a cell": "3",
                             "CMA/CPG": "consistent", "CMA/MLP": "rejected: R_g below",
@@ -227,7 +228,7 @@ def test_table_2_leads_with_the_robust_values_and_tallies_their_fit_to_the_paper
     from cpgmlp.analysis import add_impact
     from cpgmlp.analysis.comparable import with_choices
     from cpgmlp.analysis.reproduction import comparison_table
-    from cpgmlp.report_sections import table2 as table2_html
+    from cpgmlp.report.sections import table2 as table2_html
 
     runs = pd.DataFrame([{"reward": reward, "trainer": "cma", "arch": "cpg-6",
                           "condition": "cma-cpg-6", "group": "CMA/CPG", "subgroup": "CC",
@@ -244,7 +245,7 @@ def test_table_2_leads_with_the_robust_values_and_tallies_their_fit_to_the_paper
 
 
 def test_the_gait_pca_says_its_ratios_are_not_the_papers_over_a_partial_grid():
-    from cpgmlp.report_sections import gait_and_cross_performance
+    from cpgmlp.report.sections import gait_and_cross_performance
 
     pca = pd.DataFrame({"component": ["PC1", "PC2"], "explained_variance_ratio": [0.4, 0.3]})
     fits = pd.DataFrame({"group": ["CMA/CPG", "sepCMA/CPG"], "runs": [3, 2],
@@ -257,10 +258,10 @@ def test_the_gait_pca_says_its_ratios_are_not_the_papers_over_a_partial_grid():
 
 
 def test_every_section_showing_parameter_impact_says_it_is_off_the_papers_scale_once():
-    from cpgmlp import artefacts
-    from cpgmlp.conditions import GRID
-    from cpgmlp.report_sections import IMPACT_SCALE, parameter_impact, with_impact_scale
-    from cpgmlp.rewards import REWARDS
+    from cpgmlp.report import artefacts
+    from cpgmlp.report.sections import IMPACT_SCALE, parameter_impact, with_impact_scale
+    from cpgmlp.simulation.rewards import REWARDS
+    from cpgmlp.training.conditions import GRID
 
     sections = [report.Section(anchor, anchor, "<table></table>", shows=True)
                 for anchor in artefacts.sections() if anchor != "parameter-impact"]
@@ -284,7 +285,7 @@ def test_every_section_showing_parameter_impact_says_it_is_off_the_papers_scale_
 
 
 def test_uncertainty_says_when_no_champion_choice_can_be_held_out():
-    from cpgmlp.report_sections import NOTHING_HELD_OUT, uncertainty
+    from cpgmlp.report.sections import NOTHING_HELD_OUT, uncertainty
 
     columns = ["selection", "column", "group_a", "arch_a", "median_a", "n_a", "group_b",
                "arch_b", "median_b", "n_b", "p_corrected", "stars"]
@@ -299,8 +300,8 @@ def test_uncertainty_says_when_no_champion_choice_can_be_held_out():
 
 
 def test_the_settings_and_provenance_give_every_trainers_budget_with_its_unit(tmp_path):
-    from cpgmlp import trainers
-    from cpgmlp.report_sections import provenance, settings
+    from cpgmlp.report.sections import provenance, settings
+    from cpgmlp.training import trainers
 
     budgets = {name: trainers.get(name).default_budget for name in trainers.TRAINERS}
     config = {"name": "every trainer", "description": "d", "quirk_set": "paper",

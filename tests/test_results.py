@@ -8,10 +8,10 @@ from pathlib import Path
 
 import pytest
 
-from cpgmlp import run_list
-from cpgmlp.champion import verified_replay
-from cpgmlp.rewards import episodic_all
-from cpgmlp.run_folder import SUMMARY, RunRecord
+from cpgmlp.evaluation.champion import verified_replay
+from cpgmlp.simulation.rewards import episodic_all
+from cpgmlp.training import run_list
+from cpgmlp.training.run_folder import SUMMARY, RunRecord
 
 ROOT = Path(__file__).resolve().parents[1]
 RUNS = sorted(path.parent for path in (ROOT / "results").glob(f"**/runs/*/*/seed-*/{SUMMARY}"))
@@ -36,7 +36,7 @@ def test_every_committed_champion_has_its_robust_evaluation():
 
 
 def _one_run_per_group() -> list[Path]:
-    from cpgmlp.conditions import parse_condition
+    from cpgmlp.training.conditions import parse_condition
 
     chosen: dict[str, Path] = {}
     for run in RUNS:
@@ -47,7 +47,7 @@ def _one_run_per_group() -> list[Path]:
 @pytest.mark.parametrize("run", _one_run_per_group(),
                          ids=lambda path: str(path.relative_to(ROOT / "results")))
 def test_a_committed_robust_evaluation_recomputes_exactly(run):
-    from cpgmlp.robust import evaluate_run
+    from cpgmlp.evaluation.robust import evaluate_run
 
     record = RunRecord.load(run)
     again = evaluate_run(record)
@@ -72,7 +72,7 @@ def test_a_fresh_clone_reports_on_the_results_without_training(tmp_path):
 
 
 def test_a_champion_replayed_on_its_own_servo_set_scores_its_recorded_value():
-    from cpgmlp.calibration_runs import load_calibration_runs, transfer
+    from cpgmlp.evaluation.calibration_runs import load_calibration_runs, transfer
 
     runs = load_calibration_runs(ROOT / "results" / "calibration")
     cell = runs[(runs["servo"] == "legacy") & (runs["arch"] == "cpg-6")
@@ -89,9 +89,9 @@ STUDIES = ("paper", "corrected", "results", "extended", "smoke")
 @pytest.mark.parametrize("name", STUDIES)
 def test_every_study_runs_all_its_groups_on_the_identifications_one_robot(name):
     from cpgmlp.analysis.calibration import identification
-    from cpgmlp.calibration_runs import load_calibration_runs
-    from cpgmlp.configs import load_config
+    from cpgmlp.evaluation.calibration_runs import load_calibration_runs
     from cpgmlp.robot import DEFAULT_SERVO
+    from cpgmlp.training.configs import load_config
 
     outcome = identification(load_calibration_runs(ROOT / "results" / "calibration"))[2]
     config = load_config(ROOT / "config" / f"{name}.yaml")
@@ -104,7 +104,7 @@ def test_every_study_runs_all_its_groups_on_the_identifications_one_robot(name):
 def test_a_report_reads_every_identification_run_from_the_calibration_and_trains_the_others_beside(
         name):
     from cpgmlp import workflow as wf
-    from cpgmlp.configs import load_config
+    from cpgmlp.training.configs import load_config
 
     config = load_config(ROOT / "config" / f"{name}.yaml")
     runs = {(run.reward, run.condition, run.seed): run for run in wf.check_config(config)}

@@ -1,4 +1,5 @@
-"""Tests of cpgmlp.rewards against values worked out by hand from docs/methods.md §3 and §8."""
+"""Tests of cpgmlp.simulation.rewards against values worked out by hand from docs/methods.md §3 and
+§8."""
 
 from __future__ import annotations
 
@@ -8,10 +9,10 @@ import warnings
 import numpy as np
 import pytest
 
-from cpgmlp import rewards
-from cpgmlp.episode import EpisodeRecord
-from cpgmlp.quirks import QUIRKS, check_quirks, ends_as_terminal
-from cpgmlp.rewards import (
+from cpgmlp.simulation import rewards
+from cpgmlp.simulation.episode import EpisodeRecord
+from cpgmlp.simulation.quirks import QUIRKS, check_quirks, ends_as_terminal
+from cpgmlp.simulation.rewards import (
     GYM,
     KERNELS,
     REWARDS,

@@ -8,7 +8,6 @@ import mujoco
 import numpy as np
 import pytest
 
-from cpgmlp.physics import SpiderSim
 from cpgmlp.robot import (
     SERVO_SETS,
     Brick,
@@ -20,7 +19,8 @@ from cpgmlp.robot import (
     servo_set,
     write_xml,
 )
-from cpgmlp.rollout import rollout
+from cpgmlp.simulation.physics import SpiderSim
+from cpgmlp.simulation.rollout import rollout
 
 HINGE_ORDER = [
     "front_hip", "front_knee", "left_hip", "left_knee",
@@ -278,7 +278,7 @@ def test_simulated_numbers_are_the_rounded_mjcf_ones(model):
 
 
 def test_the_models_timestep_is_the_episode_timing(model):
-    from cpgmlp.episode import CONTROL_PERIOD, PHYSICS_TIMESTEP, SUBSTEPS
+    from cpgmlp.simulation.episode import CONTROL_PERIOD, PHYSICS_TIMESTEP, SUBSTEPS
 
     assert model.opt.timestep == PHYSICS_TIMESTEP == 0.002
     assert model.opt.timestep * SUBSTEPS == CONTROL_PERIOD == 0.05

@@ -1,4 +1,5 @@
-"""The robust evaluation (cpgmlp.robust, docs/methods.md §10.4): its perturbations, its marks
+"""The robust evaluation (cpgmlp.evaluation.robust, docs/methods.md §10.4): its perturbations, its
+marks
 on synthetic values, and a committed champion evaluated on the batch engine."""
 
 from pathlib import Path
@@ -6,11 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cpgmlp import trainers
 from cpgmlp.controllers import architecture
-from cpgmlp.physics import SpiderSim
-from cpgmlp.robot import build_model
-from cpgmlp.robust import (
+from cpgmlp.evaluation.robust import (
     ENSEMBLE,
     FRAGILE,
     INTEGRATOR,
@@ -24,8 +22,11 @@ from cpgmlp.robust import (
     robust_block,
     with_robust,
 )
-from cpgmlp.rollout import rollout_many
-from cpgmlp.run_folder import RunRecord
+from cpgmlp.robot import build_model
+from cpgmlp.simulation.physics import SpiderSim
+from cpgmlp.simulation.rollout import rollout_many
+from cpgmlp.training import trainers
+from cpgmlp.training.run_folder import RunRecord
 
 ROOT = Path(__file__).resolve().parents[1]
 CPG_RUN = ROOT / "results" / "paper" / "runs" / "speed" / "cma-cpg-6" / "seed-2"
@@ -128,8 +129,8 @@ def test_unperturbed_ensemble_metrics_equal_the_single_engine():
     model = build_model(RunRecord.load(CPG_RUN).servo_constants)
     unperturbed, _ = ensemble_metrics("cpg-6", genome, model, Ensemble(variants=1,
                                                                         refinements=(1,)))
-    from cpgmlp.rewards import episodic_all
-    from cpgmlp.rollout import rollout
+    from cpgmlp.simulation.rewards import episodic_all
+    from cpgmlp.simulation.rollout import rollout
 
     assert unperturbed == episodic_all(rollout(architecture("cpg-6").policy(genome),
                                                SpiderSim(model)))

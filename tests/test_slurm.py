@@ -22,7 +22,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from cpgmlp.configs import load_config
+from cpgmlp.training.configs import load_config
 
 REPO = Path(__file__).resolve().parents[1]
 SCRIPT = REPO / "scripts" / "local-slurm.sh"

@@ -6,8 +6,8 @@ import types
 
 import pytest
 
-from cpgmlp import trainers
-from cpgmlp.trainers.base import (
+from cpgmlp.training import trainers
+from cpgmlp.training.trainers.base import (
     IMPLEMENTATION_FUNCTIONS,
     TrainerImplementation,
     check_implementation,

@@ -13,13 +13,15 @@ import nbformat
 import numpy as np
 import pytest
 
-from cpgmlp import champion, claim, run_folder, training
+from cpgmlp import train
 from cpgmlp.analysis import RUN_COLUMNS, UNCHECKED, collect_runs
-from cpgmlp.atomic import write_json_atomic
-from cpgmlp.physics import SpiderSim
-from cpgmlp.rewards import episodic_all
+from cpgmlp.evaluation import champion
 from cpgmlp.robot import DEFAULT_SERVO
-from cpgmlp.rollout import rollout
+from cpgmlp.simulation.physics import SpiderSim
+from cpgmlp.simulation.rewards import episodic_all
+from cpgmlp.simulation.rollout import rollout
+from cpgmlp.training import claim, run_folder
+from cpgmlp.training.atomic import write_json_atomic
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -27,9 +29,9 @@ ROOT = Path(__file__).resolve().parents[1]
 @pytest.fixture(scope="module")
 def finished_run(tmp_path_factory):
     root = tmp_path_factory.mktemp("runs")
-    spec = training.make_spec("gym", "cma", "cpg-0", seed=2, budget=10)
+    spec = train.make_spec("gym", "cma", "cpg-0", seed=2, budget=10)
     out = run_folder.run_dir(root, "gym", "cma", "cpg-0", 2)
-    training.train_run(spec, out)
+    train.train_run(spec, out)
     return out
 
 
@@ -87,23 +89,23 @@ def test_the_train_notebook_logs_no_error_and_publishes_no_checkpoint(tmp_path):
     assert {path.name for path in out.iterdir()} == {
         run_folder.SUMMARY, run_folder.CURVE, run_folder.FINAL_EPISODE, "champion.npy"}
     record = run_folder.RunRecord.load(out)  # the entry point's defaults, not the notebook's
-    defaults = training.make_spec("speed", "cma", "cpg-0", 1)
+    defaults = train.make_spec("speed", "cma", "cpg-0", 1)
     assert (record.quirk_set, record.servo) == (defaults.quirk_set.name, defaults.servo)
 
 
 def test_make_spec_defaults_are_the_papers():
-    cma = training.make_spec("speed", "cma", "cpg-4", 1)
+    cma = train.make_spec("speed", "cma", "cpg-4", 1)
     assert cma.budget == 10_000 and cma.quirk_set.name == "paper"
     assert cma.servo == DEFAULT_SERVO == "kp5-kv0.5-arm0.002"  # the study's robot
     assert set(cma.quirk_set.quirks) == {"gym-reward-stall", "timeout-as-terminal", "reward-lag"}
-    ppo = training.make_spec("speed", "ppo", "mlp-1-8", 1, quirk_set="corrected", servo="optuna")
+    ppo = train.make_spec("speed", "ppo", "mlp-1-8", 1, quirk_set="corrected", servo="optuna")
     assert ppo.budget == 2_000_000 and ppo.quirk_set.quirks == () and ppo.servo == "optuna"
 
 
 def test_the_cli_and_the_train_notebook_share_one_entry_point_and_its_defaults():
     import ast
 
-    spec, out = training.prepare_run("speed", "cma", "cpg-4", 1)
+    spec, out = train.prepare_run("speed", "cma", "cpg-4", 1)
     assert (spec.budget, spec.quirk_set.name, spec.servo) == (10_000, "paper", DEFAULT_SERVO)
     assert (spec.workers, spec.checkpoint_every) == (1, 10)
     assert out == Path("data/reviewer/paper-kp5-kv0.5-arm0.002-10000/speed/cma-cpg-4/seed-1")
@@ -119,18 +121,18 @@ def test_the_cli_and_the_train_notebook_share_one_entry_point_and_its_defaults()
 def test_the_cli_trains_the_run_and_folder_that_prepare_run_gives(tmp_path, monkeypatch):
     from cpgmlp.cli import main
 
-    prepared, trained, prepare_run = [], [], training.prepare_run
+    prepared, trained, prepare_run = [], [], train.prepare_run
 
     def prepare(*args, **kwargs):
         prepared.append(prepare_run(*args, **kwargs))
         return prepared[-1]
 
-    monkeypatch.setattr(training, "prepare_run", prepare)
-    monkeypatch.setattr(training, "train_run",
+    monkeypatch.setattr(train, "prepare_run", prepare)
+    monkeypatch.setattr(train, "train_run",
                         lambda spec, out, progress: trained.append((spec, out)) or out)
     assert main(["train", "--reward", "speed", "--trainer", "cma", "--arch", "cpg-4",
                  "--seed", "1", "--out", str(tmp_path / "run")]) == 0
-    assert trained == prepared == [(training.make_spec("speed", "cma", "cpg-4", 1),
+    assert trained == prepared == [(train.make_spec("speed", "cma", "cpg-4", 1),
                                     tmp_path / "run")]
 
 
@@ -141,8 +143,8 @@ def test_the_cli_trains_the_run_and_folder_that_prepare_run_gives(tmp_path, monk
 ])
 def test_an_option_the_trainer_does_not_read_is_refused(trainer, arch, options, match):
     with pytest.raises(ValueError, match=match):
-        training.prepare_run("speed", trainer, arch, 1, **options)
-    assert training.prepare_run("speed", trainer, arch, 1, workers=None)[0].workers == 1
+        train.prepare_run("speed", trainer, arch, 1, **options)
+    assert train.prepare_run("speed", trainer, arch, 1, workers=None)[0].workers == 1
 
 
 @pytest.mark.parametrize(
@@ -162,7 +164,7 @@ def test_an_option_the_trainer_does_not_read_is_refused(trainer, arch, options, 
 def test_make_spec_names_the_bad_value(kwargs, match):
     arguments = {"reward": "speed", "trainer": "cma", "arch": "cpg-4", "seed": 1, **kwargs}
     with pytest.raises(ValueError, match=match):
-        training.make_spec(**arguments)
+        train.make_spec(**arguments)
 
 
 def test_finished_run_folder(finished_run):
@@ -178,7 +180,7 @@ def test_finished_run_folder(finished_run):
     assert {path.name for path in finished_run.iterdir()} == {
         run_folder.SUMMARY, run_folder.CURVE, run_folder.FINAL_EPISODE, "champion.npy"}
     with pytest.raises(run_folder.RunExistsError, match="already holds a finished run"):
-        training.train_run(training.make_spec("gym", "cma", "cpg-0", seed=2, budget=10),
+        train.train_run(train.make_spec("gym", "cma", "cpg-0", seed=2, budget=10),
                            finished_run)
 
 
@@ -217,12 +219,12 @@ def test_a_run_ended_before_it_was_published_is_published_by_the_next_attempt(tm
     """Ended (as by a kill) between writing its summary and removing its checkpoint, or between
     removing it and the rename: the ``.partial`` folder is a finished run, which the next
     attempt publishes as it is, without training, and without the checkpoint."""
-    spec = training.make_spec("speed", "cma", "cpg-0", seed=1, budget=10)
+    spec = train.make_spec("speed", "cma", "cpg-0", seed=1, budget=10)
     out = tmp_path / "run"
     partial = run_folder.partial_dir(out)
     with pytest.MonkeyPatch.context() as patches:
         if stopped_in == "finish":
-            patches.setattr(training, "finish", stop)
+            patches.setattr(train, "finish", stop)
         else:
             unlink = Path.unlink
 
@@ -233,14 +235,14 @@ def test_a_run_ended_before_it_was_published_is_published_by_the_next_attempt(tm
 
             patches.setattr(Path, "unlink", unlink_then_stop)
         with pytest.raises(KeyboardInterrupt):
-            training.train_run(spec, out)
+            train.train_run(spec, out)
     assert not out.exists() and run_folder.is_finished(partial)
     assert (partial / run_folder.CHECKPOINT).exists() is (stopped_in == "finish")
     summary = (partial / run_folder.SUMMARY).read_bytes()
-    assert training.train_run(spec, out) == out
+    assert train.train_run(spec, out) == out
     assert (out / run_folder.SUMMARY).read_bytes() == summary  # not trained again
     assert not (out / run_folder.CHECKPOINT).exists() and not partial.exists()
-    assert not (out / training.ATTEMPTS).exists()
+    assert not (out / train.ATTEMPTS).exists()
 
 
 def stored(folder):
@@ -255,12 +257,12 @@ def stop(*args):
 def test_a_finished_partial_folder_of_another_run_is_refused(tmp_path):
     out = tmp_path / "run"
     with pytest.MonkeyPatch.context() as patches:
-        patches.setattr(training, "finish", stop)
+        patches.setattr(train, "finish", stop)
         with pytest.raises(KeyboardInterrupt):
-            training.train_run(training.make_spec("speed", "cma", "cpg-0", seed=1, budget=10), out)
-    other = training.make_spec("speed", "cma", "cpg-0", seed=2, budget=10)
+            train.train_run(train.make_spec("speed", "cma", "cpg-0", seed=1, budget=10), out)
+    other = train.make_spec("speed", "cma", "cpg-0", seed=2, budget=10)
     with pytest.raises(run_folder.RunFolderError, match=r"holds the finished run .*'seed': 1"):
-        training.train_run(other, out)
+        train.train_run(other, out)
     assert not out.exists() and run_folder.is_finished(run_folder.partial_dir(out))
 
 
@@ -322,43 +324,43 @@ def test_provenance_names_the_machine_and_every_attempt(finished_run):
     summary = stored(finished_run)
     assert summary["attempts"] == 1 and summary["wall_time_s"] > 0
     assert summary["cpu"] and "blas" in summary and summary["blas"] != "? ?"
-    assert not (finished_run / training.ATTEMPTS).exists()
+    assert not (finished_run / train.ATTEMPTS).exists()
 
 
 def test_wall_time_sums_the_interrupted_attempts(tmp_path, interrupt):
-    spec = training.make_spec("speed", "cma", "cpg-0", seed=1, budget=20, checkpoint_every=1)
+    spec = train.make_spec("speed", "cma", "cpg-0", seed=1, budget=20, checkpoint_every=1)
     out = tmp_path / "run"
     interrupt.at_evaluation(2)
     with pytest.raises(KeyboardInterrupt):
-        training.train_run(spec, out)
-    first = json.loads((run_folder.partial_dir(out) / training.ATTEMPTS).read_text())
+        train.train_run(spec, out)
+    first = json.loads((run_folder.partial_dir(out) / train.ATTEMPTS).read_text())
     assert len(first) == 1 and first[0] > 0
     interrupt.off()
-    training.train_run(spec, out, command="papermill notebooks/train.ipynb -p seed 1")
+    train.train_run(spec, out, command="papermill notebooks/train.ipynb -p seed 1")
     summary = stored(out)
     assert summary["attempts"] == 2 and summary["wall_time_s"] > first[0]
     assert summary["command"] == "papermill notebooks/train.ipynb -p seed 1"
 
 
 def test_an_attempt_killed_without_notice_counts_up_to_its_last_checkpoint(tmp_path):
-    spec = training.make_spec("speed", "cma", "cpg-0", seed=1, budget=10)
+    spec = train.make_spec("speed", "cma", "cpg-0", seed=1, budget=10)
     out = tmp_path / "run"
     partial = run_folder.partial_dir(out)
     partial.mkdir(parents=True)
     started = time.time() - 100.0
-    (partial / training.ATTEMPTS).write_text(json.dumps([{"started": started}]))
+    (partial / train.ATTEMPTS).write_text(json.dumps([{"started": started}]))
     last_write = partial / "log.txt"
     last_write.write_text("the killed attempt's last write\n")
     os.utime(last_write, (started + 60.0, started + 60.0))
-    training.train_run(spec, out)
+    train.train_run(spec, out)
     summary = stored(out)
     assert summary["attempts"] == 2
     assert 60.0 < summary["wall_time_s"] < 90.0
 
 
 def test_a_run_records_its_servo_constants_and_replays_on_them(tmp_path):
-    spec = training.make_spec("speed", "cma", "cpg-0", seed=1, budget=10, servo="kp5-kv0.5-arm0.1")
-    out = training.train_run(spec, run_folder.run_dir(tmp_path, "speed", "cma", "cpg-0", 1))
+    spec = train.make_spec("speed", "cma", "cpg-0", seed=1, budget=10, servo="kp5-kv0.5-arm0.1")
+    out = train.train_run(spec, run_folder.run_dir(tmp_path, "speed", "cma", "cpg-0", 1))
     summary = stored(out)
     assert summary["servo"] == "kp5-kv0.5-arm0.1"
     assert summary["servo_constants"] == {"kp": 5.0, "kv": 0.5, "armature": 0.1}
@@ -464,10 +466,10 @@ def test_one_training_per_run_folder_and_a_killed_holders_claim_is_taken_over(tm
     import sys
 
     out = tmp_path / "run"
-    train = [sys.executable, "-m", "cpgmlp.cli", "train", "--reward", "speed", "--trainer", "cma",
+    command = [sys.executable, "-m", "cpgmlp.cli", "train", "--reward", "speed", "--trainer", "cma",
              "--arch", "cpg-0", "--seed", "3", "--budget", "200", "--checkpoint-every", "2",
              "--out", str(out)]
-    first = subprocess.Popen(train, start_new_session=True, stderr=subprocess.DEVNULL)
+    first = subprocess.Popen(command, start_new_session=True, stderr=subprocess.DEVNULL)
     claim_path = claim.claim_file(out)
     try:
         deadline = time.monotonic() + 600
@@ -475,15 +477,15 @@ def test_one_training_per_run_folder_and_a_killed_holders_claim_is_taken_over(tm
                    and (run_folder.partial_dir(out) / "checkpoint.pkl").is_file()):
             assert time.monotonic() < deadline and first.poll() is None, "no training under way"
             time.sleep(0.1)
-        spec = training.make_spec("speed", "cma", "cpg-0", seed=3, budget=200,
+        spec = train.make_spec("speed", "cma", "cpg-0", seed=3, budget=200,
                                   checkpoint_every=2)
         with pytest.raises(claim.RunClaimedError,
                            match=rf"is being trained by process {first.pid} on "):
-            training.train_run(spec, out)
+            train.train_run(spec, out)
         assert not out.exists() and run_folder.partial_dir(out).is_dir()
     finally:
         os.killpg(first.pid, signal.SIGKILL)
         first.wait()
     assert claim_path.is_file()  # a killed holder cannot remove it, but the kernel released it
-    finished = training.train_run(spec, out)
+    finished = train.train_run(spec, out)
     assert stored(finished)["used"] == 200 and not claim_path.exists()

@@ -16,16 +16,19 @@ import pytest
 import yaml
 from snakemake.utils import validate
 
-from cpgmlp import artefacts, report, run_list, training
+from cpgmlp import train
 from cpgmlp import workflow as wf  # not "workflow": snakemake.utils.validate reads that global
 from cpgmlp.analysis import GROUPS, SUBGROUPS, align_gait, cross_performance_matrix
 from cpgmlp.analysis.labels import BEYOND_GROUPS
-from cpgmlp.conditions import GRID, parse_condition
-from cpgmlp.configs import load_config, setting_configs
-from cpgmlp.quirks import QUIRK_SETS
-from cpgmlp.rewards import REWARDS
+from cpgmlp.report import artefacts
+from cpgmlp.report import page as report
 from cpgmlp.robot import SERVO_PATTERN, SERVO_SETS
-from cpgmlp.training import default_budget
+from cpgmlp.simulation.quirks import QUIRK_SETS
+from cpgmlp.simulation.rewards import REWARDS
+from cpgmlp.train import default_budget
+from cpgmlp.training import run_list
+from cpgmlp.training.conditions import GRID, parse_condition
+from cpgmlp.training.configs import load_config, setting_configs
 
 ROOT = Path(__file__).resolve().parents[1]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
@@ -165,7 +168,7 @@ def test_conditions_per_reward():
 
 def test_schema_enums_and_names_match_the_package():
     from cpgmlp.controllers import ARCH_PATTERN
-    from cpgmlp.trainers import TRAINERS
+    from cpgmlp.training.trainers import TRAINERS
 
     names = yaml.safe_load(SCHEMA.read_text())["$defs"]["condition_list"]["items"]["pattern"]
     assert names == f"^({'|'.join(TRAINERS)})-({ARCH_PATTERN})$"
@@ -450,13 +453,13 @@ def test_a_run_whose_checkpoint_is_damaged_is_finished_by_its_one_job(tmp_path, 
     metrics of an uninterrupted run."""
     config = tiny_config(tmp_path, budgets={"cma": CHECKPOINTED_BUDGET, "ppo": 2048}, seeds=[1])
     settings = yaml.safe_load(config.read_text())
-    spec = training.make_spec("speed", "cma", "cpg-0", 1, CHECKPOINTED_BUDGET,
+    spec = train.make_spec("speed", "cma", "cpg-0", 1, CHECKPOINTED_BUDGET,
                               settings["quirk_set"], settings["servo"])
-    reference = training.train_run(spec, tmp_path / "reference")
+    reference = train.train_run(spec, tmp_path / "reference")
     run = tmp_path / "data" / "runs" / "speed" / "cma-cpg-0" / "seed-1"
     interrupt.at_evaluation(11)  # after the checkpoint of generation 10
     with pytest.raises(KeyboardInterrupt):
-        training.train_run(spec, run)
+        train.train_run(spec, run)
     interrupt.off()
     checkpoint = run.with_name("seed-1.partial") / "checkpoint.pkl"
     checkpoint.write_bytes(checkpoint.read_bytes()[:1000])

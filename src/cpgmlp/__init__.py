@@ -1,6 +1,6 @@
 """cpgmlp: CPG and MLP controllers for the spider45 modular robot, trained with CMA-ES and PPO."""
 
-from cpgmlp.dispatch import pin
+from cpgmlp.training.dispatch import pin
 
 # Before numpy's first import (gymnasium loads it): the same numpy and OpenBLAS kernels on every
 # x86-64 CPU with AVX2, for this process and its children (docs/methods.md §12).
@@ -8,7 +8,7 @@ pin()
 
 import gymnasium  # noqa: E402
 
-from cpgmlp.gl import select_backend  # noqa: E402
+from cpgmlp.simulation.gl import select_backend  # noqa: E402
 
 __version__ = "0.1.0"
 
@@ -16,4 +16,4 @@ __version__ = "0.1.0"
 # library loads; otherwise MuJoCo imports without any GL library and only rendering fails.
 select_backend()
 
-gymnasium.register(id="cpgmlp/Spider-v0", entry_point="cpgmlp.env:SpiderEnv")
+gymnasium.register(id="cpgmlp/Spider-v0", entry_point="cpgmlp.simulation.env:SpiderEnv")

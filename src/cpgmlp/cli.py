@@ -12,14 +12,15 @@ from pathlib import Path
 
 import numpy as np
 
-from cpgmlp import rewards, run_list
-from cpgmlp.gl import RenderingUnavailable
-from cpgmlp.quirks import DEFAULT_QUIRK_SET, QUIRK_SETS
 from cpgmlp.robot import DEFAULT_SERVO, SERVO_SETS, servo_set
-from cpgmlp.trainers import PAPER_TRAINERS, TRAINERS
-from cpgmlp.trainers import get as get_trainer
-from cpgmlp.trainers.base import RunSpec
-from cpgmlp.training import REVIEWER_ROOT
+from cpgmlp.simulation import rewards
+from cpgmlp.simulation.gl import RenderingUnavailable
+from cpgmlp.simulation.quirks import DEFAULT_QUIRK_SET, QUIRK_SETS
+from cpgmlp.train import REVIEWER_ROOT
+from cpgmlp.training import run_list
+from cpgmlp.training.trainers import PAPER_TRAINERS, TRAINERS
+from cpgmlp.training.trainers import get as get_trainer
+from cpgmlp.training.trainers.base import RunSpec
 
 
 class UsageError(ValueError):
@@ -45,7 +46,7 @@ def _robot(args: argparse.Namespace) -> None:
 
 
 def _render(args: argparse.Namespace) -> None:
-    from cpgmlp.artefacts import GAIT_MEDIA
+    from cpgmlp.analysis.gait_files import GAIT_MEDIA
 
     media = [name for name in GAIT_MEDIA if getattr(args, name) is not None]
     if args.run_dir is None and (args.out is None or media):
@@ -55,7 +56,7 @@ def _render(args: argparse.Namespace) -> None:
         raise UsageError("RUN_DIR takes --video, --filmstrip or --feet (--out is the robot "
                          "figure)")
     if args.run_dir is None:
-        from cpgmlp.render import save_robot_figure
+        from cpgmlp.simulation.render import save_robot_figure
 
         for path in save_robot_figure(args.out, args.width or 800, args.height or 600):
             print(f"wrote {path}")
@@ -66,8 +67,8 @@ def _render(args: argparse.Namespace) -> None:
 def _render_run(args: argparse.Namespace) -> None:
     """The gait pictures of a finished run: the feet figure, then the filmstrip and the video
     of its replayed champion."""
-    from cpgmlp import gait_media
-    from cpgmlp.gl import require_rendering
+    from cpgmlp.evaluation import gait_media
+    from cpgmlp.simulation.gl import require_rendering
 
     with _bad_input():
         if args.feet is not None:
@@ -84,7 +85,7 @@ def _render_run(args: argparse.Namespace) -> None:
 
 
 def _params(args: argparse.Namespace) -> None:
-    from cpgmlp.conditions import conditions_json, format_table1
+    from cpgmlp.training.conditions import conditions_json, format_table1
 
     if args.json:
         print(json.dumps(conditions_json(), indent=1))
@@ -107,7 +108,7 @@ def _load_npy(path: Path, what: str) -> np.ndarray:
 
 
 def _load_actions(path: Path) -> np.ndarray:
-    from cpgmlp.episode import EPISODE_STEPS, NUM_HINGES
+    from cpgmlp.simulation.episode import EPISODE_STEPS, NUM_HINGES
 
     actions = _load_npy(path, "actions")
     expected = (EPISODE_STEPS, NUM_HINGES)
@@ -121,8 +122,8 @@ def _load_actions(path: Path) -> np.ndarray:
 def _replay_run(run: Path, servo: str | None):
     """The final episode of a finished run's champion, replayed (on ``servo``, if given; on its
     own servo setting checked to be its recorded episode bit for bit)."""
-    from cpgmlp.champion import replay, verified_replay
-    from cpgmlp.run_folder import RunRecord
+    from cpgmlp.evaluation.champion import replay, verified_replay
+    from cpgmlp.training.run_folder import RunRecord
 
     with _bad_input():
         record = RunRecord.load(run)
@@ -145,13 +146,13 @@ def _evaluate(args: argparse.Namespace) -> None:
     if args.run_dir is not None:
         episode = _replay_run(args.run_dir, args.servo)
     elif args.actions is not None:
-        from cpgmlp.physics import SpiderSim
-        from cpgmlp.rollout import rollout
+        from cpgmlp.simulation.physics import SpiderSim
+        from cpgmlp.simulation.rollout import rollout
 
         episode = rollout(_load_actions(args.actions), SpiderSim(servo=args.servo or DEFAULT_SERVO))
     else:
         from cpgmlp.controllers import architecture
-        from cpgmlp.trainers.cma import evaluate_genomes
+        from cpgmlp.training.trainers.cma import evaluate_genomes
 
         if args.arch is None:
             raise UsageError("--genome needs --arch")
@@ -172,11 +173,11 @@ def _evaluate(args: argparse.Namespace) -> None:
 
 
 def _check(args: argparse.Namespace) -> None:
-    from cpgmlp.champion import add_missing_checks, add_physics_checks, reevaluate
-    from cpgmlp.diagnostics import checked_rollout
-    from cpgmlp.physics import SpiderSim
-    from cpgmlp.run_folder import RunRecord
-    from cpgmlp.trainers import get
+    from cpgmlp.evaluation.champion import add_missing_checks, add_physics_checks, reevaluate
+    from cpgmlp.evaluation.diagnostics import checked_rollout
+    from cpgmlp.simulation.physics import SpiderSim
+    from cpgmlp.training.run_folder import RunRecord
+    from cpgmlp.training.trainers import get
 
     for run in args.run_dirs:
         with _bad_input():
@@ -202,8 +203,8 @@ def _check(args: argparse.Namespace) -> None:
 
 
 def _robust(args: argparse.Namespace) -> None:
-    from cpgmlp.robust import add_robust_evaluation, evaluate_run
-    from cpgmlp.run_folder import RunRecord
+    from cpgmlp.evaluation.robust import add_robust_evaluation, evaluate_run
+    from cpgmlp.training.run_folder import RunRecord
 
     for run in args.run_dirs:
         with _bad_input():
@@ -223,7 +224,7 @@ def _robust(args: argparse.Namespace) -> None:
 
 def _calibration(args: argparse.Namespace) -> None:
     from cpgmlp.analysis.screen import identify_servo, markdown
-    from cpgmlp.calibration_runs import load_calibration_runs, transfer
+    from cpgmlp.evaluation.calibration_runs import load_calibration_runs, transfer
 
     with _bad_input():
         runs = load_calibration_runs(args.root)
@@ -249,7 +250,7 @@ def _nine_cells(config_path: Path) -> None:
     from cpgmlp.analysis import collect_runs
     from cpgmlp.analysis.labels import GROUPS
     from cpgmlp.analysis.robots import cell_fits, setting_outcomes
-    from cpgmlp.configs import load_config
+    from cpgmlp.training.configs import load_config
 
     with _bad_input():
         folders = []
@@ -267,9 +268,9 @@ def _nine_cells(config_path: Path) -> None:
 
 
 def _train(args: argparse.Namespace) -> None:
-    from cpgmlp.claim import RunClaimedError
-    from cpgmlp.run_folder import RunFolderError
-    from cpgmlp.training import prepare_run, train_run
+    from cpgmlp.train import prepare_run, train_run
+    from cpgmlp.training.claim import RunClaimedError
+    from cpgmlp.training.run_folder import RunFolderError
 
     with _bad_input():
         spec, out = prepare_run(args.reward, args.trainer, args.arch, args.seed, args.budget,

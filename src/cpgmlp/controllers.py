@@ -1,5 +1,5 @@
 """Controllers (docs/methods.md §4): the CPG and the MLP that CMA-ES trains (PPO's policy lives
-in ``cpgmlp.trainers.ppo_policy``).
+in ``cpgmlp.training.trainers.ppo_policy``).
 
 A controller maps a flat float64 genome (what CMA-ES optimises) to behaviour. :class:`CPG` is open
 loop: a genome gives a fixed ``(steps, 8)`` action sequence. :class:`MLP` is closed loop: a genome
@@ -21,7 +21,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from cpgmlp.episode import CONTROL_PERIOD, EPISODE_STEPS, NUM_HINGES
+from cpgmlp.simulation.episode import CONTROL_PERIOD, EPISODE_STEPS, NUM_HINGES
 
 NEIGHBOURHOODS = (0, 2, 4, 6)
 """CPG neighbourhood ranges k (module-tree distance), giving c0, c2, c4, c6."""
@@ -32,7 +32,8 @@ Layers = list[tuple[np.ndarray, np.ndarray]]
 """An MLP's ``(W, b)`` per layer, ``W`` of shape ``(out, in)`` (with a leading population axis
 when stacked)."""
 Policy = Callable[[np.ndarray], np.ndarray]
-"""A closed-loop controller: observation(s) to action(s), as :mod:`cpgmlp.rollout` calls it."""
+"""A closed-loop controller: observation(s) to action(s), as :mod:`cpgmlp.simulation.rollout` calls
+it."""
 
 _CPG_START = (math.sqrt(2) / 2, -math.sqrt(2) / 2)
 _ARCH_FORMS = "cpg-<k> with k in 0, 2, 4, 6; mlp-0-0; mlp-<d>-<w> with d in 1, 2 and w >= 1"
@@ -75,7 +76,7 @@ class CPG:
 
     neighbourhood: int
     kind: ClassVar[str] = "cpg"
-    """The controller family, as :attr:`cpgmlp.trainers.base.Trainer.kinds` names it."""
+    """The controller family, as :attr:`cpgmlp.training.trainers.base.Trainer.kinds` names it."""
     depth: ClassVar[None] = None
     """Not applicable: a CPG has no layers."""
     width: ClassVar[None] = None
@@ -138,11 +139,12 @@ class CPG:
         return self.actions_batch(_as_genome(genome, self.num_params)[None], steps)[0]
 
     def policy(self, genome: np.ndarray | Sequence[float]) -> np.ndarray:
-        """What :func:`cpgmlp.rollout.rollout` runs for ``genome``: its :meth:`actions`."""
+        """What :func:`cpgmlp.simulation.rollout.rollout` runs for ``genome``: its
+        :meth:`actions`."""
         return self.actions(genome)
 
     def population_policy(self, genomes: np.ndarray) -> np.ndarray:
-        """What :func:`cpgmlp.rollout.rollout_many` runs for ``genomes``: their
+        """What :func:`cpgmlp.simulation.rollout.rollout_many` runs for ``genomes``: their
         :meth:`actions_batch`."""
         return self.actions_batch(genomes)
 
@@ -221,7 +223,7 @@ class MLP:
     depth: int
     width: int
     kind: ClassVar[str] = "mlp"
-    """The controller family, as :attr:`cpgmlp.trainers.base.Trainer.kinds` names it."""
+    """The controller family, as :attr:`cpgmlp.training.trainers.base.Trainer.kinds` names it."""
     neighbourhood: ClassVar[None] = None
     """Not applicable: an MLP has no neighbourhood range."""
 
@@ -304,13 +306,14 @@ class MLP:
         return np.clip(signal, -1.0, 1.0)
 
     def policy(self, genome: np.ndarray | Sequence[float]) -> Policy:
-        """A controller ``obs -> action`` for :func:`cpgmlp.rollout.rollout` (unpacked once)."""
+        """A controller ``obs -> action`` for :func:`cpgmlp.simulation.rollout.rollout` (unpacked
+        once)."""
         layers = self.layers(genome)
         return functools.partial(self.act, layers)
 
     def population_policy(self, genomes: np.ndarray) -> Policy:
         """A population controller ``obs (P, 8) -> actions (P, 8)`` of ``genomes`` for
-        :func:`cpgmlp.rollout.rollout_many` (unpacked once)."""
+        :func:`cpgmlp.simulation.rollout.rollout_many` (unpacked once)."""
         return functools.partial(self.act_batch, self.layers_batch(genomes))
 
 

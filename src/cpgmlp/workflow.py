@@ -1,7 +1,7 @@
 """Helpers of the Snakemake workflow and its notebooks: a config's checks beyond its schema,
 where the workflow keeps executed notebooks, the notebook command, resource estimates and the
-runs' provenance. The run list and the data root's layout are :mod:`cpgmlp.run_list`'s; the
-report's page and its check live in :mod:`cpgmlp.report`.
+runs' provenance. The run list and the data root's layout are :mod:`cpgmlp.training.run_list`'s; the
+report's page and its check live in :mod:`cpgmlp.report.page`.
 """
 
 from __future__ import annotations
@@ -15,9 +15,9 @@ from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from cpgmlp import run_list, trainers
-from cpgmlp.run_folder import RunRecord
-from cpgmlp.training import make_spec
+from cpgmlp.train import make_spec
+from cpgmlp.training import run_list, trainers
+from cpgmlp.training.run_folder import RunRecord
 
 
 def check_config(config: Mapping[str, Any]) -> list[run_list.Run]:
@@ -99,7 +99,7 @@ def kernel_info_ignores_interrupts() -> None:
 
 def trainer_parameters(trainer: str, threads: int) -> str:
     """The train notebook's parameters of a job that only some trainers read
-    (:attr:`cpgmlp.trainers.Trainer.options`): ``workers``, the job's threads."""
+    (:attr:`cpgmlp.training.trainers.Trainer.options`): ``workers``, the job's threads."""
     return f"-p workers {threads}" if "workers" in trainers.get(trainer).options else ""
 
 
@@ -107,7 +107,7 @@ def trainer_parameters(trainer: str, threads: int) -> str:
 
 STARTUP_MINUTES = 5
 MEM_MB = {name: trainers.get(name).memory_mb for name in trainers.TRAINERS}
-"""Memory estimates per training job (:attr:`cpgmlp.trainers.Trainer.memory_mb`)."""
+"""Memory estimates per training job (:attr:`cpgmlp.training.trainers.Trainer.memory_mb`)."""
 
 
 def runtime_minutes(trainer: str, budget: int, threads: int = 1) -> int:

@@ -12,10 +12,10 @@ import pandas as pd
 
 from cpgmlp.analysis.impact import add_impact
 from cpgmlp.analysis.labels import ALL_GROUPS, ALL_SUBGROUPS, arch_key
-from cpgmlp.conditions import parse_condition
-from cpgmlp.rewards import REWARDS
-from cpgmlp.run_folder import CURVE, SUMMARY, RunRecord
-from cpgmlp.trainers import TRAINERS
+from cpgmlp.simulation.rewards import REWARDS
+from cpgmlp.training.conditions import parse_condition
+from cpgmlp.training.run_folder import CURVE, SUMMARY, RunRecord
+from cpgmlp.training.trainers import TRAINERS
 
 ROBUST_COLUMNS = {reward: f"robust_{reward}" for reward in REWARDS}
 """The robust value of each metric (docs/methods.md §10.4): the median over the champion's

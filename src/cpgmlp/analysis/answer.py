@@ -13,7 +13,6 @@ from dataclasses import dataclass
 
 import pandas as pd
 
-from cpgmlp import trainers
 from cpgmlp.analysis.aggregate import flagged
 from cpgmlp.analysis.claims import (
     PAPER_SEEDS,
@@ -29,6 +28,7 @@ from cpgmlp.analysis.needed_runs import TOGETHER, class_hours, tested_here
 from cpgmlp.analysis.reproduction import FIT_VERDICTS
 from cpgmlp.analysis.robots import SAME
 from cpgmlp.analysis.untrained import FLOOR_LEVEL, NOT_LEARNED
+from cpgmlp.training import trainers
 
 
 @dataclass(frozen=True)

@@ -1,5 +1,6 @@
 """Which robot produced the paper's numbers: the servo identification's statistics
-(docs/methods.md §11), from a run table (:mod:`cpgmlp.calibration_runs` loads the runs and
+(docs/methods.md §11), from a run table (:mod:`cpgmlp.evaluation.calibration_runs` loads the runs
+and
 replays their champions; :mod:`cpgmlp.analysis.screen` states the outcome).
 
 The servo constants behind the paper's data are not recorded. The identification trains CMA-ES

@@ -66,9 +66,9 @@ from cpgmlp.analysis.uncertainty import (
     interval,
     probability_of_improvement,
 )
-from cpgmlp.conditions import GRID
 from cpgmlp.controllers import architecture
-from cpgmlp.rewards import REWARDS
+from cpgmlp.simulation.rewards import REWARDS
+from cpgmlp.training.conditions import GRID
 
 ALPHA = 0.05
 """Level of every claim that states none."""

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import pandas as pd
 
 from cpgmlp.analysis.labels import REWARD_SUFFIX
-from cpgmlp.rewards import REWARDS
+from cpgmlp.simulation.rewards import REWARDS
 
 
 @dataclass(frozen=True)

@@ -7,7 +7,7 @@ import pandas as pd
 
 from cpgmlp.analysis.aggregate import flagged
 from cpgmlp.analysis.labels import ALL_GROUPS, arch_key
-from cpgmlp.rewards import REWARDS
+from cpgmlp.simulation.rewards import REWARDS
 
 
 def cross_performance_matrix(runs: pd.DataFrame) -> pd.DataFrame:

@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from cpgmlp import trainers
-from cpgmlp.run_folder import CURVE
+from cpgmlp.training import trainers
+from cpgmlp.training.run_folder import CURVE
 
 CURVE_COLUMNS = ("reward", "trainer", "group", "condition", "seed", "spent", "value")
 

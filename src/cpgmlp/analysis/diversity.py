@@ -27,9 +27,9 @@ from scipy.optimize import OptimizeWarning, curve_fit
 from sklearn.decomposition import PCA
 
 from cpgmlp.analysis.aggregate import ROBUST_COLUMNS
-from cpgmlp.episode import FEET, EpisodeRecord
-from cpgmlp.rewards import REWARDS
-from cpgmlp.run_folder import read_episode
+from cpgmlp.simulation.episode import FEET, EpisodeRecord
+from cpgmlp.simulation.rewards import REWARDS
+from cpgmlp.training.run_folder import read_episode
 
 FOOT_PARAMETERS = ("A", "f", "phi", "c")
 FEATURES = tuple(f"{foot}_{name}" for foot in FEET for name in FOOT_PARAMETERS)

@@ -45,8 +45,8 @@ from cpgmlp.analysis.labels import (
     paper_label,
 )
 from cpgmlp.controllers import architecture
-from cpgmlp.rewards import REWARDS
-from cpgmlp.trainers import get as get_trainer
+from cpgmlp.simulation.rewards import REWARDS
+from cpgmlp.training.trainers import get as get_trainer
 
 _TAB10 = sns.color_palette("tab10", 10)
 GROUP_COLOURS = dict(zip(ALL_GROUPS, [colour for i, colour in enumerate(_TAB10) if i != 7],

@@ -18,8 +18,8 @@ import numpy as np
 import pandas as pd
 
 from cpgmlp.analysis.labels import GROUPS
-from cpgmlp.conditions import GRID
-from cpgmlp.rewards import REWARDS
+from cpgmlp.simulation.rewards import REWARDS
+from cpgmlp.training.conditions import GRID
 
 
 def add_impact(runs: pd.DataFrame) -> pd.DataFrame:

@@ -1,7 +1,8 @@
 """Names used across the analysis: groups, sub-groups, architecture order and paper labels.
 
 Project names (``cpg-4``, ``mlp-2-8``) are the data's; the paper's labels (``c4``, ``m2_8``, the
-spelling of its Table 2; :func:`cpgmlp.conditions.paper_label`) are for presentation only, and
+spelling of its Table 2; :func:`cpgmlp.training.conditions.paper_label`) are for presentation only,
+and
 :func:`present` puts a table in them.
 """
 
@@ -11,22 +12,24 @@ import re
 
 import pandas as pd
 
-from cpgmlp.conditions import BEYOND_PAPER, paper_label
 from cpgmlp.controllers import architecture
+from cpgmlp.training.conditions import BEYOND_PAPER, paper_label
 
 GROUPS = ("CMA/CPG", "CMA/MLP", "PPO/MLP")
 """The three trainer/controller groups, in the paper's order."""
 SUBGROUPS = ("CC", "CM0", "CM1", "CM2", "PM0", "PM1", "PM2")
 """Colour sub-groups: CPGs, then MLPs by trainer and depth."""
 BEYOND_GROUPS = tuple(dict.fromkeys(condition.group for condition in BEYOND_PAPER))
-"""The groups beyond the paper (:data:`cpgmlp.conditions.BEYOND_PAPER`): never in the paper's
+"""The groups beyond the paper (:data:`cpgmlp.training.conditions.BEYOND_PAPER`): never in the
+paper's
 tests, champions or Table 2, shown apart and marked."""
 BEYOND_SUBGROUPS = tuple(dict.fromkeys(condition.subgroup for condition in BEYOND_PAPER
                                        if condition.subgroup not in SUBGROUPS))
 ALL_GROUPS = GROUPS + BEYOND_GROUPS
 ALL_SUBGROUPS = SUBGROUPS + BEYOND_SUBGROUPS
 RANDOM_EPISODES = 10
-"""Episodes of random actions whose median is the random baseline (:mod:`cpgmlp.baselines`)."""
+"""Episodes of random actions whose median is the random baseline
+(:mod:`cpgmlp.evaluation.baselines`)."""
 STILL = "still (zero actions)"
 """The baseline of a robot holding its spawn pose."""
 RANDOM = f"random actions (median of {RANDOM_EPISODES})"

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import pandas as pd
 
-from cpgmlp import trainers
 from cpgmlp.analysis.claims import (
     CLAIMS,
     NOT_COMPARABLE,
@@ -24,7 +23,8 @@ from cpgmlp.analysis.claims import (
     Claim,
 )
 from cpgmlp.analysis.labels import REWARD_SUFFIX, paper_label
-from cpgmlp.conditions import GRID, parse_condition
+from cpgmlp.training import trainers
+from cpgmlp.training.conditions import GRID, parse_condition
 
 SEEDS = tuple(range(1, PAPER_SEEDS + 1))
 """The seeds every cell of the paper has."""
@@ -42,7 +42,8 @@ def run_class(condition: str) -> str:
 
 
 def class_hours(runs: pd.DataFrame) -> pd.DataFrame:
-    """Per cost class of :data:`~cpgmlp.conditions.GRID` (index ``class``), the ``hours`` of
+    """Per cost class of :data:`~cpgmlp.training.conditions.GRID` (index ``class``), the ``hours``
+    of
     one run: the median ``wall_time_s`` of the ``runs`` (how many) of that class, else (``runs``
     0) the trainer's planning rate times the paper's budget."""
     timed = runs.dropna(subset=["wall_time_s"])

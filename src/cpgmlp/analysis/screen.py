@@ -150,7 +150,7 @@ class Identification(NamedTuple):
 
 TABLES = {"screen": "calibration_screen", "cells": "calibration_cells",
           "settings": "calibration_settings", "outcome": "calibration_outcome"}
-"""The artefact (:mod:`cpgmlp.artefacts`) of each table of an :class:`Identification`."""
+"""The artefact (:mod:`cpgmlp.report.artefacts`) of each table of an :class:`Identification`."""
 _TEXT = {"calibration_screen": ["seeds a cell"], "calibration_cells": ["ours (per seed)"],
          "calibration_outcome": list(Outcome.__dataclass_fields__)}
 """The columns read back as text, whose values may look like numbers (``1``, ``0.48``)."""

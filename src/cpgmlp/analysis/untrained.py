@@ -15,7 +15,7 @@ from cpgmlp.analysis.aggregate import flagged
 from cpgmlp.analysis.champions import champion_runs
 from cpgmlp.analysis.columns import CROSS_COLUMNS, PERFORMANCE_COLUMNS, Column
 from cpgmlp.analysis.labels import GROUPS, RANDOM, STILL
-from cpgmlp.rewards import tolerance
+from cpgmlp.simulation.rewards import tolerance
 
 COLUMNS = ("group", "column", "arch", "n", "flagged", "below_still", "below_random", "median",
            "margin_over_still")
@@ -101,7 +101,7 @@ def _above(differences: np.ndarray) -> float:
 
 def _raised(floor: pd.Series, metric: str) -> pd.Series:
     """Each run's floor raised by the margin of a meaningful difference on ``metric``
-    (:func:`cpgmlp.rewards.tolerance`): a champion that beats a robot standing still by
+    (:func:`cpgmlp.simulation.rewards.tolerance`): a champion that beats a robot standing still by
     0.1 of R_k's 20 has not learned to walk."""
     return floor + floor.map(lambda value: tolerance(metric, value))
 

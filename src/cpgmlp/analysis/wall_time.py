@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from cpgmlp.run_folder import RunRecord
+from cpgmlp.training.run_folder import RunRecord
 
 JOB_COLUMNS = ("reward", "condition", "group", "seed", "attempts", "benchmarked", "s", "cpu_time")
 """A job's run, its ``attempts`` (a resumed job's benchmark times its last attempt only),

@@ -14,7 +14,6 @@ from pathlib import Path
 
 import mujoco
 
-from cpgmlp.episode import PHYSICS_TIMESTEP
 from cpgmlp.robot import parts
 from cpgmlp.robot.modules import HINGE_AXES, Brick, Core, Hinge, Module, spider45
 
@@ -107,7 +106,7 @@ def build_spec(root: Core | None = None,
     spec = mujoco.MjSpec()
     spec.modelname = "spider45"
     spec.compiler.degree = False
-    spec.option.timestep = PHYSICS_TIMESTEP
+    spec.option.timestep = parts.PHYSICS_TIMESTEP
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.option.gravity = list(parts.GRAVITY)
     spec.worldbody.add_light(

@@ -10,6 +10,9 @@ import math
 import re
 from dataclasses import dataclass
 
+PHYSICS_TIMESTEP = 0.002
+"""Seconds per physics step (the compiled model's ``option.timestep``)."""
+
 BLUE = (0.1, 0.1, 0.9, 1.0)
 GREEN = (0.1, 0.7, 0.1, 1.0)
 RED = (0.9, 0.1, 0.1, 1.0)

@@ -1,0 +1,2 @@
+"""Training one run: the trainers, the grid, run folders and their claims, checkpoints and
+provenance."""
