@@ -88,7 +88,7 @@ def trained(tmp_path_factory):
     the same run stopped right after its first checkpoint (as by a kill), trained once."""
     root, made = tmp_path_factory.mktemp("trained"), {}
 
-    def train(trainer):
+    def train_once(trainer):
         if trainer not in made:
             reward, trainer_, arch, seed, budget, options = RUNS[trainer]
             spec = train.make_spec(reward, trainer_, arch, seed, budget, **options)
@@ -108,7 +108,7 @@ def trained(tmp_path_factory):
             made[trainer] = reference, partial_dir(stopped)
         return made[trainer]
 
-    return train
+    return train_once
 
 
 def truncated(path):
