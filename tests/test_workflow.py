@@ -487,6 +487,7 @@ def test_run_layout_and_patterns():
     run = run_list.expand_runs(["gym"], ["cma-cpg-4"], [3])[0]
     assert run.folder("d") == Path("d/runs/gym/cma-cpg-4/seed-3")
     assert run.benchmark("d") == Path("d/workflow/benchmarks/train/gym/cma-cpg-4/seed-3.tsv")
+    assert run_list.benchmark_of(run.folder("d")) == run.benchmark("d")
     assert str(run_list.run_folder("d", "{reward}", "ppo", "{arch}", "{seed}")) == \
         "d/runs/{reward}/ppo-{arch}/seed-{seed}"
     assert wf.pending_notebook_stem(run.folder("d")) == \

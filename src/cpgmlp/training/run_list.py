@@ -181,8 +181,9 @@ def benchmark_of(folder: str | Path) -> Path:
     (``<data_root>/runs/<reward>/<trainer>-<arch>/seed-<n>``), under the data root that holds
     it: a fitted run's is under its servo identification's."""
     folder = Path(folder)
-    return (folder.parents[3] / "workflow" / "benchmarks" / "train" / folder.parents[1].name
-            / folder.parent.name / f"{folder.name}.tsv")
+    trainer, arch = folder.parent.name.split("-", 1)
+    return benchmark_file(folder.parents[3], folder.parents[1].name, trainer, arch,
+                          folder.name.removeprefix("seed-"))
 
 
 def log_file(data_root: str | Path, reward: str, trainer: str, arch: str, seed: int | str) -> Path:
