@@ -32,7 +32,7 @@ def test_a_run_folder_is_complete_and_replays_to_its_metrics(trainer, tmp_path):
     assert record.params == architecture("mlp-1-2").num_params  # the genome, as CMA-ES's
     assert {path.name for path in out.iterdir()} >= {"summary.json", "curve.csv",
                                                      "final_episode.csv", "champion.npy"}
-    assert episodic_all(champion.replay(out)) == record.metrics
+    assert episodic_all(champion.replay(record)) == record.metrics
 
 
 @pytest.mark.parametrize("trainer", VARIANTS)

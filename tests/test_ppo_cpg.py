@@ -16,7 +16,7 @@ from cpgmlp.simulation.episode import EPISODE_STEPS, NUM_HINGES
 from cpgmlp.simulation.rewards import episodic_all
 from cpgmlp.training import trainers
 from cpgmlp.training.conditions import GRID, PPO_CPG, parse_condition
-from cpgmlp.training.run_folder import CURVE, FINAL_EPISODE, SUMMARY, read_episode
+from cpgmlp.training.run_folder import CURVE, FINAL_EPISODE, SUMMARY, RunRecord, read_episode
 from cpgmlp.training.trainers import cma, ppo, ppo_cpg
 from cpgmlp.training.trainers.ppo_cpg_policy import (
     X0,
@@ -128,7 +128,7 @@ def test_run_folder_is_complete_and_replays_bit_for_bit(run_folder):
     assert summary["params"] == num_params("cpg-4")
     curve = pd.read_csv(run_folder / CURVE)
     assert list(curve["timesteps"]) == ppo.evaluation_points(BUDGET)
-    replayed = champion.replay(run_folder)
+    replayed = champion.replay(RunRecord.load(run_folder))
     assert episodic_all(replayed) == summary["metrics"]
     recorded = read_episode(run_folder)
     np.testing.assert_array_equal(replayed.action, recorded.action)

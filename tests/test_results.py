@@ -25,7 +25,7 @@ def test_results_hold_runs():
 @pytest.mark.parametrize("run", RUNS, ids=lambda path: str(path.relative_to(ROOT / "results")))
 def test_every_committed_champion_replays_bit_for_bit(run):
     record = RunRecord.load(run)
-    assert episodic_all(verified_replay(run)) == record.metrics
+    assert episodic_all(verified_replay(record)) == record.metrics
     assert {"refined_timestep", "max_self_contact_pairs"} <= record.physics_checks.keys()
     assert not (run / "checkpoint.pkl").exists()
 

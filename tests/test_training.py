@@ -364,13 +364,14 @@ def test_a_run_records_its_servo_constants_and_replays_on_them(tmp_path):
     summary = stored(out)
     assert summary["servo"] == "kp5-kv0.5-arm0.1"
     assert summary["servo_constants"] == {"kp": 5.0, "kv": 0.5, "armature": 0.1}
-    assert episodic_all(champion.replay(out)) == summary["metrics"]
+    record = run_folder.RunRecord.load(out)
+    assert episodic_all(champion.replay(record)) == summary["metrics"]
     assert collect_runs([out]).loc[0, "servo"] == "kp5-kv0.5-arm0.1"
     # The numbers, not the name, are the physics a run replays on.
     renamed = copy_run(out, tmp_path / "renamed")
     write_json_atomic(renamed / run_folder.SUMMARY, {**summary, "servo": "legacy"})
-    assert episodic_all(champion.replay(renamed)) == summary["metrics"]
-    assert episodic_all(champion.replay(out, "legacy")) != summary["metrics"]
+    assert episodic_all(champion.replay(run_folder.RunRecord.load(renamed))) == summary["metrics"]
+    assert episodic_all(champion.replay(record, "legacy")) != summary["metrics"]
 
 
 def test_a_run_that_records_only_a_name_replays_on_that_sets_constants(finished_run, tmp_path):
@@ -380,7 +381,7 @@ def test_a_run_that_records_only_a_name_replays_on_that_sets_constants(finished_
                                                    if key != "servo_constants"})
     record = run_folder.RunRecord.load(named)
     assert record.servo_constants == run_folder.RunRecord.load(finished_run).servo_constants
-    assert episodic_all(champion.verified_replay(named)) == record.metrics
+    assert episodic_all(champion.verified_replay(record)) == record.metrics
 
 
 def test_a_run_linked_from_the_identifications_runs_is_fitted_and_no_other(finished_run, tmp_path):

@@ -16,7 +16,7 @@ from cpgmlp.analysis.labels import paper_label
 from cpgmlp.evaluation.champion import replay
 from cpgmlp.robot import SERVO_SETS
 from cpgmlp.simulation.rewards import episodic
-from cpgmlp.training.run_folder import SUMMARY
+from cpgmlp.training.run_folder import SUMMARY, RunRecord
 
 TRANSFER_SETS = tuple(sorted(SERVO_SETS, key=setting_order))
 """Every documented servo set (:data:`cpgmlp.robot.SERVO_SETS`), in the identification's order:
@@ -42,8 +42,9 @@ def transfer(runs: pd.DataFrame, servos: tuple[str, ...] = TRANSFER_SETS) -> pd.
     for (servo, group, arch, reward), chosen in runs.groupby(keys, sort=False):
         row = {"trained with": servo, "group": group, "arch": paper_label(arch),
                "trained on": reward, "n": len(chosen)}
+        records = [RunRecord.load(run) for run in chosen["run"]]
         for other in servos:
-            values = [episodic(reward, replay(Path(run), other)) for run in chosen["run"]]
+            values = [episodic(reward, replay(record, other)) for record in records]
             row[f"on {other}"] = float(np.median(values))
         rows.append(row)
     table = pd.DataFrame(rows)

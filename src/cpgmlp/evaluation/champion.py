@@ -71,20 +71,18 @@ def _replay_champion(folder: Path, trainer: Trainer, arch: str,
     return checked_rollout(policy, SpiderSim(servo=servo))
 
 
-def replay(run: Path | RunRecord, servo: ServoLike | None = None) -> EpisodeRecord:
-    """The final episode of a finished run's champion (its folder, or its record), replayed on
-    its recorded servo constants (:attr:`RunRecord.servo_constants`; or on ``servo``) by its
-    trainer's engine (CMA-ES: the batch engine; PPO: the env's simulation)."""
+def replay(record: RunRecord, servo: ServoLike | None = None) -> EpisodeRecord:
+    """The final episode of a finished run's champion, replayed on its recorded servo constants
+    (:attr:`RunRecord.servo_constants`; or on ``servo``) by its trainer's engine (CMA-ES: the
+    batch engine; PPO: the env's simulation)."""
     from cpgmlp.robot import build_model
 
-    record = run if isinstance(run, RunRecord) else RunRecord.load(run)
     return trainers.get(record.trainer).champion_episode(
         record.folder, record.arch, build_model(servo or record.servo_constants))
 
 
-def verified_replay(run: Path | RunRecord) -> EpisodeRecord:
+def verified_replay(record: RunRecord) -> EpisodeRecord:
     """:func:`replay` on the run's own servo constants, checked by :func:`verify_replay`."""
-    record = run if isinstance(run, RunRecord) else RunRecord.load(run)
     return verify_replay(replay(record), record.folder, record.metrics)
 
 
