@@ -25,7 +25,7 @@ from cpgmlp.analysis.claims import ALPHA, ROBUST_VERDICT, min_p, verdict_counts
 from cpgmlp.analysis.columns import PERFORMANCE_COLUMNS
 from cpgmlp.analysis.formats import markdown_table, number, p_value
 from cpgmlp.analysis.labels import GROUPS, STILL
-from cpgmlp.analysis.robots import SAME
+from cpgmlp.analysis.robots import DEPENDS, OPEN, SAME
 from cpgmlp.analysis.screen import markdown, read_identification
 from cpgmlp.analysis.untrained import LEGEND
 from cpgmlp.training.run_folder import SUMMARY, RunRecord
@@ -89,15 +89,19 @@ def robots_block(root: Path = ROOT) -> str:
     settings = "; ".join(f"`{row['servo']}`: {row['outcome']} (cells off the paper's: "
                          f"{row['cells off']})" for row in robust.to_dict("records"))
     column = "on every setting (robust)"
-    same = by_setting[by_setting[column].str.startswith(SAME)]
-    listed = ", ".join(f"`{row['id']}` ({row[column].split(': ', 1)[1]})"
-                       for row in same.to_dict("records")) or "none"
-    depends = ", ".join(f"`{claim}`" for claim in
-                        by_setting.loc[~by_setting.index.isin(same.index), "id"]) or "none"
+
+    def claims(label: str) -> tuple[int, str]:
+        rows = by_setting[by_setting[column].str.startswith(label)].to_dict("records")
+        return len(rows), "; ".join(f"`{row['id']}` ({row[column].split(': ', 1)[1]})"
+                                    for row in rows) or "none"
+
+    (same, same_listed), (depends, depends_listed), (open_, open_listed) = (
+        claims(label) for label in (SAME, DEPENDS, OPEN))
     return (f"Against the paper's nine champion cells (robust values): {settings}. Robust "
-            f"verdicts the same on all {len(robust)} settings ({len(same)} of "
-            f"{len(by_setting)} claims): {listed}. Depending on the robot (or on a setting's "
-            f"fewer seeds): {depends}.\n")
+            f"verdicts the same on all {len(robust)} settings ({same} of {len(by_setting)} "
+            f"claims): {same_listed}. Depending on the robot (holding on one setting, not on "
+            f"another; {depends}): {depends_listed}. Not decided on every setting ({open_}; "
+            f"a setting with fewer seeds decides less): {open_listed}.\n")
 
 
 OUTCOME_ITEMS = {"run": "What was run", "verdicts": "Verdicts", "Table 2": "Table 2",

@@ -21,6 +21,7 @@ from cpgmlp.analysis.calibration import Outcome
 from cpgmlp.analysis.claims import CLAIMS, paper_champions
 from cpgmlp.analysis.comparable import impact_cells, matches, with_choices
 from cpgmlp.analysis.needed_runs import needing_runs
+from cpgmlp.analysis.needed_runs import tested_here as claims_tested_here
 from cpgmlp.analysis.screen import SCREEN_COLUMNS, brief, screen_table
 from cpgmlp.analysis.untrained import LEARNED, NOT_LEARNED
 
@@ -162,13 +163,17 @@ def test_the_answer_has_a_row_per_item_and_the_robot_only_with_the_robots_tables
                              for servo, outcome in (("s1", "consistent with none"),
                                                     ("s2", "consistent with CPGs only"))])
     cells = pd.DataFrame({"servo": ["s2", "s2"], "number": ["robust"] * 2, "n": [2, 5]})
-    by_setting = pd.DataFrame({"id": ["rg-ppo-below"],
-                               "on every setting (robust)": ["the same on every setting: holds"]})
+    tested = list(table.loc[claims_tested_here(table, needing), "id"])
+    by_setting = pd.DataFrame({"id": tested[:3], "on every setting (robust)": [
+        "the same on every setting: holds", "depends on the robot: holds on s1; does not hold "
+        "on s2", "not decided on every setting: holds on s1; not decidable on s2"]})
     robot = answer_table(runs, table, needing, comparison(), floors({}), {"cma": 30},
                          (outcomes, cells, by_setting)).set_index("item").loc["robot", "text"]
     assert robot.startswith("On the study's robot (s1) the nine champion cells are consistent "
                             "with none (robust: 3 of 9 cells hold ×1); s2: consistent with CPGs "
-                            "only. 1 of the 7 claims tested here keep their robust verdict")
+                            "only. Of the 7 claims tested here, 1 keep their robust verdict "
+                            "on every setting, 1 depend on the robot (holding on one setting, "
+                            "not on another) and 1 are not decided on every setting")
     assert "the other settings have 2–5 runs a cell" in robot
 
 

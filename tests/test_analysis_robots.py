@@ -10,7 +10,9 @@ from cpgmlp.analysis.robots import (
     DEPENDS,
     INCOMPLETE,
     INCONSISTENT,
+    OPEN,
     SAME,
+    across_settings,
     cell_fits,
     claims_by_setting,
     nine_cells,
@@ -77,11 +79,23 @@ def test_outcome_names(families, named):
 
 def test_claims_side_by_side_say_whether_a_verdict_depends_on_the_robot():
     def claims(*verdicts):
-        return pd.DataFrame({"id": ["a", "b"], "statement": ["A", "B"],
+        return pd.DataFrame({"id": ["a", "b", "c"], "statement": ["A", "B", "C"],
                              "verdict": list(verdicts), "robust verdict": list(verdicts)})
 
-    tables = {"s1": claims("holds", "holds"), "s2": claims("holds", "not shown"),
-              "s3": claims("holds", "holds")}
+    tables = {"s1": claims("holds", "holds", "holds"),
+              "s2": claims("holds", "not shown", "does not hold"),
+              "s3": claims("holds", "holds", "not decidable")}
     frame = claims_by_setting(tables, [("recorded", "verdict"), ("robust", "robust verdict")])
-    assert list(frame["on every setting (recorded)"]) == [f"{SAME}: holds", DEPENDS]
-    assert list(frame["s2 robust"]) == ["holds", "not shown"]
+    assert list(frame["on every setting (recorded)"]) == [
+        f"{SAME}: holds", f"{OPEN}: holds on s1, s3; not shown on s2",
+        f"{DEPENDS}: holds on s1; does not hold on s2; not decidable on s3"]
+    assert list(frame["s2 robust"]) == ["holds", "not shown", "does not hold"]
+
+
+@pytest.mark.parametrize(("verdicts", "read"), [
+    ({"s1": "not decidable", "s2": "not decidable"}, f"{SAME}: not decidable"),
+    ({"s1": "holds", "s2": "not decidable"}, f"{OPEN}: holds on s1; not decidable on s2"),
+    ({"s1": "not shown", "s2": "not decidable"}, f"{OPEN}: not shown on s1; not decidable on s2"),
+    ({"s1": "does not hold", "s2": "holds"}, f"{DEPENDS}: does not hold on s1; holds on s2")])
+def test_only_opposite_decided_verdicts_make_a_claim_depend_on_the_robot(verdicts, read):
+    assert across_settings(verdicts) == read

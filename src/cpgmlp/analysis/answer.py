@@ -26,7 +26,7 @@ from cpgmlp.analysis.formats import number, ratio, signed
 from cpgmlp.analysis.labels import GROUPS, REWARD_SUFFIX, paper_label
 from cpgmlp.analysis.needed_runs import TOGETHER, class_hours, tested_here
 from cpgmlp.analysis.reproduction import FIT_VERDICTS
-from cpgmlp.analysis.robots import SAME
+from cpgmlp.analysis.robots import DEPENDS, OPEN, SAME
 from cpgmlp.analysis.untrained import FLOOR_LEVEL, NOT_LEARNED
 from cpgmlp.training import trainers
 
@@ -228,21 +228,24 @@ def untested_text(runs: pd.DataFrame, claims: pd.DataFrame, needing: pd.DataFram
 
 def robots_text(outcomes: pd.DataFrame, cells: pd.DataFrame, by_setting: pd.DataFrame,
                 claims: pd.DataFrame, needing: pd.DataFrame, study_servo: str) -> str:
-    """The robust outcome of each servo setting against the paper's nine cells, and how many of
-    the claims tested here keep their robust verdict on every setting."""
+    """The robust outcome of each servo setting against the paper's nine cells, and how the
+    robust verdicts of the claims tested here read across the settings (kept on every
+    setting, decided both ways, or not decided on every setting)."""
     robust = outcomes[outcomes["number"] == "robust"].set_index("servo")
     study = robust.loc[study_servo]
     others = [servo for servo in robust.index if servo != study_servo]
     seeds = cells[(cells["number"] == "robust") & cells["servo"].isin(others)]["n"]
     tested = set(claims.loc[tested_here(claims, needing), "id"])
-    kept = by_setting[by_setting["id"].isin(tested)
-                      & by_setting["on every setting (robust)"].str.startswith(SAME)]
+    read = by_setting.loc[by_setting["id"].isin(tested), "on every setting (robust)"]
+    kept, depends, open_ = (int(read.str.startswith(label).sum())
+                            for label in (SAME, DEPENDS, OPEN))
     settings = "; ".join(f"{servo}: {robust.loc[servo, 'outcome']}" for servo in others)
     return (f"On the study's robot ({study_servo}) the nine champion cells are "
             f"{study['outcome']} (robust: {study['cells holding ×1']} of 9 cells hold ×1); "
-            f"{settings}. {len(kept)} of the {len(tested)} claims tested here keep their robust "
-            f"verdict on every setting; the other settings have {_ranges(seeds)} runs a cell, "
-            "and a setting with fewer seeds decides less.")
+            f"{settings}. Of the {len(tested)} claims tested here, {kept} keep their robust "
+            f"verdict on every setting, {depends} depend on the robot (holding on one setting, "
+            f"not on another) and {open_} are not decided on every setting; the other settings "
+            f"have {_ranges(seeds)} runs a cell, and a setting with fewer seeds decides less.")
 
 
 def answer_table(runs: pd.DataFrame, claims: pd.DataFrame, needing: pd.DataFrame,

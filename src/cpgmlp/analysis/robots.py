@@ -19,6 +19,7 @@ from collections.abc import Mapping, Sequence
 import pandas as pd
 
 from cpgmlp.analysis.aggregate import robust_view
+from cpgmlp.analysis.claims import FAILS, HOLDS
 from cpgmlp.analysis.columns import PERFORMANCE_COLUMNS
 from cpgmlp.analysis.labels import GROUPS, paper_label
 from cpgmlp.analysis.paper import paper_table2
@@ -28,7 +29,12 @@ NUMBERS = ("recorded", "robust")
 """The two numbers of a champion: its recorded metric (the paper's protocol) and its robust value
 (docs/methods.md §10.4)."""
 CONSISTENT, INCONSISTENT, INCOMPLETE = "consistent", "inconsistent", "incomplete"
-SAME, DEPENDS = "the same on every setting", "depends on the robot"
+SAME, DEPENDS, OPEN = ("the same on every setting", "depends on the robot",
+                       "not decided on every setting")
+"""How a claim's verdicts read across the settings (:func:`across_settings`)."""
+DECIDED = (HOLDS, FAILS)
+"""The verdicts that decide a claim; the others (not shown, not decidable, not comparable) say
+what the runs of a setting could not show."""
 
 
 def nine_cells() -> pd.DataFrame:
@@ -106,22 +112,37 @@ def setting_outcomes(fits: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def across_settings(verdicts: Mapping[str, str]) -> str:
+    """One claim's verdicts by setting read together: :data:`SAME` with the verdict when every
+    setting gives the same one; :data:`DEPENDS` when one setting decides that the claim holds
+    and another that it does not; otherwise :data:`OPEN` (a setting whose runs decide nothing
+    neither confirms nor contradicts one that does). The last two list the verdicts with their
+    settings: ``depends on the robot: holds on s1, s3; does not hold on s2``."""
+    settings_of: dict[str, list[str]] = {}
+    for servo, verdict in verdicts.items():
+        settings_of.setdefault(verdict, []).append(servo)
+    if len(settings_of) == 1:
+        return f"{SAME}: {next(iter(settings_of))}"
+    label = DEPENDS if set(DECIDED) <= settings_of.keys() else OPEN
+    return f"{label}: " + "; ".join(f"{verdict} on {', '.join(servos)}"
+                                    for verdict, servos in settings_of.items())
+
+
 def claims_by_setting(tables: Mapping[str, pd.DataFrame],
                       verdicts: Sequence[tuple[str, str]]) -> pd.DataFrame:
     """Every claim's verdict on each setting: ``tables`` maps a servo setting to its claims
     table, ``verdicts`` names the verdict columns to read (label, column), e.g. ("recorded",
     "verdict"). One row per claim: ``id, statement``, a column ``<setting> <label>`` per
-    setting and verdict, and ``on every setting`` (:data:`SAME` with the verdict, or
-    :data:`DEPENDS`), one per label."""
+    setting and verdict, and ``on every setting (<label>)``, the verdicts read together
+    (:func:`across_settings`), one per label."""
     settings = list(tables)
     first = tables[settings[0]].set_index("id")
     frame = pd.DataFrame({"id": first.index, "statement": first["statement"].to_numpy()})
     for label, column in verdicts:
-        found = {servo: tables[servo].set_index("id")[column] for servo in settings}
+        columns = {servo: f"{servo} {label}" for servo in settings}
         for servo in settings:
-            frame[f"{servo} {label}"] = frame["id"].map(found[servo])
-        distinct = frame[[f"{servo} {label}" for servo in settings]].nunique(axis=1)
+            frame[columns[servo]] = frame["id"].map(tables[servo].set_index("id")[column])
         frame[f"on every setting ({label})"] = [
-            f"{SAME}: {verdict}" if count == 1 else DEPENDS
-            for count, verdict in zip(distinct, frame[f"{settings[0]} {label}"], strict=True)]
+            across_settings({servo: row[columns[servo]] for servo in settings})
+            for _, row in frame.iterrows()]
     return frame

@@ -183,7 +183,8 @@ ARTEFACTS: tuple[Artefact, ...] = (
     Artefact("claims_by_setting", "table", "robots", "robots",
              "Every claim's verdict on each servo setting",
              "Every claim decided on each setting's runs alone (recorded and robust), and "
-             "whether its verdict is the same on every setting or depends on the robot.",
+             "whether its verdict is the same on every setting, depends on the robot or is not "
+             "decided on every setting.",
              needs="other_settings"),
     Artefact("cross_performance", "table", "cross_performance", "table-cross-performance",
              "Cross-performance of every condition",

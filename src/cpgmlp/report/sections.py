@@ -490,21 +490,25 @@ def robots(outcomes: pd.DataFrame, cells: pd.DataFrame, by_setting: pd.DataFrame
            study_servo: str) -> Section:
     """Which verdicts depend on the robot: each servo setting against the paper's nine cells,
     every claim's verdict on each setting, and the cells themselves (docs/methods.md §11.5)."""
-    from cpgmlp.analysis.robots import SAME
+    from cpgmlp.analysis.robots import DEPENDS, OPEN, SAME
 
     settings = list(dict.fromkeys(outcomes["servo"]))
     robust = outcomes[outcomes["number"] == "robust"].set_index("servo")["outcome"]
     named = "; ".join(f"{servo}{' (the study’s)' if servo == study_servo else ''}: "
                       f"{robust.get(servo, 'no robust values')}" for servo in settings)
-    same = by_setting[by_setting["on every setting (robust)"].str.startswith(SAME)]
+    read = by_setting["on every setting (robust)"]
+    same, depends, open_ = (int(read.str.startswith(label).sum())
+                            for label in (SAME, DEPENDS, OPEN))
     claims = _subtable(
         artefacts.title("claims_by_setting"), by_setting,
         "Every claim decided on each setting's runs alone (as the claims section decides it on "
         "the study's, without the floors' notes and the gait PCA), recorded and robust; the "
-        "last columns say whether the verdict is the same on every setting or depends on the "
-        f"robot. Robust verdicts the same on all {len(settings)} settings: {len(same)} of "
-        f"{len(by_setting)}. A setting with fewer seeds decides less (its verdicts are more "
-        "often not decidable), so a verdict that depends on the robot may depend on the seeds.")
+        f"last columns read the verdicts together: {SAME}; {DEPENDS} (the claim holds on one "
+        f"setting and does not hold on another); {OPEN} (a setting's runs decide neither way, "
+        "which neither confirms nor contradicts a setting that decides). Robust verdicts: the "
+        f"same on all {len(settings)} settings {same}, depending on the robot {depends}, not "
+        f"decided on every setting {open_}, of {len(by_setting)} claims. A setting with fewer "
+        "seeds decides less: its verdicts are more often not decidable.")
     per_cell = _subtable(
         artefacts.title("robot_cells"), cells.drop(columns=["scale"]),
         "Per setting, number and cell: our runs of the paper's champion architecture, their "
