@@ -159,22 +159,34 @@ def test_the_answer_has_a_row_per_item_and_the_robot_only_with_the_robots_tables
             "paper's whole grid") in fewer
     assert "CMA-ES CPG 0.500 h" in said["untested"]
     outcomes = pd.DataFrame([{"servo": servo, "number": "robust", "outcome": outcome,
-                              "cells holding ×1": 3}
-                             for servo, outcome in (("s1", "consistent with none"),
-                                                    ("s2", "consistent with CPGs only"))])
-    cells = pd.DataFrame({"servo": ["s2", "s2"], "number": ["robust"] * 2, "n": [2, 5]})
+                              "cells holding ×1": holding}
+                             for servo, outcome, holding in (
+                                 ("s1", "consistent with none", 3),
+                                 ("s2", "consistent with CPGs only", 4),
+                                 ("s3", "consistent with none", 2))])
+    cells = pd.DataFrame({"servo": ["s1", "s2", "s2", "s3"], "number": ["robust"] * 4,
+                          "n": [10, 2, 5, 3]})
     tested = list(table.loc[claims_tested_here(table, needing), "id"])
     by_setting = pd.DataFrame({"id": tested[:3], "on every setting (robust)": [
         "the same on every setting: holds", "depends on the robot: holds on s1; does not hold "
         "on s2", "not decided on every setting: holds on s1; not decidable on s2"]})
     robot = answer_table(runs, table, needing, comparison(), floors({}), {"cma": 30},
                          (outcomes, cells, by_setting)).set_index("item").loc["robot", "text"]
-    assert robot.startswith("On the study's robot (s1) the nine champion cells are consistent "
-                            "with none (robust: 3 of 9 cells hold ×1); s2: consistent with CPGs "
-                            "only. Of the 7 claims tested here, 1 keep their robust verdict "
-                            "on every setting, 1 depend on the robot (holding on one setting, "
-                            "not on another) and 1 are not decided on every setting")
-    assert "the other settings have 2–5 runs a cell" in robot
+    assert robot == (
+        "On the study's robot (s1) the nine champion cells are consistent with none (robust: 3 "
+        "of 9 cells hold ×1, 10 runs a cell); s2: consistent with CPGs only (4 of 9, 2–5 runs "
+        "a cell); s3: consistent with none (2 of 9, 3 runs a cell). s2 holds ×1 in more cells "
+        "than the study's robot, on fewer runs a cell, whose wider intervals hold ×1 more "
+        "easily: the study's setting is not switched on that (docs/methods.md §11.5). Of the 7 "
+        "claims tested here, 1 keep their robust verdict on every setting, 1 depend on the "
+        "robot (holding on one setting, not on another) and 1 are not decided on every "
+        "setting; a setting with fewer seeds decides less.")
+    cells.loc[cells["servo"] == "s2", "n"] = 10
+    evenly = answer_table(runs, table, needing, comparison(), floors({}), {"cma": 30},
+                          (outcomes, cells, by_setting)).set_index("item").loc["robot", "text"]
+    assert ("s2 holds ×1 in more cells than the study's robot, on as many runs a cell or more: "
+            "evidence that the study's setting should change, stated here rather than switched "
+            "(docs/methods.md §11.5).") in evenly
 
 
 def test_an_architecture_match_counts_only_where_the_group_had_a_choice() -> None:

@@ -228,24 +228,40 @@ def untested_text(runs: pd.DataFrame, claims: pd.DataFrame, needing: pd.DataFram
 
 def robots_text(outcomes: pd.DataFrame, cells: pd.DataFrame, by_setting: pd.DataFrame,
                 claims: pd.DataFrame, needing: pd.DataFrame, study_servo: str) -> str:
-    """The robust outcome of each servo setting against the paper's nine cells, and how the
-    robust verdicts of the claims tested here read across the settings (kept on every
-    setting, decided both ways, or not decided on every setting)."""
+    """The robust outcome of each servo setting against the paper's nine cells, whether another
+    setting holds ×1 in more cells than the study's, and how the robust verdicts of the claims
+    tested here read across the settings (kept on every setting, decided both ways, or not
+    decided on every setting)."""
     robust = outcomes[outcomes["number"] == "robust"].set_index("servo")
+    runs_a_cell = cells[cells["number"] == "robust"].groupby("servo", sort=False)["n"]
+    holding = robust["cells holding ×1"].astype(int)
     study = robust.loc[study_servo]
     others = [servo for servo in robust.index if servo != study_servo]
-    seeds = cells[(cells["number"] == "robust") & cells["servo"].isin(others)]["n"]
+    settings = "; ".join(f"{servo}: {robust.loc[servo, 'outcome']} ({holding[servo]} of 9, "
+                         f"{_ranges(runs_a_cell.get_group(servo))} runs a cell)"
+                         for servo in others)
+    better = [servo for servo in others if holding[servo] > holding[study_servo]]
+    fewer = all(runs_a_cell.get_group(servo).median()
+                < runs_a_cell.get_group(study_servo).median() for servo in better)
+    switch = "" if not better else (
+        f" {' and '.join(better)} {'holds' if len(better) == 1 else 'hold'} ×1 in more cells "
+        "than the study's robot, "
+        + ("on fewer runs a cell, whose wider intervals hold ×1 more easily: the study's "
+           "setting is not switched on that" if fewer else
+           "on as many runs a cell or more: evidence that the study's setting should change, "
+           "stated here rather than switched")
+        + " (docs/methods.md §11.5).")
     tested = set(claims.loc[tested_here(claims, needing), "id"])
     read = by_setting.loc[by_setting["id"].isin(tested), "on every setting (robust)"]
     kept, depends, open_ = (int(read.str.startswith(label).sum())
                             for label in (SAME, DEPENDS, OPEN))
-    settings = "; ".join(f"{servo}: {robust.loc[servo, 'outcome']}" for servo in others)
     return (f"On the study's robot ({study_servo}) the nine champion cells are "
-            f"{study['outcome']} (robust: {study['cells holding ×1']} of 9 cells hold ×1); "
-            f"{settings}. Of the {len(tested)} claims tested here, {kept} keep their robust "
-            f"verdict on every setting, {depends} depend on the robot (holding on one setting, "
-            f"not on another) and {open_} are not decided on every setting; the other settings "
-            f"have {_ranges(seeds)} runs a cell, and a setting with fewer seeds decides less.")
+            f"{study['outcome']} (robust: {holding[study_servo]} of 9 cells hold ×1, "
+            f"{_ranges(runs_a_cell.get_group(study_servo))} runs a cell); {settings}.{switch} "
+            f"Of the {len(tested)} claims tested here, {kept} keep their robust verdict on "
+            f"every setting, {depends} depend on the robot (holding on one setting, not on "
+            f"another) and {open_} are not decided on every setting; a setting with fewer "
+            "seeds decides less.")
 
 
 def answer_table(runs: pd.DataFrame, claims: pd.DataFrame, needing: pd.DataFrame,
