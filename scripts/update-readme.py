@@ -25,7 +25,7 @@ from cpgmlp.analysis.claims import ALPHA, ROBUST_VERDICT, min_p, verdict_counts
 from cpgmlp.analysis.columns import PERFORMANCE_COLUMNS
 from cpgmlp.analysis.formats import markdown_table, number, p_value
 from cpgmlp.analysis.labels import GROUPS, STILL
-from cpgmlp.analysis.robots import DEPENDS, OPEN, SAME
+from cpgmlp.analysis.robots import DEPENDS, OPEN, SAME, reading_counts
 from cpgmlp.analysis.screen import markdown, read_identification
 from cpgmlp.analysis.untrained import LEGEND
 from cpgmlp.training.run_folder import SUMMARY, RunRecord
@@ -90,13 +90,13 @@ def robots_block(root: Path = ROOT) -> str:
                          f"{row['cells off']})" for row in robust.to_dict("records"))
     column = "on every setting (robust)"
 
-    def claims(label: str) -> tuple[int, str]:
-        rows = by_setting[by_setting[column].str.startswith(label)].to_dict("records")
-        return len(rows), "; ".join(f"`{row['id']}` ({row[column].split(': ', 1)[1]})"
-                                    for row in rows) or "none"
-
-    (same, same_listed), (depends, depends_listed), (open_, open_listed) = (
-        claims(label) for label in (SAME, DEPENDS, OPEN))
+    read = by_setting[column].str.partition(": ")
+    same_listed, depends_listed, open_listed = (
+        "; ".join(f"`{claim}` ({said})" for claim, said
+                  in zip(by_setting["id"][read[0] == reading], read[2][read[0] == reading],
+                         strict=True)) or "none"
+        for reading in (SAME, DEPENDS, OPEN))
+    same, depends, open_ = reading_counts(by_setting[column]).values()
     return (f"Against the paper's nine champion cells (robust values): {settings}. Robust "
             f"verdicts the same on all {len(robust)} settings ({same} of {len(by_setting)} "
             f"claims): {same_listed}. Depending on the robot (holding on one setting, not on "

@@ -26,7 +26,7 @@ from cpgmlp.analysis.formats import number, ratio, signed
 from cpgmlp.analysis.labels import GROUPS, REWARD_SUFFIX, paper_label
 from cpgmlp.analysis.needed_runs import TOGETHER, class_hours, tested_here
 from cpgmlp.analysis.reproduction import FIT_VERDICTS
-from cpgmlp.analysis.robots import DEPENDS, OPEN, SAME
+from cpgmlp.analysis.robots import reading_counts
 from cpgmlp.analysis.untrained import FLOOR_LEVEL, NOT_LEARNED
 from cpgmlp.training import trainers
 
@@ -253,8 +253,7 @@ def robots_text(outcomes: pd.DataFrame, cells: pd.DataFrame, by_setting: pd.Data
         + " (docs/methods.md §11.5).")
     tested = set(claims.loc[tested_here(claims, needing), "id"])
     read = by_setting.loc[by_setting["id"].isin(tested), "on every setting (robust)"]
-    kept, depends, open_ = (int(read.str.startswith(label).sum())
-                            for label in (SAME, DEPENDS, OPEN))
+    kept, depends, open_ = reading_counts(read).values()
     return (f"On the study's robot ({study_servo}) the nine champion cells are "
             f"{study['outcome']} (robust: {holding[study_servo]} of 9 cells hold ×1, "
             f"{_ranges(runs_a_cell.get_group(study_servo))} runs a cell); {settings}.{switch} "

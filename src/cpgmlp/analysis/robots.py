@@ -128,6 +128,13 @@ def across_settings(verdicts: Mapping[str, str]) -> str:
                                     for verdict, servos in settings_of.items())
 
 
+def reading_counts(read: pd.Series) -> dict[str, int]:
+    """How many of the readings ``read`` (values of :func:`across_settings`) are each of
+    :data:`SAME`, :data:`DEPENDS` and :data:`OPEN`."""
+    labels = read.str.partition(": ")[0].value_counts()
+    return {label: int(labels.get(label, 0)) for label in (SAME, DEPENDS, OPEN)}
+
+
 def claims_by_setting(tables: Mapping[str, pd.DataFrame],
                       verdicts: Sequence[tuple[str, str]]) -> pd.DataFrame:
     """Every claim's verdict on each setting: ``tables`` maps a servo setting to its claims

@@ -490,15 +490,13 @@ def robots(outcomes: pd.DataFrame, cells: pd.DataFrame, by_setting: pd.DataFrame
            study_servo: str) -> Section:
     """Which verdicts depend on the robot: each servo setting against the paper's nine cells,
     every claim's verdict on each setting, and the cells themselves (docs/methods.md §11.5)."""
-    from cpgmlp.analysis.robots import DEPENDS, OPEN, SAME
+    from cpgmlp.analysis.robots import DEPENDS, OPEN, SAME, reading_counts
 
     settings = list(dict.fromkeys(outcomes["servo"]))
     robust = outcomes[outcomes["number"] == "robust"].set_index("servo")["outcome"]
     named = "; ".join(f"{servo}{' (the study’s)' if servo == study_servo else ''}: "
                       f"{robust.get(servo, 'no robust values')}" for servo in settings)
-    read = by_setting["on every setting (robust)"]
-    same, depends, open_ = (int(read.str.startswith(label).sum())
-                            for label in (SAME, DEPENDS, OPEN))
+    same, depends, open_ = reading_counts(by_setting["on every setting (robust)"]).values()
     claims = _subtable(
         artefacts.title("claims_by_setting"), by_setting,
         "Every claim decided on each setting's runs alone (as the claims section decides it on "
