@@ -185,7 +185,7 @@ def test_the_answer_has_a_row_per_item_and_the_robot_only_with_the_robots_tables
     evenly = answer_table(runs, table, needing, comparison(), floors({}), {"cma": 30},
                           (outcomes, cells, by_setting)).set_index("item").loc["robot", "text"]
     assert ("s2 holds ×1 in more cells than the study's robot, on as many runs a cell or more: "
-            "evidence that the study's setting should change, stated here rather than switched "
+            "a reason to reconsider the study's setting, stated here rather than switched "
             "(docs/methods.md §11.5).") in evenly
 
 

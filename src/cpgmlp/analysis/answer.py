@@ -248,7 +248,7 @@ def robots_text(outcomes: pd.DataFrame, cells: pd.DataFrame, by_setting: pd.Data
         "than the study's robot, "
         + ("on fewer runs a cell, whose wider intervals hold ×1 more easily: the study's "
            "setting is not switched on that" if fewer else
-           "on as many runs a cell or more: evidence that the study's setting should change, "
+           "on as many runs a cell or more: a reason to reconsider the study's setting, "
            "stated here rather than switched")
         + " (docs/methods.md §11.5).")
     tested = set(claims.loc[tested_here(claims, needing), "id"])
