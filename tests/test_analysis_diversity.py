@@ -11,9 +11,10 @@ import pytest
 from cpgmlp.analysis import diversity
 from cpgmlp.analysis.diversity import (
     FEATURES,
-    MIN_AMPLITUDE,
-    NOT_MOVING,
     REJECTIONS,
+    STILL,
+    STILL_SWING,
+    SWINGS,
     all_rejected,
     best_runs,
     canonical,
@@ -111,36 +112,37 @@ def test_a_constant_foot_does_not_make_curve_fit_raise() -> None:
     assert offset == pytest.approx(0.0375)
 
 
-def test_a_foot_held_still_is_not_fitted() -> None:
+def test_a_foot_held_still_keeps_its_fit_by_the_papers_rules() -> None:
     # As PPO/MLP R_g seed 9's front foot: held in the air, swaying by a tenth of a millimetre.
+    # The paper's rules (|A|, |c| < 0.5, f ≥ 0.25 Hz) keep it; it is marked as not moving.
     z = wave(-0.0001, 0.37, 0.0, 0.0573)
-    amplitude, frequency, _, offset = canonical(fit_sinusoid(T[20:], z[20:]))
+    foot = fit_foot(T, z)
+    assert foot.rejection is None and foot.still
+    assert foot.swing == pytest.approx(0.0001, rel=0.05)
+    amplitude, frequency, _, offset = canonical(foot.fit)
     assert (amplitude, frequency, offset) == pytest.approx((0.0001, 0.37, 0.0573), rel=1e-6)
-    # The paper's rules (|A|, |c| < 0.5, f ≥ 0.25 Hz) would keep it; it does not move.
-    assert fit_foot(T, z) == diversity.FootFit(None, NOT_MOVING)
-    assert foot_features(T, z).tolist() == [0.0, 0.0, 0.0, 0.0]
+    np.testing.assert_array_equal(foot_features(T, z), foot.fit)
 
 
 @pytest.mark.parametrize(("scale", "moving"), [(0.9, False), (1.1, True), (5.0, True)])
-def test_a_foot_moves_from_the_minimum_amplitude_on(scale: float, moving: bool) -> None:
+def test_a_foot_moves_from_the_still_swing_on(scale: float, moving: bool) -> None:
     # 1.5 Hz over the kept 8.95 s: whole cycles but for a tenth, so √2·std ≈ A.
-    z = wave(scale * MIN_AMPLITUDE, 1.5, 0.4, 0.07)
+    z = wave(scale * STILL_SWING, 1.5, 0.4, 0.07)
     foot = fit_foot(T, z)
-    assert (foot.rejection is None) is moving
-    if moving:
-        np.testing.assert_allclose(canonical(foot.fit), [scale * MIN_AMPLITUDE, 1.5, 0.4, 0.07],
-                                   atol=1e-6)
+    assert foot.rejection is None and foot.still is not moving
+    np.testing.assert_allclose(canonical(foot.fit), [scale * STILL_SWING, 1.5, 0.4, 0.07],
+                               atol=1e-6)
 
 
 @pytest.mark.parametrize("pose", [0.0, 0.6, -0.8])
 def test_a_robot_holding_a_pose_has_no_moving_foot(pose: float) -> None:
-    # The derivation of MIN_AMPLITUDE (docs/methods.md §7.6): constant actions on the study's
+    # The derivation of STILL_SWING (docs/methods.md §7.6): constant actions on the study's
     # servo set leave each foot settling after the dropped transient, never a gait.
     from cpgmlp.simulation.episode import EPISODE_STEPS, NUM_HINGES
     from cpgmlp.simulation.rollout import rollout
 
     episode = rollout(np.full((EPISODE_STEPS, NUM_HINGES), pose))
-    assert [foot.rejection for foot in diversity.foot_fits(episode)] == [NOT_MOVING] * 4
+    assert all(foot.still for foot in diversity.foot_fits(episode))
 
 
 def test_the_canonical_fit_is_the_same_curve_with_a_non_negative_amplitude() -> None:
@@ -180,9 +182,10 @@ def test_gait_table_reads_the_run_folders(tmp_path: Path) -> None:
     runs = pd.DataFrame({"run": ["a", "b"]}, index=[7, 9])
     table = gait_table(runs, root=tmp_path)
     assert table.index.tolist() == [7, 9]
-    assert list(table.columns) == [*FEATURES, *REJECTIONS]
+    assert list(table.columns) == [*FEATURES, *REJECTIONS, *SWINGS]
     np.testing.assert_allclose(table["left_f"], [1.0, 2.0], atol=1e-6)
     assert (table[list(REJECTIONS)] == "").all(axis=None)
+    np.testing.assert_allclose(table[list(SWINGS)], 0.02, rtol=0.01)  # √2·std of whole cycles
 
 
 def test_rejected_fits_are_counted_per_group_with_their_reasons(tmp_path: Path) -> None:
@@ -190,7 +193,8 @@ def test_rejected_fits_are_counted_per_group_with_their_reasons(tmp_path: Path) 
     feet = {"kept": [wave(0.02, 1.0, 0.0, 0.04, t=t)] * 4,
             "one-big": [wave(0.8, 1.0, 0.0, 0.04, t=t)] + [wave(0.02, 1.0, 0.0, 0.04, t=t)] * 3,
             "all-slow": [wave(0.02, 0.1, 0.0, 0.04, t=t)] * 4,
-            "one-still": [np.full(201, 0.05)] + [wave(0.02, 1.0, 0.0, 0.04, t=t)] * 3}
+            "one-still": [wave(0.0001, 0.37, 0.0, 0.05, t=t)]
+                         + [wave(0.02, 1.0, 0.0, 0.04, t=t)] * 3}
     for name, heights in feet.items():
         (tmp_path / name).mkdir()
         write_episode(record(np.column_stack(heights)), tmp_path / name / "final_episode.csv")
@@ -200,14 +204,13 @@ def test_rejected_fits_are_counted_per_group_with_their_reasons(tmp_path: Path) 
     assert gait.loc[1, "front_rejection"] == "|A| ≥ 0.5" and gait.loc[1, "left_rejection"] == ""
     assert gait.loc[1, "front_A"] == 0.0 and gait.loc[1, "left_A"] != 0.0
     gait.insert(0, "run", runs["run"])
-    assert gait.loc[3, "front_rejection"] == NOT_MOVING and gait.loc[3, "front_f"] == 0.0
+    assert gait.loc[3, "front_rejection"] == ""  # still, kept by the paper's rules
+    assert gait.loc[3, "front_f"] == pytest.approx(0.37, rel=1e-6)
     assert all_rejected(runs, gait).tolist() == [False, False, True, False]
     summary = fit_summary(runs, gait).set_index("group")
-    assert summary.loc["CMA/CPG", ["runs", "feet", "fitted"]].tolist() == [2, 8, 7]
-    assert summary.loc["CMA/CPG", f"rejected: {NOT_MOVING}"] == 1
-    assert summary.loc["CMA/MLP", ["runs", "feet", "fitted"]].tolist() == [2, 8, 3]
+    assert summary.loc["CMA/CPG", ["runs", "feet", "fitted", STILL]].tolist() == [2, 8, 8, 1]
+    assert summary.loc["CMA/MLP", ["runs", "feet", "fitted", STILL]].tolist() == [2, 8, 3, 0]
     assert summary.loc["CMA/MLP", "rejected: |A| ≥ 0.5"] == 1
-    assert summary.loc["CMA/MLP", f"rejected: {NOT_MOVING}"] == 0
     assert summary.loc["CMA/MLP", "rejected: f < 0.25 Hz"] == 4
     assert summary.loc["CMA/MLP", "runs with every fit rejected"] == 1
     assert summary.loc["CMA/CPG", "runs with every fit rejected"] == 0

@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 
 from cpgmlp import train
-from cpgmlp.analysis.diversity import FootFit, fit_foot
+from cpgmlp.analysis.diversity import fit_foot
 from cpgmlp.analysis.gait_files import GAIT_COLUMNS, REPORT_MEDIA
 from cpgmlp.cli import main
 from cpgmlp.evaluation import gait_media
@@ -124,7 +124,21 @@ def test_fit_foot_names_the_rule(amplitude, frequency, offset, reason):
 def test_fit_foot_without_a_fit():
     z = np.sin(T)
     z[100] = np.nan
-    assert fit_foot(T, z) == FootFit(None, "non-finite heights")
+    foot = fit_foot(T, z)
+    assert (foot.fit, foot.rejection, np.isnan(foot.swing)) == (None, "non-finite heights", True)
+
+
+def test_a_foot_that_does_not_move_is_labelled_so():
+    rows = 201
+    time = 0.05 * np.arange(rows)
+    feet = np.zeros((rows, 4, 3))
+    for foot, amplitude in enumerate((0.0001, 0.05, 0.05, 0.05)):
+        feet[:, foot, 2] = amplitude * np.sin(2 * np.pi * 0.8 * time) + 0.04
+    record = EpisodeRecord(time, np.zeros((rows, 3)), np.zeros((rows, 8)), np.zeros(rows), feet)
+    titles = [ax.get_title(loc="left") for ax in gait_media.feet_figure(record).axes]
+    assert titles[0].startswith("front: A = 1.00\u00a0×\u00a010⁻⁴ m, f = 0.800 Hz")
+    assert titles[0].endswith("(does not move: swing 0.0994 mm)")  # 7.2 cycles kept: not A
+    assert "does not move" not in titles[1]
 
 
 def test_render_command_makes_a_runs_pictures(run, tmp_path, capsys):

@@ -5,14 +5,14 @@ Per foot (front, left, back, right) the z of the foot point at rows k = 1…200 
 first int(0.1 n) samples dropped, is fitted with A·sin(ωt + φ) + c by ``curve_fit``'s defaults
 (Levenberg–Marquardt, no bounds) from f0 = the dominant non-zero rfft frequency of the kept samples
 (bin 0 is skipped, so de-meaning would change nothing), A0 = √2·std, φ0 = 0, c0 = mean, ω0 = 2π f0.
-A foot whose kept samples swing less than :data:`MIN_AMPLITUDE` (√2·std, the amplitude of a
-sinusoid of that spread) does not move: no sinusoid is fitted. The fit (A, f = ω/2π, φ, c) is kept
-as fitted (no sign or phase canonicalisation: the paper's values go into the PCA;
-:func:`canonical` is the same curve with A ≥ 0, for display) unless ``curve_fit`` raises
-(RuntimeError when it does not converge, ValueError on non-finite samples), or |A| ≥ 0.5,
-|c| ≥ 0.5 or |f| < 0.25 Hz (or a value is not finite): then the foot's four values are 0. The
-OptimizeWarning "covariance could not be estimated" is not a failure (the covariance is not used)
-and is silenced.
+The fit (A, f = ω/2π, φ, c) is kept as fitted (no sign or phase canonicalisation: the paper's
+values go into the PCA; :func:`canonical` is the same curve with A ≥ 0, for display) unless
+``curve_fit`` raises (RuntimeError when it does not converge, ValueError on non-finite samples),
+or |A| ≥ 0.5, |c| ≥ 0.5 or |f| < 0.25 Hz (or a value is not finite): then the foot's four values
+are 0. The OptimizeWarning "covariance could not be estimated" is not a failure (the covariance
+is not used) and is silenced. These are the paper's rules, and only they zero a foot: a foot that
+does not move (its kept samples swing, as √2·std, less than :data:`STILL_SWING`) is fitted like
+any other, and the fit summary counts those the rules keep (:data:`STILL`).
 """
 
 from __future__ import annotations
@@ -40,11 +40,12 @@ MAX_AMPLITUDE = 0.5
 MAX_OFFSET = 0.5
 MIN_FREQUENCY = 0.25
 """Hz; the released code keeps f ≥ 0.25 (the paper's text says < 0.25)."""
-MIN_AMPLITUDE = 0.002
-"""m; a foot whose kept heights have √2·std below it does not move (docs/methods.md §7.6): a foot
-held still by its servos still settles after the dropped transient by up to 1.1 mm."""
-NOT_MOVING = f"not moving (√2·std < {MIN_AMPLITUDE * 1000:g} mm)"
-"""The rejection of a foot that does not move."""
+STILL_SWING = 0.002
+"""m; a foot whose kept heights swing (√2·std) less than this does not move (docs/methods.md
+§7.6): a foot held still by its servos still settles after the dropped transient by up to
+1.1 mm. The paper's rules may keep a sinusoid fitted to that settling."""
+STILL = f"kept, not moving (√2·std < {STILL_SWING * 1000:g} mm)"
+"""The fit summary's count of the feet the paper's rules keep although they do not move."""
 
 
 def sinusoid(t: np.ndarray, amplitude: float, omega: float, phase: float,
@@ -89,29 +90,35 @@ def kept_samples(t: np.ndarray, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 @dataclass(frozen=True)
 class FootFit:
-    """A foot's sinusoid (A, f, φ, c) as fitted (None if the foot does not move or ``curve_fit``
-    raised) and why the rules of the module zero it (None if it is kept)."""
+    """A foot's sinusoid (A, f, φ, c) as fitted (None if ``curve_fit`` raised), why the rules of
+    the module zero it (None if it is kept) and the swing of its kept samples (m, NaN when they
+    are not finite)."""
 
     fit: tuple[float, float, float, float] | None
     rejection: str | None
+    swing: float
+
+    @property
+    def still(self) -> bool:
+        """Whether the foot does not move: it swings less than :data:`STILL_SWING`."""
+        return bool(self.swing < STILL_SWING)
 
 
 def fit_foot(t: np.ndarray, z: np.ndarray) -> FootFit:
     """A foot's fit after the transient is dropped, with the rule that rejects it, if any."""
     t, z = kept_samples(t, z)
     if not np.isfinite(z).all():
-        return FootFit(None, "non-finite heights")
-    if swing(z) < MIN_AMPLITUDE:
-        return FootFit(None, NOT_MOVING)
+        return FootFit(None, "non-finite heights", float("nan"))
+    motion = swing(z)
     fit = fit_sinusoid(t, z)
     if fit is None:
-        return FootFit(None, "no convergence")
+        return FootFit(None, "no convergence", motion)
     amplitude, frequency, _, offset = fit
     rules = ((not np.isfinite(fit).all(), "non-finite fit"),
              (abs(amplitude) >= MAX_AMPLITUDE, f"|A| ≥ {MAX_AMPLITUDE}"),
              (abs(offset) >= MAX_OFFSET, f"|c| ≥ {MAX_OFFSET}"),
              (abs(frequency) < MIN_FREQUENCY, f"f < {MIN_FREQUENCY} Hz"))
-    return FootFit(fit, next((reason for broken, reason in rules if broken), None))
+    return FootFit(fit, next((reason for broken, reason in rules if broken), None), motion)
 
 
 def foot_features(t: np.ndarray, z: np.ndarray) -> np.ndarray:
@@ -140,30 +147,38 @@ def gait_features(record: EpisodeRecord) -> np.ndarray:
 
 REJECTIONS = tuple(f"{foot}_rejection" for foot in FEET)
 """Columns of :func:`gait_table` naming why a foot's fit is rejected ("" when it is kept)."""
+SWINGS = tuple(f"{foot}_swing" for foot in FEET)
+"""Columns of :func:`gait_table` with each foot's swing (√2·std of its kept heights, m)."""
 
 
 def gait_table(runs: pd.DataFrame, root: str | Path = ".") -> pd.DataFrame:
-    """The 16 values of every run (``final_episode.csv`` of ``root / run``) and why each foot's
-    fit is rejected (:data:`REJECTIONS`), indexed as ``runs``."""
+    """The 16 values of every run (``final_episode.csv`` of ``root / run``), why each foot's fit
+    is rejected (:data:`REJECTIONS`) and how much it swings (:data:`SWINGS`), indexed as
+    ``runs``."""
     fits = [foot_fits(read_episode(Path(root) / run)) for run in runs["run"]]
     values = pd.DataFrame([_features(run) for run in fits], index=runs.index,
                           columns=list(FEATURES))
     reasons = pd.DataFrame([[fit.rejection or "" for fit in run] for run in fits],
                            index=runs.index, columns=list(REJECTIONS))
-    return values.join(reasons)
+    swings = pd.DataFrame([[fit.swing for fit in run] for run in fits],
+                          index=runs.index, columns=list(SWINGS))
+    return values.join(reasons).join(swings)
 
 
 def fit_summary(runs: pd.DataFrame, gait: pd.DataFrame) -> pd.DataFrame:
-    """Per group: runs, feet fitted, feet rejected per reason, and the runs whose four fits
-    were all rejected (their 16 values are 0: they sit on one point of the PCA). ``gait`` is
-    ``gait.csv`` (:func:`gait_table` with a ``run`` column)."""
-    reasons = _rejections(runs, gait)
+    """Per group: runs, feet fitted, those of them that do not move (:data:`STILL`), feet
+    rejected per reason, and the runs whose four fits were all rejected (their 16 values are 0:
+    they sit on one point of the PCA). ``gait`` is ``gait.csv`` (:func:`gait_table` with a
+    ``run`` column)."""
+    reasons = _columns(runs, gait, REJECTIONS).fillna("")
+    still = _columns(runs, gait, SWINGS).lt(STILL_SWING)
     rows = []
     for group, frame in reasons.groupby(runs["group"], sort=False):
         feet = frame.to_numpy().ravel()
         counts = pd.Series(feet[feet != ""]).value_counts()
+        kept_still = still.loc[frame.index].to_numpy().ravel() & (feet == "")
         rows.append({"group": group, "runs": len(frame), "feet": feet.size,
-                     "fitted": int((feet == "").sum()),
+                     "fitted": int((feet == "").sum()), STILL: int(kept_still.sum()),
                      **{f"rejected: {reason}": int(n) for reason, n in counts.items()},
                      "runs with every fit rejected": int(frame.ne("").all(axis=1).sum())})
     return pd.DataFrame(rows).fillna(0)
@@ -171,14 +186,14 @@ def fit_summary(runs: pd.DataFrame, gait: pd.DataFrame) -> pd.DataFrame:
 
 def all_rejected(runs: pd.DataFrame, gait: pd.DataFrame) -> pd.Series:
     """Per run (indexed as ``runs``), whether every foot's fit is rejected."""
-    return _rejections(runs, gait).ne("").all(axis=1)
+    return _columns(runs, gait, REJECTIONS).fillna("").ne("").all(axis=1)
 
 
-def _rejections(runs: pd.DataFrame, gait: pd.DataFrame) -> pd.DataFrame:
-    """The :data:`REJECTIONS` of ``gait.csv`` in the order and with the index of ``runs``."""
-    reasons = gait.set_index("run").loc[runs["run"], list(REJECTIONS)].fillna("")
-    reasons.index = runs.index
-    return reasons
+def _columns(runs: pd.DataFrame, gait: pd.DataFrame, columns: tuple[str, ...]) -> pd.DataFrame:
+    """``columns`` of ``gait.csv`` in the order and with the index of ``runs``."""
+    values = gait.set_index("run").loc[runs["run"], list(columns)]
+    values.index = runs.index
+    return values
 
 
 @dataclass(frozen=True)

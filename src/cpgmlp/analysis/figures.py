@@ -74,7 +74,7 @@ KDE_MIN_RUNS = 3
 """Distinct points a group needs for its density contour."""
 KDE_THRESHOLD = 0.05
 """One contour at the 5 % iso-proportion level of all groups' joint density (levels=1): it
-encloses 95 % of the probability mass."""
+encloses 95 % of the joint density's mass, not of each group's runs."""
 JITTER_DECADES = 0.07
 """Width (decades of the log parameter axis) over which an architecture's seeds are spread."""
 BASELINE_REACH = 0.3

@@ -198,8 +198,9 @@ def _foot_label(foot: str, time: np.ndarray, z: np.ndarray, ax: Any) -> str:
     kept_t, _ = kept_samples(time, z)
     ax.plot(kept_t, sinusoid(kept_t, amplitude, 2 * np.pi * frequency, phase, offset),
             color="C3", lw=1.2, label="A·sin(2πft + φ) + c")
+    still = f" (does not move: swing {number(fitted.swing * 1000)} mm)" if fitted.still else ""
     return (f"{foot}: A = {number(amplitude)} m, f = {number(frequency)} Hz, "
-            f"φ = {number(phase)}, c = {number(offset)} m")
+            f"φ = {number(phase)}, c = {number(offset)} m{still}")
 
 
 def save_feet_figure(run: Path, path: Path) -> Path:

@@ -21,6 +21,7 @@ from cpgmlp.analysis import paper_numbers
 from cpgmlp.analysis.aggregate import fresh
 from cpgmlp.analysis.answer import CITATION, budgets_text
 from cpgmlp.analysis.comparable import IMPACT_NAMES, matches
+from cpgmlp.analysis.diversity import STILL, STILL_SWING
 from cpgmlp.analysis.formats import number, p_value, percent
 from cpgmlp.analysis.impact import is_whole_grid
 from cpgmlp.analysis.labels import GROUPS, REWARD_SUFFIX, display_label
@@ -603,6 +604,7 @@ def gait_and_cross_performance(gait_pca: pd.DataFrame, gait_fits: pd.DataFrame,
     ratios = gait_pca.set_index("component")["explained_variance_ratio"]
     fits = gait_fits.set_index("group")
     failed, drawn = int(fits["runs with every fit rejected"].sum()), int(fits["runs"].sum())
+    still = int(fits[STILL].sum())
     fitted = int(fits.loc[fits.index.isin(GROUPS), "runs"].sum())  # the paper's groups
     scale = ("" if is_whole_grid(runs) else
              f" Fitted on the {fitted} runs of the paper's groups here, not on the paper's "
@@ -618,7 +620,10 @@ def gait_and_cross_performance(gait_pca: pd.DataFrame, gait_fits: pd.DataFrame,
         f"rejected (docs/methods.md §7.6: no convergence, |A| ≥ 0.5, |c| ≥ 0.5 or f < 0.25 "
         f"Hz); a rejected foot's four values are 0. {failed} of {drawn} runs "
         "have every fit rejected: they share one point of the PCA, drawn apart in the "
-        "figure."), report.table_html(
+        f"figure. {still} kept feet do not move (they swing less than "
+        f"{STILL_SWING * 1000:g} mm): the paper's rules keep a sinusoid fitted to a foot "
+        "settling in place, and its frequency and phase count in the PCA as a gait's."
+    ), report.table_html(
         cross_performance, "table-cross-performance", artefacts.title("cross_performance"),
         "Median over seeds of each metric in the final episode, per reward trained on; "
         "flagged: how many of the n runs have a champion flagged by the physics checks "
