@@ -98,14 +98,23 @@ def test_feet_figure_size(run, tmp_path):
     assert iio.imread(path).shape[:2] == (700, 800)
 
 
-def test_a_rejected_foot_is_labelled_with_its_rule():
+def swaying_feet(amplitudes: tuple[float, ...], frequency: float) -> EpisodeRecord:
+    """An episode whose four feet sway at ``frequency`` with the given amplitudes."""
     rows = 201
     time = 0.05 * np.arange(rows)
     feet = np.zeros((rows, 4, 3))
-    for foot, amplitude in enumerate((0.05, 0.6, 0.05, 0.05)):
-        feet[:, foot, 2] = amplitude * np.sin(2 * np.pi * 1.2 * time) + 0.04
-    record = EpisodeRecord(time, np.zeros((rows, 3)), np.zeros((rows, 8)), np.zeros(rows), feet)
-    titles = [ax.get_title(loc="left") for ax in gait_media.feet_figure(record).axes]
+    for foot, amplitude in enumerate(amplitudes):
+        feet[:, foot, 2] = amplitude * np.sin(2 * np.pi * frequency * time) + 0.04
+    return EpisodeRecord(time, np.zeros((rows, 3)), np.zeros((rows, 8)), np.zeros(rows), feet)
+
+
+def foot_titles(record: EpisodeRecord) -> list[str]:
+    return [ax.get_title(loc="left") for ax in gait_media.feet_figure(record).axes]
+
+
+def test_a_rejected_foot_is_labelled_with_its_rule():
+    record = swaying_feet((0.05, 0.6, 0.05, 0.05), 1.2)
+    titles = foot_titles(record)
     assert titles[0].startswith("front: A = 0.0500 m, f = 1.20 Hz")  # three significant digits
     assert titles[1] == "left: fit rejected (|A| ≥ 0.5)"
     assert len(gait_media.feet_figure(record).axes[1].lines) == 2  # no fitted curve
@@ -129,13 +138,7 @@ def test_fit_foot_without_a_fit():
 
 
 def test_a_foot_that_does_not_move_is_labelled_so():
-    rows = 201
-    time = 0.05 * np.arange(rows)
-    feet = np.zeros((rows, 4, 3))
-    for foot, amplitude in enumerate((0.0001, 0.05, 0.05, 0.05)):
-        feet[:, foot, 2] = amplitude * np.sin(2 * np.pi * 0.8 * time) + 0.04
-    record = EpisodeRecord(time, np.zeros((rows, 3)), np.zeros((rows, 8)), np.zeros(rows), feet)
-    titles = [ax.get_title(loc="left") for ax in gait_media.feet_figure(record).axes]
+    titles = foot_titles(swaying_feet((0.0001, 0.05, 0.05, 0.05), 0.8))
     assert titles[0].startswith("front: A = 1.00\u00a0×\u00a010⁻⁴ m, f = 0.800 Hz")
     assert titles[0].endswith("(does not move: swing 0.0994 mm)")  # 7.2 cycles kept: not A
     assert "does not move" not in titles[1]
