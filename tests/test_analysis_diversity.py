@@ -11,8 +11,8 @@ import pytest
 from cpgmlp.analysis import diversity
 from cpgmlp.analysis.diversity import (
     FEATURES,
+    KEPT_STILL,
     REJECTIONS,
-    STILL,
     STILL_SWING,
     SWINGS,
     all_rejected,
@@ -208,8 +208,8 @@ def test_rejected_fits_are_counted_per_group_with_their_reasons(tmp_path: Path) 
     assert gait.loc[3, "front_f"] == pytest.approx(0.37, rel=1e-6)
     assert all_rejected(runs, gait).tolist() == [False, False, True, False]
     summary = fit_summary(runs, gait).set_index("group")
-    assert summary.loc["CMA/CPG", ["runs", "feet", "fitted", STILL]].tolist() == [2, 8, 8, 1]
-    assert summary.loc["CMA/MLP", ["runs", "feet", "fitted", STILL]].tolist() == [2, 8, 3, 0]
+    assert summary.loc["CMA/CPG", ["runs", "feet", "fitted", KEPT_STILL]].tolist() == [2, 8, 8, 1]
+    assert summary.loc["CMA/MLP", ["runs", "feet", "fitted", KEPT_STILL]].tolist() == [2, 8, 3, 0]
     assert summary.loc["CMA/MLP", "rejected: |A| ≥ 0.5"] == 1
     assert summary.loc["CMA/MLP", "rejected: f < 0.25 Hz"] == 4
     assert summary.loc["CMA/MLP", "runs with every fit rejected"] == 1

@@ -245,12 +245,12 @@ def test_table_2_leads_with_the_robust_values_and_tallies_their_fit_to_the_paper
 
 
 def test_the_gait_pca_says_its_ratios_are_not_the_papers_over_a_partial_grid():
-    from cpgmlp.analysis.diversity import STILL
+    from cpgmlp.analysis.diversity import KEPT_STILL
     from cpgmlp.report.sections import gait_and_cross_performance
 
     pca = pd.DataFrame({"component": ["PC1", "PC2"], "explained_variance_ratio": [0.4, 0.3]})
     fits = pd.DataFrame({"group": ["CMA/CPG", "sepCMA/CPG"], "runs": [3, 2],
-                         STILL: [2, 0], "runs with every fit rejected": [0, 1]})
+                         KEPT_STILL: [2, 0], "runs with every fit rejected": [0, 1]})
     runs = pd.DataFrame({"group": ["CMA/CPG"] * 3, "reward": ["speed"] * 3,
                          "trainer": ["cma"] * 3, "arch": ["cpg-6"] * 3, "seed": [1, 2, 3]})
     section = html(gait_and_cross_performance(pca, fits, pd.DataFrame(), runs))

@@ -12,7 +12,7 @@ or |A| ≥ 0.5, |c| ≥ 0.5 or |f| < 0.25 Hz (or a value is not finite): then th
 are 0. The OptimizeWarning "covariance could not be estimated" is not a failure (the covariance
 is not used) and is silenced. These are the paper's rules, and only they zero a foot: a foot that
 does not move (its kept samples swing, as √2·std, less than :data:`STILL_SWING`) is fitted like
-any other, and the fit summary counts those the rules keep (:data:`STILL`).
+any other, and the fit summary counts those the rules keep (:data:`KEPT_STILL`).
 """
 
 from __future__ import annotations
@@ -44,7 +44,7 @@ STILL_SWING = 0.002
 """m; a foot whose kept heights swing (√2·std) less than this does not move (docs/methods.md
 §7.6): a foot held still by its servos still settles after the dropped transient by up to
 1.1 mm. The paper's rules may keep a sinusoid fitted to that settling."""
-STILL = f"kept, not moving (√2·std < {STILL_SWING * 1000:g} mm)"
+KEPT_STILL = f"kept, not moving (√2·std < {STILL_SWING * 1000:g} mm)"
 """The fit summary's count of the feet the paper's rules keep although they do not move."""
 
 
@@ -166,11 +166,11 @@ def gait_table(runs: pd.DataFrame, root: str | Path = ".") -> pd.DataFrame:
 
 
 def fit_summary(runs: pd.DataFrame, gait: pd.DataFrame) -> pd.DataFrame:
-    """Per group: runs, feet fitted, those of them that do not move (:data:`STILL`), feet
+    """Per group: runs, feet fitted, those of them that do not move (:data:`KEPT_STILL`), feet
     rejected per reason, and the runs whose four fits were all rejected (their 16 values are 0:
     they sit on one point of the PCA). ``gait`` is ``gait.csv`` (:func:`gait_table` with a
     ``run`` column)."""
-    reasons = _columns(runs, gait, REJECTIONS).fillna("")
+    reasons = _rejections(runs, gait)
     still = _columns(runs, gait, SWINGS).lt(STILL_SWING)
     rows = []
     for group, frame in reasons.groupby(runs["group"], sort=False):
@@ -178,7 +178,7 @@ def fit_summary(runs: pd.DataFrame, gait: pd.DataFrame) -> pd.DataFrame:
         counts = pd.Series(feet[feet != ""]).value_counts()
         kept_still = still.loc[frame.index].to_numpy().ravel() & (feet == "")
         rows.append({"group": group, "runs": len(frame), "feet": feet.size,
-                     "fitted": int((feet == "").sum()), STILL: int(kept_still.sum()),
+                     "fitted": int((feet == "").sum()), KEPT_STILL: int(kept_still.sum()),
                      **{f"rejected: {reason}": int(n) for reason, n in counts.items()},
                      "runs with every fit rejected": int(frame.ne("").all(axis=1).sum())})
     return pd.DataFrame(rows).fillna(0)
@@ -186,7 +186,12 @@ def fit_summary(runs: pd.DataFrame, gait: pd.DataFrame) -> pd.DataFrame:
 
 def all_rejected(runs: pd.DataFrame, gait: pd.DataFrame) -> pd.Series:
     """Per run (indexed as ``runs``), whether every foot's fit is rejected."""
-    return _columns(runs, gait, REJECTIONS).fillna("").ne("").all(axis=1)
+    return _rejections(runs, gait).ne("").all(axis=1)
+
+
+def _rejections(runs: pd.DataFrame, gait: pd.DataFrame) -> pd.DataFrame:
+    """The :data:`REJECTIONS` of ``gait.csv`` ("" for a kept foot), indexed as ``runs``."""
+    return _columns(runs, gait, REJECTIONS).fillna("")
 
 
 def _columns(runs: pd.DataFrame, gait: pd.DataFrame, columns: tuple[str, ...]) -> pd.DataFrame:

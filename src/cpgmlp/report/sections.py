@@ -21,7 +21,7 @@ from cpgmlp.analysis import paper_numbers
 from cpgmlp.analysis.aggregate import fresh
 from cpgmlp.analysis.answer import CITATION, budgets_text
 from cpgmlp.analysis.comparable import IMPACT_NAMES, matches
-from cpgmlp.analysis.diversity import STILL, STILL_SWING
+from cpgmlp.analysis.diversity import KEPT_STILL, STILL_SWING
 from cpgmlp.analysis.formats import number, p_value, percent
 from cpgmlp.analysis.impact import is_whole_grid
 from cpgmlp.analysis.labels import GROUPS, REWARD_SUFFIX, display_label
@@ -604,7 +604,7 @@ def gait_and_cross_performance(gait_pca: pd.DataFrame, gait_fits: pd.DataFrame,
     ratios = gait_pca.set_index("component")["explained_variance_ratio"]
     fits = gait_fits.set_index("group")
     failed, drawn = int(fits["runs with every fit rejected"].sum()), int(fits["runs"].sum())
-    still = int(fits[STILL].sum())
+    still = int(fits[KEPT_STILL].sum())
     fitted = int(fits.loc[fits.index.isin(GROUPS), "runs"].sum())  # the paper's groups
     scale = ("" if is_whole_grid(runs) else
              f" Fitted on the {fitted} runs of the paper's groups here, not on the paper's "
