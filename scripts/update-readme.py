@@ -25,7 +25,7 @@ from cpgmlp.analysis.claims import ALPHA, ROBUST_VERDICT, min_p, verdict_counts
 from cpgmlp.analysis.columns import PERFORMANCE_COLUMNS
 from cpgmlp.analysis.formats import markdown_table, number, p_value
 from cpgmlp.analysis.labels import GROUPS, STILL
-from cpgmlp.analysis.robots import DEPENDS, OPEN, SAME, reading_counts
+from cpgmlp.analysis.robots import DEPENDS, OPEN, SAME, reading_counts, split_readings
 from cpgmlp.analysis.screen import markdown, read_identification
 from cpgmlp.analysis.untrained import LEGEND
 from cpgmlp.training.run_folder import SUMMARY, RunRecord
@@ -90,11 +90,10 @@ def robots_block(root: Path = ROOT) -> str:
                          f"{row['cells off']})" for row in robust.to_dict("records"))
     column = "on every setting (robust)"
 
-    read = by_setting[column].str.partition(": ")
+    read = split_readings(by_setting[column]).assign(id=by_setting["id"])
     same_listed, depends_listed, open_listed = (
-        "; ".join(f"`{claim}` ({said})" for claim, said
-                  in zip(by_setting["id"][read[0] == reading], read[2][read[0] == reading],
-                         strict=True)) or "none"
+        "; ".join(f"`{claim.id}` ({claim.verdicts})"
+                  for claim in read[read["reading"] == reading].itertuples()) or "none"
         for reading in (SAME, DEPENDS, OPEN))
     same, depends, open_ = reading_counts(by_setting[column]).values()
     return (f"Against the paper's nine champion cells (robust values): {settings}. Robust "

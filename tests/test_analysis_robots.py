@@ -17,7 +17,9 @@ from cpgmlp.analysis.robots import (
     claims_by_setting,
     nine_cells,
     outcome,
+    reading_counts,
     setting_outcomes,
+    split_readings,
 )
 from test_analysis_tables import runs_of, table
 
@@ -99,3 +101,17 @@ def test_claims_side_by_side_say_whether_a_verdict_depends_on_the_robot():
     ({"s1": "does not hold", "s2": "holds"}, f"{DEPENDS}: does not hold on s1; holds on s2")])
 def test_only_opposite_decided_verdicts_make_a_claim_depend_on_the_robot(verdicts, read):
     assert across_settings(verdicts) == read
+
+
+def test_readings_split_into_their_label_and_verdicts_and_are_counted_by_label():
+    read = pd.Series([across_settings({"s1": "holds", "s2": "holds"}),
+                      across_settings({"s1": "holds", "s2": "does not hold"}),
+                      across_settings({"s1": "holds", "s2": "not shown"}),
+                      across_settings({"s1": "not shown", "s2": "not decidable"})],
+                     index=[3, 5, 7, 9])
+    split = split_readings(read)
+    assert list(split.index) == [3, 5, 7, 9]
+    assert list(split["reading"]) == [SAME, DEPENDS, OPEN, OPEN]
+    assert split.loc[5, "verdicts"] == "holds on s1; does not hold on s2"
+    assert reading_counts(read) == {SAME: 1, DEPENDS: 1, OPEN: 2}
+    assert reading_counts(read.iloc[:0]) == {SAME: 0, DEPENDS: 0, OPEN: 0}

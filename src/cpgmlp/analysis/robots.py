@@ -128,10 +128,18 @@ def across_settings(verdicts: Mapping[str, str]) -> str:
                                     for verdict, servos in settings_of.items())
 
 
+def split_readings(read: pd.Series) -> pd.DataFrame:
+    """The readings ``read`` (values of :func:`across_settings`) split, on ``read``'s index,
+    into ``reading`` (:data:`SAME`, :data:`DEPENDS` or :data:`OPEN`) and ``verdicts`` (the
+    verdicts it names: ``holds on s1, s3; does not hold on s2``)."""
+    parts = read.astype(str).str.partition(": ").reindex(columns=[0, 1, 2])  # empty: no columns
+    return pd.DataFrame({"reading": parts[0], "verdicts": parts[2]}, index=read.index)
+
+
 def reading_counts(read: pd.Series) -> dict[str, int]:
     """How many of the readings ``read`` (values of :func:`across_settings`) are each of
     :data:`SAME`, :data:`DEPENDS` and :data:`OPEN`."""
-    labels = read.str.partition(": ")[0].value_counts()
+    labels = split_readings(read)["reading"].value_counts()
     return {label: int(labels.get(label, 0)) for label in (SAME, DEPENDS, OPEN)}
 
 
