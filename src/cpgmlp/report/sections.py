@@ -509,11 +509,13 @@ def robots(outcomes: pd.DataFrame, cells: pd.DataFrame, by_setting: pd.DataFrame
         f"decided on every setting {open_}, of {len(by_setting)} claims. A setting with fewer "
         "seeds decides less: its verdicts are more often not decidable.")
     per_cell = _subtable(
-        artefacts.title("robot_cells"), cells.drop(columns=["scale"]),
+        artefacts.title("robot_cells"), cells,
         "Per setting, number and cell: our runs of the paper's champion architecture, their "
-        "median, the paper's, our median over (or, where a median is not positive, minus) the "
-        "paper's with its 95 % interval counting both medians' sampling spread, and the fit "
-        "(docs/methods.md §7.9).")
+        "median, the paper's, the estimate with its 95 % interval counting both medians' "
+        "sampling spread, and the fit (docs/methods.md §7.9). The estimate is our median over "
+        "the paper's (scale: ratio, ×1 where they agree) or, where a median or one of its "
+        "resamples is not positive, our median minus the paper's (scale: difference, 0 where "
+        "they agree).")
     return report.table_html(
         outcomes, "robots", artefacts.title("robot_outcomes"),
         "The paper does not record its servo constants (docs/methods.md §1.5), so this study's "
