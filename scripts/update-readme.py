@@ -88,6 +88,12 @@ def robots_block(root: Path = ROOT) -> str:
     robust = outcomes[outcomes["number"] == "robust"]
     settings = "; ".join(f"`{row['servo']}`: {row['outcome']} (cells off the paper's: "
                          f"{row['cells off']})" for row in robust.to_dict("records"))
+    paired = pd.read_csv(tables / "robot_shared_seeds.csv")
+    pairs = []
+    for other, pair in paired[paired["number"] == "robust"].groupby("versus", sort=False):
+        held = pair.set_index("servo")["cells holding ×1"]
+        pairs.append(f"the study's {held.drop(other).iloc[0]} of 9 cells against `{other}`'s "
+                     f"{held[other]} ({pair['runs a cell'].iloc[0]} runs a cell)")
     column = "on every setting (robust)"
 
     read = split_readings(by_setting[column]).assign(id=by_setting["id"])
@@ -96,7 +102,9 @@ def robots_block(root: Path = ROOT) -> str:
                   for claim in read[read["reading"] == reading].itertuples()) or "none"
         for reading in (SAME, DEPENDS, OPEN))
     same, depends, open_ = reading_counts(by_setting[column]).values()
-    return (f"Against the paper's nine champion cells (robust values): {settings}. Robust "
+    return (f"Against the paper's nine champion cells (robust values): {settings}. On the "
+            f"seeds both settings have run, without the study's fitted runs, cells holding ×1: "
+            f"{'; '.join(pairs)}. Robust "
             f"verdicts the same on all {len(robust)} settings ({same} of {len(by_setting)} "
             f"claims): {same_listed}. Depending on the robot (holding on one setting, not on "
             f"another; {depends}): {depends_listed}. Not decided on every setting ({open_}; "

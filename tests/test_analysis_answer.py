@@ -170,23 +170,33 @@ def test_the_answer_has_a_row_per_item_and_the_robot_only_with_the_robots_tables
     by_setting = pd.DataFrame({"id": tested[:3], "on every setting (robust)": [
         "the same on every setting: holds", "depends on the robot: holds on s1; does not hold "
         "on s2", "not decided on every setting: holds on s1; not decidable on s2"]})
-    robot = answer_table(runs, table, needing, comparison(), floors({}), {"cma": 30},
-                         (outcomes, cells, by_setting)).set_index("item").loc["robot", "text"]
-    assert robot == (
+
+    def robot_text(same_seeds: dict[str, tuple[int, int]]) -> str:
+        """The answer's robot item with, per other setting, the cells holding ×1 of the
+        study's robot and of that setting on their shared seeds."""
+        paired = pd.DataFrame([{"versus": other, "servo": servo, "number": "robust",
+                                "runs a cell": "4–5", "cells holding ×1": held}
+                               for other, pair in same_seeds.items()
+                               for servo, held in zip(("s1", other), pair, strict=True)])
+        robots = {"robot_outcomes": outcomes, "robot_cells": cells,
+                  "robot_shared_seeds": paired, "claims_by_setting": by_setting}
+        answer = answer_table(runs, table, needing, comparison(), floors({}), {"cma": 30},
+                              robots)
+        return answer.set_index("item").loc["robot", "text"]
+
+    assert robot_text({"s2": (6, 3), "s3": (5, 5)}) == (
         "On the study's robot (s1) the nine champion cells are consistent with none (robust: 3 "
         "of 9 cells hold ×1, 10 runs a cell); s2: consistent with CPGs only (4 of 9, 2–5 runs "
-        "a cell); s3: consistent with none (2 of 9, 3 runs a cell). s2 holds ×1 in more cells "
-        "than the study's robot, on fewer runs a cell, whose wider intervals hold ×1 more "
-        "easily: the study's setting is not switched on that (docs/methods.md §11.5). Of the 7 "
-        "claims tested here, 1 keep their robust verdict on every setting, 1 depend on the "
-        "robot (holding on one setting, not on another) and 1 are not decided on every "
-        "setting; a setting with fewer seeds decides less.")
-    cells.loc[cells["servo"] == "s2", "n"] = 10
-    evenly = answer_table(runs, table, needing, comparison(), floors({}), {"cma": 30},
-                          (outcomes, cells, by_setting)).set_index("item").loc["robot", "text"]
-    assert ("s2 holds ×1 in more cells than the study's robot, on as many runs a cell or more: "
-            "a reason to reconsider the study's setting, stated here rather than switched "
-            "(docs/methods.md §11.5).") in evenly
+        "a cell); s3: consistent with none (2 of 9, 3 runs a cell). On the seeds both have "
+        "run, without the study's fitted runs, the study's robot holds ×1 in 6 of 9 cells "
+        "against s2's 3 (4–5 runs a cell), and in 5 of 9 cells against s3's 5 (4–5 runs a "
+        "cell); no other setting holds ×1 in more of them: the study's setting is kept "
+        "(docs/methods.md §11.5). Of the 7 claims tested here, 1 keep their robust verdict on "
+        "every setting, 1 depend on the robot (holding on one setting, not on another) and 1 "
+        "are not decided on every setting; a setting with fewer seeds decides less.")
+    assert ("s2 holds ×1 in more of them: a reason to reconsider the study's setting, stated "
+            "here rather than switched (docs/methods.md §11.5).") in robot_text(
+                {"s2": (4, 5), "s3": (5, 5)})
 
 
 def test_an_architecture_match_counts_only_where_the_group_had_a_choice() -> None:

@@ -17,6 +17,7 @@ from cpgmlp.analysis.robots import (
     claims_by_setting,
     nine_cells,
     outcome,
+    paired_outcomes,
     reading_counts,
     setting_outcomes,
     split_readings,
@@ -65,6 +66,22 @@ def test_a_setting_that_fits_every_cell_says_so_and_one_without_runs_is_incomple
     short = runs[~((runs["group"] == "PPO/MLP") & (runs["seed"] > 2))]
     (row, _) = setting_outcomes(cell_fits(short)).to_dict("records")
     assert row["PPO/MLP"] == INCOMPLETE
+
+
+def test_settings_are_paired_on_the_seeds_both_have_run_without_the_study_s_fitted_runs():
+    study = nine_cell_runs("s1", {"CMA/CPG": 1.0, "CMA/MLP": 1.0, "PPO/MLP": 1.0})
+    study.loc[(study["group"] == "CMA/CPG") & (study["seed"] == 3), "fitted"] = True
+    other = nine_cell_runs("s2", {"CMA/CPG": 1.0, "CMA/MLP": 0.3, "PPO/MLP": 1.0})
+    shared = other[other["seed"].between(3, 8)]  # around each cell's median
+    paired = paired_outcomes(pd.concat([study, shared], ignore_index=True), "s1")
+    assert list(paired.columns[:4]) == ["versus", "servo", "number", "runs a cell"]
+    assert list(paired["versus"]) == ["s2"] * 4
+    assert list(paired["servo"]) == ["s1", "s1", "s2", "s2"]
+    assert set(paired["runs a cell"]) == {"5–6"}  # seeds 3-8, seed 3 of CMA/CPG fitted
+    robust = paired[paired["number"] == "robust"].set_index("servo")
+    assert robust.loc["s1", "cells holding ×1"] == 9
+    assert robust.loc["s2", "CMA/MLP"] == INCONSISTENT
+    assert robust.loc["s2", "cells holding ×1"] == 6
 
 
 @pytest.mark.parametrize(("families", "named"), [

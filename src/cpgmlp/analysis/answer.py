@@ -22,7 +22,7 @@ from cpgmlp.analysis.claims import (
     verdict_counts,
 )
 from cpgmlp.analysis.columns import PERFORMANCE_COLUMNS
-from cpgmlp.analysis.formats import number, ratio, signed
+from cpgmlp.analysis.formats import number, ratio, signed, span
 from cpgmlp.analysis.labels import GROUPS, REWARD_SUFFIX, paper_label
 from cpgmlp.analysis.needed_runs import TOGETHER, class_hours, tested_here
 from cpgmlp.analysis.reproduction import FIT_VERDICTS
@@ -69,12 +69,6 @@ def budgets_text(budgets: Mapping[str, int]) -> str:
                      for name, budget in budgets.items())
 
 
-def _ranges(values: pd.Series) -> str:
-    """``10`` when every value is the same, else ``min–max``."""
-    low, high = int(values.min()), int(values.max())
-    return f"{low}" if low == high else f"{low}–{high}"
-
-
 def _cells(runs: pd.DataFrame) -> pd.DataFrame:
     """The paper groups' trained cells: ``group, reward, arch, seeds`` (how many)."""
     paper = runs[runs["group"].isin(GROUPS)]
@@ -111,7 +105,7 @@ def run_text(runs: pd.DataFrame, budgets: Mapping[str, int]) -> str:
                       for (group, arch, reward), part in beyond.groupby(
                           ["group", "arch", "reward"], sort=False))
     servo = ", ".join(dict.fromkeys(runs["servo"]))
-    seeds = _ranges(cells["seeds"])
+    seeds = span(cells["seeds"])
     return (f"{len(runs)} training runs: {what} ({_cell_list(cells)}), {seeds} seeds each"
             + (", as the paper" if seeds == str(PAPER_SEEDS) else f" (the paper: {PAPER_SEEDS})")
             + (f"; beyond the paper, {extra}" if extra else "")
@@ -219,17 +213,19 @@ def untested_text(runs: pd.DataFrame, claims: pd.DataFrame, needing: pd.DataFram
                else []),
              "the paper's whole grid (Parameter Impact's scale, the gait PCA)"]
     return (f"{untested} claims need runs not made here: {what} were trained "
-            f"({_ranges(cells['seeds'])} seeds each), while these need "
+            f"({span(cells['seeds'])} seeds each), while these need "
             f"{', '.join(needs[:-1])} or {needs[-1]}. Testing all of them takes "
             f"{int(together['runs'].iloc[0])} more runs, "
             f"≈ {number(together['core-hours'].iloc[0])} core-hours at the median training time "
             f"of a run made here, per trainer and controller ({rates}; one core a run).")
 
 
-def robots_text(outcomes: pd.DataFrame, cells: pd.DataFrame, by_setting: pd.DataFrame,
-                claims: pd.DataFrame, needing: pd.DataFrame, study_servo: str) -> str:
+def robots_text(outcomes: pd.DataFrame, cells: pd.DataFrame, paired: pd.DataFrame,
+                by_setting: pd.DataFrame, claims: pd.DataFrame, needing: pd.DataFrame,
+                study_servo: str) -> str:
     """The robust outcome of each servo setting against the paper's nine cells, whether another
-    setting holds ×1 in more cells than the study's, and how the robust verdicts of the claims
+    setting holds ×1 in more cells than the study's on the same seeds (``paired``,
+    :func:`~cpgmlp.analysis.robots.paired_outcomes`), and how the robust verdicts of the claims
     tested here read across the settings (kept on every setting, decided both ways, or not
     decided on every setting)."""
     robust = outcomes[outcomes["number"] == "robust"].set_index("servo")
@@ -238,41 +234,48 @@ def robots_text(outcomes: pd.DataFrame, cells: pd.DataFrame, by_setting: pd.Data
     study = robust.loc[study_servo]
     others = [servo for servo in robust.index if servo != study_servo]
     settings = "; ".join(f"{servo}: {robust.loc[servo, 'outcome']} ({holding[servo]} of 9, "
-                         f"{_ranges(runs_a_cell.get_group(servo))} runs a cell)"
+                         f"{span(runs_a_cell.get_group(servo))} runs a cell)"
                          for servo in others)
-    better = [servo for servo in others if holding[servo] > holding[study_servo]]
-    fewer = all(runs_a_cell.get_group(servo).median()
-                < runs_a_cell.get_group(study_servo).median() for servo in better)
-    switch = "" if not better else (
-        f" {' and '.join(better)} {'holds' if len(better) == 1 else 'hold'} ×1 in more cells "
-        "than the study's robot, "
-        + ("on fewer runs a cell, whose wider intervals hold ×1 more easily: the study's "
-           "setting is not switched on that" if fewer else
-           "on as many runs a cell or more: a reason to reconsider the study's setting, "
-           "stated here rather than switched")
-        + " (docs/methods.md §11.5).")
+    pairs, ahead = [], []
+    for other, pair in paired[paired["number"] == "robust"].groupby("versus", sort=False):
+        pair = pair.set_index("servo")
+        held = pair["cells holding ×1"].astype(int)
+        pairs.append(f"{held[study_servo]} of 9 cells against {other}'s {held[other]} "
+                     f"({pair.loc[other, 'runs a cell']} runs a cell)")
+        if held[other] > held[study_servo]:
+            ahead.append(other)
+    kept = (f"{' and '.join(ahead)} {'holds' if len(ahead) == 1 else 'hold'} ×1 in more of "
+            "them: a reason to reconsider the study's setting, stated here rather than "
+            "switched" if ahead else
+            "no other setting holds ×1 in more of them: the study's setting is kept")
+    same_seeds = (" On the seeds both have run, without the study's fitted runs, the study's "
+                  f"robot holds ×1 in {', and in '.join(pairs)}; {kept} (docs/methods.md "
+                  "§11.5).")
     tested = set(claims.loc[tested_here(claims, needing), "id"])
     read = by_setting.loc[by_setting["id"].isin(tested), "on every setting (robust)"]
-    kept, depends, open_ = reading_counts(read).values()
+    consistent, depends, open_ = reading_counts(read).values()
     return (f"On the study's robot ({study_servo}) the nine champion cells are "
             f"{study['outcome']} (robust: {holding[study_servo]} of 9 cells hold ×1, "
-            f"{_ranges(runs_a_cell.get_group(study_servo))} runs a cell); {settings}.{switch} "
-            f"Of the {len(tested)} claims tested here, {kept} keep their robust verdict on "
-            f"every setting, {depends} depend on the robot (holding on one setting, not on "
+            f"{span(runs_a_cell.get_group(study_servo))} runs a cell); {settings}.{same_seeds} "
+            f"Of the {len(tested)} claims tested here, {consistent} keep their robust verdict "
+            f"on every setting, {depends} depend on the robot (holding on one setting, not on "
             f"another) and {open_} are not decided on every setting; a setting with fewer "
             "seeds decides less.")
 
 
+ROBOTS_TABLES = ("robot_outcomes", "robot_cells", "robot_shared_seeds", "claims_by_setting")
+"""The robots stage's tables the answer reads, in :func:`robots_text`'s order."""
+
+
 def answer_table(runs: pd.DataFrame, claims: pd.DataFrame, needing: pd.DataFrame,
                  comparison: pd.DataFrame, floors: pd.DataFrame, budgets: Mapping[str, int],
-                 robots: tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame] | None = None
-                 ) -> pd.DataFrame:
+                 robots: Mapping[str, pd.DataFrame] | None = None) -> pd.DataFrame:
     """The answer's rows (:data:`ANSWER_COLUMNS`) from the run table, the ``claims``
     (:func:`~cpgmlp.analysis.claims.claim_table`), the claims ``needing`` runs
     (:func:`~cpgmlp.analysis.needed_runs.needing_runs`), the ``comparison`` with the paper
     (:func:`~cpgmlp.analysis.reproduction.comparison_table`), the ``floors`` (recorded and
     robust), the config's ``budgets`` and, for a config with other servo settings, the
-    ``robots`` tables (``robot_outcomes``, ``robot_cells``, ``claims_by_setting``)."""
+    ``robots`` tables by name (:data:`ROBOTS_TABLES`)."""
     rows = [("paper", CITATION.text(), ""), ("run", run_text(runs, budgets), "config"),
             ("verdicts", verdicts_text(claims, needing), "claims"),
             ("Table 2", table2_text(comparison, runs), "table-2-left"),
@@ -281,6 +284,7 @@ def answer_table(runs: pd.DataFrame, claims: pd.DataFrame, needing: pd.DataFrame
             ("untested", untested_text(runs, claims, needing), "claims-untested")]
     if robots is not None:
         servo = str(runs["servo"].iloc[0])
-        rows.append(("robot", robots_text(*robots, claims, needing, servo), "robots"))
+        robot = robots_text(*(robots[name] for name in ROBOTS_TABLES), claims, needing, servo)
+        rows.append(("robot", robot, "robots"))
     return pd.DataFrame(rows, columns=list(ANSWER_COLUMNS))
 

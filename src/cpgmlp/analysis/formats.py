@@ -62,6 +62,12 @@ def signed(value: Any) -> str:
     return text if text.startswith(("-", "–")) or text == "0" else f"+{text}"
 
 
+def span(values: pd.Series) -> str:
+    """Counts ``values`` as a span: ``10`` when every value is the same, else ``min–max``."""
+    low, high = int(values.min()), int(values.max())
+    return f"{low}" if low == high else f"{low}–{high}"
+
+
 def percent(value: Any, sign: bool = False) -> str:
     """A fraction as a percentage by :func:`number` (``0.412`` → ``41.2%``), with its sign if
     ``sign`` (a gain: ``+3.05%``)."""

@@ -21,6 +21,7 @@ import pandas as pd
 from cpgmlp.analysis.aggregate import robust_view
 from cpgmlp.analysis.claims import FAILS, HOLDS
 from cpgmlp.analysis.columns import PERFORMANCE_COLUMNS
+from cpgmlp.analysis.formats import span
 from cpgmlp.analysis.labels import GROUPS, paper_label
 from cpgmlp.analysis.paper import paper_table2
 from cpgmlp.analysis.reproduction import ABOVE, BELOW, FIT_FIELDS, against_paper
@@ -110,6 +111,42 @@ def setting_outcomes(fits: pd.DataFrame) -> pd.DataFrame:
                                             for row in off.itertuples()) or "none",
                      "outcome": outcome(families)})
     return pd.DataFrame(rows)
+
+
+SEED_KEYS = ("group", "reward", "arch", "seed")
+"""What makes two settings' runs the same seed of the same cell."""
+
+
+def on_shared_seeds(runs: pd.DataFrame, servo: str, other: str) -> pd.DataFrame:
+    """The runs of settings ``servo`` and ``other`` whose cell and seed (:data:`SEED_KEYS`) the
+    other setting has run too: the two settings on the same seeds of every cell."""
+    keys = list(SEED_KEYS)
+    ours, theirs = (runs[runs["servo"] == setting] for setting in (servo, other))
+    shared = ours[keys].merge(theirs[keys]).drop_duplicates()
+    return pd.concat([frame.merge(shared, on=keys) for frame in (ours, theirs)],
+                     ignore_index=True)
+
+
+def paired_outcomes(runs: pd.DataFrame, study_servo: str) -> pd.DataFrame:
+    """The study's setting against each other setting of ``runs`` on the seeds both have run
+    (:func:`on_shared_seeds`), so that neither holds ×1 more easily for having fewer runs, and
+    without the study's fitted runs (those that chose its setting, docs/methods.md §11.3):
+    ``versus`` (the other setting), ``runs a cell`` (fewest–most over the nine cells) and the
+    columns of :func:`setting_outcomes`, a row per setting and number."""
+    fresh = runs[~((runs["servo"] == study_servo) & runs["fitted"].eq(True))]
+    frames = []
+    for other in dict.fromkeys(runs["servo"]):
+        if other == study_servo:
+            continue
+        fits = cell_fits(on_shared_seeds(fresh, study_servo, other))
+        spans = fits.groupby(["servo", "number"], sort=False)["n"].agg(span)
+        outcomes = setting_outcomes(fits)
+        outcomes.insert(0, "versus", other)
+        outcomes.insert(3, "runs a cell", [spans[key] for key in
+                                           zip(outcomes["servo"], outcomes["number"],
+                                               strict=True)])
+        frames.append(outcomes)
+    return pd.concat(frames, ignore_index=True)
 
 
 def across_settings(verdicts: Mapping[str, str]) -> str:

@@ -180,6 +180,12 @@ ARTEFACTS: tuple[Artefact, ...] = (
              "Per servo setting and number, each group's cells consistent with the paper's or "
              "not, and the setting's outcome named for what it is (docs/methods.md §11.5).",
              needs="other_settings"),
+    Artefact("robot_shared_seeds", "table", "robots", "robots",
+             "Each setting against the study's on the same seeds",
+             "The nine cells of the study's setting and of each other setting on the seeds "
+             "both have run, without the study's fitted runs: how many cells hold ×1 when "
+             "neither setting has fewer runs (docs/methods.md §11.5).",
+             needs="other_settings"),
     Artefact("claims_by_setting", "table", "robots", "robots",
              "Every claim's verdict on each servo setting",
              "Every claim decided on each setting's runs alone (recorded and robust), and "

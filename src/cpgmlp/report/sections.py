@@ -487,10 +487,11 @@ def calibration(identified: Identification, transfer: pd.DataFrame) -> Section:
         more=verdict + cells + transfer)
 
 
-def robots(outcomes: pd.DataFrame, cells: pd.DataFrame, by_setting: pd.DataFrame,
-           study_servo: str) -> Section:
+def robots(outcomes: pd.DataFrame, cells: pd.DataFrame, paired: pd.DataFrame,
+           by_setting: pd.DataFrame, study_servo: str) -> Section:
     """Which verdicts depend on the robot: each servo setting against the paper's nine cells,
-    every claim's verdict on each setting, and the cells themselves (docs/methods.md §11.5)."""
+    on all its runs and against the study's on the same seeds, every claim's verdict on each
+    setting, and the cells themselves (docs/methods.md §11.5)."""
     from cpgmlp.analysis.robots import DEPENDS, OPEN, SAME, reading_counts
 
     settings = list(dict.fromkeys(outcomes["servo"]))
@@ -508,6 +509,13 @@ def robots(outcomes: pd.DataFrame, cells: pd.DataFrame, by_setting: pd.DataFrame
         f"same on all {len(settings)} settings {same}, depending on the robot {depends}, not "
         f"decided on every setting {open_}, of {len(by_setting)} claims. A setting with fewer "
         "seeds decides less: its verdicts are more often not decidable.")
+    same_seeds = _subtable(
+        artefacts.title("robot_shared_seeds"), paired,
+        "Each other setting (versus) and the study's, each on the seeds of each cell that "
+        "both have run, the study's fitted runs left out (they chose its setting, "
+        "docs/methods.md §11.3): the outcome of the table above when neither setting has "
+        "fewer runs, whose wider intervals would hold ×1 more easily. A count of cells whose "
+        "interval holds ×1, not a test between settings.")
     per_cell = _subtable(
         artefacts.title("robot_cells"), cells,
         "Per setting, number and cell: our runs of the paper's champion architecture, their "
@@ -524,7 +532,7 @@ def robots(outcomes: pd.DataFrame, cells: pd.DataFrame, by_setting: pd.DataFrame
         "number (recorded, robust): each group's three cells against the paper's (consistent: "
         "every interval holds ×1; inconsistent: a cell lies below or above; incomplete: a cell "
         f"has too few runs) and the outcome, named for what it is. Robust outcomes: {named}.",
-        more=claims + per_cell)
+        more=same_seeds + claims + per_cell)
 
 
 def _subtable(title: str, frame: pd.DataFrame, caption: str) -> str:
@@ -756,7 +764,8 @@ def page(config: Mapping[str, Any], config_files: Sequence[str], runs: pd.DataFr
         sections.append(calibration(identified, table["calibration_transfer"]))
     if config.get("other_settings"):
         sections.append(robots(table["robot_outcomes"], table["robot_cells"],
-                               table["claims_by_setting"], config["servo"]))
+                               table["robot_shared_seeds"], table["claims_by_setting"],
+                               config["servo"]))
     sections += [*figures(root / "figures", config), gaits(root / "gaits"),
                  *gait_and_cross_performance(table["gait_pca"], table["gait_fits"],
                                              table["cross_performance"], runs),
