@@ -94,7 +94,8 @@ if config.get("other_settings"):
         """Which verdicts depend on the robot: the nine champion cells of this config and of the
         configs of other_settings (the same study on other servo settings) against the paper's
         on each setting, each setting's outcome, and every claim decided on each setting's runs
-        alone, side by side (cpgmlp.analysis.robots)."""
+        alone, side by side (cpgmlp.analysis.robots). It simulates the untrained robot on each
+        setting (seconds a setting) for the floors of each setting's cells."""
         input:
             notebook=notebook("robots"),
             runs=f"{DATA}/aggregate/runs.csv",

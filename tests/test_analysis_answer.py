@@ -23,7 +23,7 @@ from cpgmlp.analysis.comparable import impact_cells, matches, with_choices
 from cpgmlp.analysis.needed_runs import needing_runs
 from cpgmlp.analysis.needed_runs import tested_here as claims_tested_here
 from cpgmlp.analysis.screen import SCREEN_COLUMNS, brief, screen_table
-from cpgmlp.analysis.untrained import LEARNED, NOT_LEARNED
+from cpgmlp.analysis.untrained import LEARNED, NOT_LEARNED, TOO_FEW
 
 TRAINER = {"CMA/CPG": "cma", "CMA/MLP": "cma", "PPO/MLP": "ppo"}
 R_OF = {"R_s": "speed", "R_g": "gym", "R_k": "kernels"}
@@ -171,6 +171,15 @@ def test_the_answer_has_a_row_per_item_and_the_robot_only_with_the_robots_tables
         "the same on every setting: holds", "depends on the robot: holds on s1; does not hold "
         "on s2", "not decided on every setting: holds on s1; not decidable on s2"]})
 
+    floors_by_setting = pd.DataFrame(
+        [{"servo": servo, "number": number, "group": group, "column": column,
+          "verdict": verdict}
+         for number in ("recorded", "robust")
+         for servo, group, column, verdict in (
+             ("s1", "PPO/MLP", "R_g", NOT_LEARNED), ("s1", "PPO/MLP", "R_k", NOT_LEARNED),
+             ("s1", "CMA/CPG", "R_g", LEARNED), ("s2", "CMA/CPG", "R_g", LEARNED),
+             ("s3", "PPO/MLP", "R_k", NOT_LEARNED), ("s3", "PPO/MLP", "R_s", TOO_FEW))])
+
     def robot_text(same_seeds: dict[str, tuple[int, int]]) -> str:
         """The answer's robot item with, per other setting, the cells holding ×1 of the
         study's robot and of that setting on their shared seeds."""
@@ -179,7 +188,8 @@ def test_the_answer_has_a_row_per_item_and_the_robot_only_with_the_robots_tables
                                for other, pair in same_seeds.items()
                                for servo, held in zip(("s1", other), pair, strict=True)])
         robots = {"robot_outcomes": outcomes, "robot_cells": cells,
-                  "robot_shared_seeds": paired, "claims_by_setting": by_setting}
+                  "robot_shared_seeds": paired, "robot_floors": floors_by_setting,
+                  "claims_by_setting": by_setting}
         answer = answer_table(runs, table, needing, comparison(), floors({}), {"cma": 30},
                               robots)
         return answer.set_index("item").loc["robot", "text"]
@@ -191,9 +201,12 @@ def test_the_answer_has_a_row_per_item_and_the_robot_only_with_the_robots_tables
         "run, without the study's fitted runs, the study's robot holds ×1 in 6 of 9 cells "
         "against s2's 3 (4–5 runs a cell), and in 5 of 9 cells against s3's 5 (4–5 runs a "
         "cell); no other setting holds ×1 in more of them: the study's setting is kept "
-        "(docs/methods.md §11.5). Of the 7 claims tested here, 1 keep their robust verdict on "
-        "every setting, 1 depend on the robot (holding on one setting, not on another) and 1 "
-        "are not decided on every setting; a setting with fewer seeds decides less.")
+        "(docs/methods.md §11.5). Cells that did not learn (robust: not above the robot "
+        "standing still and under random actions on their setting): s1: PPO/MLP R_g, PPO/MLP "
+        "R_k; s2: none; s3: PPO/MLP R_k (too few runs: PPO/MLP R_s). Of the 7 claims tested "
+        "here, 1 keep their robust verdict on every setting, 1 depend on the robot (holding on "
+        "one setting, not on another) and 1 are not decided on every setting; a setting with "
+        "fewer seeds decides less.")
     assert ("s2 holds ×1 in more of them: a reason to reconsider the study's setting, stated "
             "here rather than switched (docs/methods.md §11.5).") in robot_text(
                 {"s2": (4, 5), "s3": (5, 5)})

@@ -5,6 +5,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from cpgmlp.analysis.labels import RANDOM, STILL
 from cpgmlp.analysis.robots import (
     CONSISTENT,
     DEPENDS,
@@ -19,9 +20,11 @@ from cpgmlp.analysis.robots import (
     outcome,
     paired_outcomes,
     reading_counts,
+    setting_floors,
     setting_outcomes,
     split_readings,
 )
+from cpgmlp.analysis.untrained import FLOOR_COLUMNS, LEARNED, NOT_LEARNED, TOO_FEW
 from test_analysis_tables import runs_of, table
 
 ARCH = {"c6": "cpg-6", "c4": "cpg-4", "m2_8": "mlp-2-8", "m0_0": "mlp-0-0", "m1_16": "mlp-1-16",
@@ -82,6 +85,24 @@ def test_settings_are_paired_on_the_seeds_both_have_run_without_the_study_s_fitt
     assert robust.loc["s1", "cells holding ×1"] == 9
     assert robust.loc["s2", "CMA/MLP"] == INCONSISTENT
     assert robust.loc["s2", "cells holding ×1"] == 6
+
+
+def test_each_setting_s_cells_are_read_against_its_own_untrained_robot():
+    runs = pd.concat([nine_cell_runs("s1", {"CMA/CPG": 1.0, "CMA/MLP": 1.0, "PPO/MLP": 1.0}),
+                      nine_cell_runs("s2", {"CMA/CPG": 1.0, "CMA/MLP": 1.0, "PPO/MLP": 1.0})
+                      .query("seed <= 3")], ignore_index=True)
+    untrained = pd.DataFrame([{"baseline": baseline, "servo": servo, "speed": 0.0,
+                               "gym": gym, "kernels": 5.0}
+                              for servo in ("s1", "s2")
+                              for baseline, gym in ((STILL, -1.0), (RANDOM, -130.0))])
+    floors = setting_floors(runs, untrained)
+    assert list(floors.columns) == ["servo", "number", *FLOOR_COLUMNS]
+    assert len(floors) == 2 * 2 * 9  # settings × numbers × the R cells, no cross column
+    s1 = floors[(floors["servo"] == "s1") & (floors["number"] == "robust")].set_index(
+        ["group", "column"])["verdict"]
+    assert s1["CMA/CPG", "R_g"] == LEARNED
+    assert s1["PPO/MLP", "R_g"] == NOT_LEARNED  # -0.23 does not clear -1 by R_g's margin of 4
+    assert set(floors.loc[floors["servo"] == "s2", "verdict"]) == {TOO_FEW}
 
 
 @pytest.mark.parametrize(("families", "named"), [

@@ -12,6 +12,7 @@ from cpgmlp.analysis.untrained import (
     FLOOR_COLUMNS,
     LEARNED,
     NOT_LEARNED,
+    TOO_FEW,
     against_untrained,
     floors,
 )
@@ -71,7 +72,7 @@ def test_a_servo_set_without_baselines_is_named() -> None:
 def test_floors_test_each_cell_one_sided_against_both_baselines() -> None:
     runs = pd.DataFrame([run("CMA/CPG", "cpg-4", seed, 10.0 + seed) for seed in range(1, 11)]
                         + [run("PPO/MLP", "mlp-0-0", seed, gym)
-                           for seed, gym in enumerate((-0.5, -1.6, -0.8), start=1)])
+                           for seed, gym in enumerate((-0.5, -1.6, -0.8, -1.2, -0.9), start=1)])
     table = floors(runs, baselines(a=(-1.0, -3.0)))
     assert list(table.columns) == list(FLOOR_COLUMNS)
     gym = table[table["column"] == "R_g"].set_index("group")
@@ -81,7 +82,7 @@ def test_floors_test_each_cell_one_sided_against_both_baselines() -> None:
     assert gym.loc["CMA/CPG", ["p_still", "p_random"]].tolist() == pytest.approx(
         [1 / 1024, 1 / 1024])
     assert gym.loc["CMA/CPG", "verdict"] == LEARNED
-    # each floor raised by R_g's margin of 4 (20 % of 20): all three below both, p = 1
+    # each floor raised by R_g's margin of 4 (20 % of 20): all five below both, p = 1
     assert gym.loc["PPO/MLP", ["p_still", "p_random"]].tolist() == pytest.approx([1.0, 1.0])
     assert gym.loc["PPO/MLP", "verdict"] == NOT_LEARNED
 
@@ -112,7 +113,18 @@ def test_floors_cover_the_cross_columns_and_each_run_own_servo_set() -> None:
     assert list(table.index) == ["R_g", "Rs/Rg", "Rk/Rg"]
     assert table.loc["R_g", "still"] == -1.0  # median of -3, -1, -1
     # speed and kernels 0 like their baselines: no difference at all, p = 1
+    # three runs: the test's smallest p is 1/8, so it cannot tell
     assert table.loc["Rs/Rg", ["p_still", "p_random", "verdict"]].tolist() == [
-        1.0, 1.0, NOT_LEARNED]
+        1.0, 1.0, TOO_FEW]
     with pytest.raises(ValueError, match="'b'"):
         floors(runs, baselines(a=(-1.0, -3.0)))
+
+
+@pytest.mark.parametrize(("seeds", "verdict"), [(4, TOO_FEW), (5, LEARNED)])
+def test_a_cell_with_fewer_runs_than_the_test_needs_has_too_few(seeds, verdict) -> None:
+    # all above both floors: p = 1/2ⁿ, 0.0625 at four runs, 0.03125 at five
+    runs = pd.DataFrame([run("CMA/CPG", "cpg-4", seed, 10.0 + seed)
+                         for seed in range(1, seeds + 1)])
+    gym = floors(runs, baselines(a=(-1.0, -3.0))).set_index("column").loc["R_g"]
+    assert gym["p_still"] == pytest.approx(0.5 ** seeds)
+    assert gym["verdict"] == verdict

@@ -27,7 +27,7 @@ from cpgmlp.analysis.labels import GROUPS, REWARD_SUFFIX, paper_label
 from cpgmlp.analysis.needed_runs import TOGETHER, class_hours, tested_here
 from cpgmlp.analysis.reproduction import FIT_VERDICTS
 from cpgmlp.analysis.robots import reading_counts
-from cpgmlp.analysis.untrained import FLOOR_LEVEL, NOT_LEARNED
+from cpgmlp.analysis.untrained import FLOOR_LEVEL, NOT_LEARNED, TOO_FEW
 from cpgmlp.training import trainers
 
 
@@ -220,14 +220,29 @@ def untested_text(runs: pd.DataFrame, claims: pd.DataFrame, needing: pd.DataFram
             f"of a run made here, per trainer and controller ({rates}; one core a run).")
 
 
+def _unlearned(floors: pd.DataFrame) -> str:
+    """The robust cells of ``floors`` (:func:`~cpgmlp.analysis.robots.setting_floors`) that did
+    not learn, per setting: ``legacy: PPO/MLP R_g, R_k (too few runs: ...)``."""
+    def named(rows: pd.DataFrame) -> str:
+        return ", ".join(f"{row.group} {row.column}" for row in rows.itertuples()) or "none"
+
+    robust = floors[floors["number"] == "robust"]
+    return "; ".join(
+        f"{servo}: {named(part[part['verdict'] == NOT_LEARNED])}"
+        + (f" (too few runs: {named(part[part['verdict'] == TOO_FEW])})"
+           if (part["verdict"] == TOO_FEW).any() else "")
+        for servo, part in robust.groupby("servo", sort=False))
+
+
 def robots_text(outcomes: pd.DataFrame, cells: pd.DataFrame, paired: pd.DataFrame,
-                by_setting: pd.DataFrame, claims: pd.DataFrame, needing: pd.DataFrame,
-                study_servo: str) -> str:
+                floors: pd.DataFrame, by_setting: pd.DataFrame, claims: pd.DataFrame,
+                needing: pd.DataFrame, study_servo: str) -> str:
     """The robust outcome of each servo setting against the paper's nine cells, whether another
     setting holds ×1 in more cells than the study's on the same seeds (``paired``,
-    :func:`~cpgmlp.analysis.robots.paired_outcomes`), and how the robust verdicts of the claims
-    tested here read across the settings (kept on every setting, decided both ways, or not
-    decided on every setting)."""
+    :func:`~cpgmlp.analysis.robots.paired_outcomes`), which cells did not learn on each setting
+    (``floors``, :func:`~cpgmlp.analysis.robots.setting_floors`), and how the robust verdicts
+    of the claims tested here read across the settings (kept on every setting, decided both
+    ways, or not decided on every setting)."""
     robust = outcomes[outcomes["number"] == "robust"].set_index("servo")
     runs_a_cell = cells[cells["number"] == "robust"].groupby("servo", sort=False)["n"]
     holding = robust["cells holding ×1"].astype(int)
@@ -257,13 +272,16 @@ def robots_text(outcomes: pd.DataFrame, cells: pd.DataFrame, paired: pd.DataFram
     return (f"On the study's robot ({study_servo}) the nine champion cells are "
             f"{study['outcome']} (robust: {holding[study_servo]} of 9 cells hold ×1, "
             f"{span(runs_a_cell.get_group(study_servo))} runs a cell); {settings}.{same_seeds} "
+            "Cells that did not learn (robust: not above the robot standing still and under "
+            f"random actions on their setting): {_unlearned(floors)}. "
             f"Of the {len(tested)} claims tested here, {consistent} keep their robust verdict "
             f"on every setting, {depends} depend on the robot (holding on one setting, not on "
             f"another) and {open_} are not decided on every setting; a setting with fewer "
             "seeds decides less.")
 
 
-ROBOTS_TABLES = ("robot_outcomes", "robot_cells", "robot_shared_seeds", "claims_by_setting")
+ROBOTS_TABLES = ("robot_outcomes", "robot_cells", "robot_shared_seeds", "robot_floors",
+                 "claims_by_setting")
 """The robots stage's tables the answer reads, in :func:`robots_text`'s order."""
 
 

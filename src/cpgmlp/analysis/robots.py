@@ -25,6 +25,7 @@ from cpgmlp.analysis.formats import span
 from cpgmlp.analysis.labels import GROUPS, paper_label
 from cpgmlp.analysis.paper import paper_table2
 from cpgmlp.analysis.reproduction import ABOVE, BELOW, FIT_FIELDS, against_paper
+from cpgmlp.analysis.untrained import FLOOR_COLUMNS, floors
 
 NUMBERS = ("recorded", "robust")
 """The two numbers of a champion: its recorded metric (the paper's protocol) and its robust value
@@ -111,6 +112,22 @@ def setting_outcomes(fits: pd.DataFrame) -> pd.DataFrame:
                                             for row in off.itertuples()) or "none",
                      "outcome": outcome(families)})
     return pd.DataFrame(rows)
+
+
+def setting_floors(runs: pd.DataFrame, baselines: pd.DataFrame) -> pd.DataFrame:
+    """Per servo setting of ``runs`` and number, the nine cells against the robot standing still
+    and under random actions on that setting (``baselines``, :func:`~cpgmlp.analysis.untrained.
+    floors`): ``servo, number`` and :data:`~cpgmlp.analysis.untrained.FLOOR_COLUMNS`, the R
+    columns only. A group is compared with its floor before it is compared with another."""
+    r_columns = [column.name for column in PERFORMANCE_COLUMNS]
+    frames = []
+    for servo in dict.fromkeys(runs["servo"]):
+        on = runs[runs["servo"] == servo]
+        for number, view in (("recorded", on), ("robust", robust_view(on))):
+            cells = floors(view, baselines)
+            frames.append(cells[cells["column"].isin(r_columns)].assign(servo=servo,
+                                                                          number=number))
+    return pd.concat(frames, ignore_index=True)[["servo", "number", *FLOOR_COLUMNS]]
 
 
 SEED_KEYS = ("group", "reward", "arch", "seed")

@@ -30,8 +30,9 @@ FLOOR_COLUMNS = ("group", "column", "arch", "n", "median", "still", "random", "p
 """One row per performance cell (R_s, R_g, R_k and the six cross columns) and group: the
 champion's ``n`` runs and their ``median``, the median over its runs of each run's ``still``
 and ``random`` baseline, the one-sided p that the runs lie above each, and the ``verdict``."""
-LEARNED, NOT_LEARNED = "learned", "did not learn here"
-"""A cell's verdict: above both floors at p ≤ :data:`FLOOR_LEVEL`, or not."""
+LEARNED, NOT_LEARNED, TOO_FEW = "learned", "did not learn here", "too few runs"
+"""A cell's verdict: above both floors at p ≤ :data:`FLOOR_LEVEL`, or not; or too few runs for
+the test to reach that level (below 5: its smallest p is 1/2ⁿ)."""
 FLOOR_LEVEL = 0.05
 FLOOR_LEGEND = ("n: the champion's runs; median: their median; still, random: the median over "
                 "them of each run's baseline (its own servo set's) holding the spawn pose and "
@@ -39,7 +40,8 @@ FLOOR_LEGEND = ("n: the champion's runs; median: their median; still, random: th
                 "each run's value lying above its baseline by more than the margin of a "
                 "meaningful difference (20 % of the baseline's size, or of 0.1 m/s, 20 and 1 for "
                 "R_s, R_g and R_k if larger); verdict: learned when both "
-                f"p ≤ {FLOOR_LEVEL:g}, else did not learn here")
+                f"p ≤ {FLOOR_LEVEL:g}, else did not learn here (too few runs: fewer than "
+                "the test needs to reach that level)")
 """What the columns of :data:`FLOOR_COLUMNS` after ``arch`` mean, for every caption."""
 
 
@@ -99,6 +101,15 @@ def _above(differences: np.ndarray) -> float:
     return float(wilcoxon(differences, alternative="greater").pvalue)
 
 
+def _floor_verdict(p: Iterable[float], n: int) -> str:
+    """:data:`LEARNED` when every ``p`` is at most :data:`FLOOR_LEVEL`, :data:`TOO_FEW` when
+    ``n`` runs cannot reach it (the one-sided signed-rank test's smallest p is 1/2ⁿ), else
+    :data:`NOT_LEARNED`."""
+    if max(p) <= FLOOR_LEVEL:
+        return LEARNED
+    return TOO_FEW if 0.5 ** n > FLOOR_LEVEL else NOT_LEARNED
+
+
 def _raised(floor: pd.Series, metric: str) -> pd.Series:
     """Each run's floor raised by the margin of a meaningful difference on ``metric``
     (:func:`cpgmlp.simulation.rewards.tolerance`): a champion that beats a robot standing still by
@@ -123,5 +134,5 @@ def floors(runs: pd.DataFrame, baselines: pd.DataFrame) -> pd.DataFrame:
                      "n": len(cell), "median": cell["value"].median(),
                      "still": still.median(), "random": random.median(),
                      "p_still": p[0], "p_random": p[1],
-                     "verdict": LEARNED if max(p) <= FLOOR_LEVEL else NOT_LEARNED})
+                     "verdict": _floor_verdict(p, len(cell))})
     return pd.DataFrame(rows, columns=list(FLOOR_COLUMNS))

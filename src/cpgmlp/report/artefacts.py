@@ -186,6 +186,11 @@ ARTEFACTS: tuple[Artefact, ...] = (
              "both have run, without the study's fitted runs: how many cells hold ×1 when "
              "neither setting has fewer runs (docs/methods.md §11.5).",
              needs="other_settings"),
+    Artefact("robot_floors", "table", "robots", "robots",
+             "The nine cells against the untrained robot on each servo setting",
+             "Per servo setting and number, each of the nine cells against the robot standing "
+             "still and under random actions on that setting (docs/methods.md §7.8, §11.5).",
+             needs="other_settings"),
     Artefact("claims_by_setting", "table", "robots", "robots",
              "Every claim's verdict on each servo setting",
              "Every claim decided on each setting's runs alone (recorded and robust), and "

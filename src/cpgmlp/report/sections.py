@@ -488,11 +488,13 @@ def calibration(identified: Identification, transfer: pd.DataFrame) -> Section:
 
 
 def robots(outcomes: pd.DataFrame, cells: pd.DataFrame, paired: pd.DataFrame,
-           by_setting: pd.DataFrame, study_servo: str) -> Section:
+           floors: pd.DataFrame, by_setting: pd.DataFrame, study_servo: str) -> Section:
     """Which verdicts depend on the robot: each servo setting against the paper's nine cells,
-    on all its runs and against the study's on the same seeds, every claim's verdict on each
-    setting, and the cells themselves (docs/methods.md §11.5)."""
+    on all its runs and against the study's on the same seeds, each setting's cells against
+    its untrained robot, every claim's verdict on each setting, and the cells themselves
+    (docs/methods.md §11.5)."""
     from cpgmlp.analysis.robots import DEPENDS, OPEN, SAME, reading_counts
+    from cpgmlp.analysis.untrained import FLOOR_LEGEND
 
     settings = list(dict.fromkeys(outcomes["servo"]))
     robust = outcomes[outcomes["number"] == "robust"].set_index("servo")["outcome"]
@@ -516,6 +518,11 @@ def robots(outcomes: pd.DataFrame, cells: pd.DataFrame, paired: pd.DataFrame,
         "docs/methods.md §11.3): the outcome of the table above when neither setting has "
         "fewer runs, whose wider intervals would hold ×1 more easily. A count of cells whose "
         "interval holds ×1, not a test between settings.")
+    untrained = _subtable(
+        artefacts.title("robot_floors"), floors,
+        "Per setting and number, each of the nine cells against the robot standing still and "
+        "under random actions on that setting, as the floors of the study's cells are made "
+        f"(docs/methods.md §7.8). {FLOOR_LEGEND}.")
     per_cell = _subtable(
         artefacts.title("robot_cells"), cells,
         "Per setting, number and cell: our runs of the paper's champion architecture, their "
@@ -532,7 +539,7 @@ def robots(outcomes: pd.DataFrame, cells: pd.DataFrame, paired: pd.DataFrame,
         "number (recorded, robust): each group's three cells against the paper's (consistent: "
         "every interval holds ×1; inconsistent: a cell lies below or above; incomplete: a cell "
         f"has too few runs) and the outcome, named for what it is. Robust outcomes: {named}.",
-        more=same_seeds + claims + per_cell)
+        more=same_seeds + untrained + claims + per_cell)
 
 
 def _subtable(title: str, frame: pd.DataFrame, caption: str) -> str:
@@ -764,8 +771,8 @@ def page(config: Mapping[str, Any], config_files: Sequence[str], runs: pd.DataFr
         sections.append(calibration(identified, table["calibration_transfer"]))
     if config.get("other_settings"):
         sections.append(robots(table["robot_outcomes"], table["robot_cells"],
-                               table["robot_shared_seeds"], table["claims_by_setting"],
-                               config["servo"]))
+                               table["robot_shared_seeds"], table["robot_floors"],
+                               table["claims_by_setting"], config["servo"]))
     sections += [*figures(root / "figures", config), gaits(root / "gaits"),
                  *gait_and_cross_performance(table["gait_pca"], table["gait_fits"],
                                              table["cross_performance"], runs),
