@@ -13,6 +13,7 @@ from cpgmlp.analysis.robots import (
     INCONSISTENT,
     OPEN,
     SAME,
+    UNLEARNED,
     across_settings,
     cell_fits,
     claims_by_setting,
@@ -103,6 +104,12 @@ def test_each_setting_s_cells_are_read_against_its_own_untrained_robot():
     assert s1["CMA/CPG", "R_g"] == LEARNED
     assert s1["PPO/MLP", "R_g"] == NOT_LEARNED  # -0.23 does not clear -1 by R_g's margin of 4
     assert set(floors.loc[floors["servo"] == "s2", "verdict"]) == {TOO_FEW}
+    claims = pd.DataFrame({"id": ["rg-ppo-below", "rs-no-difference"], "statement": ["", ""],
+                           "verdict": ["holds", "holds"]})
+    by_setting = claims_by_setting({"s1": claims, "s2": claims}, [("recorded", "verdict")],
+                                   floors).set_index("id")[UNLEARNED]
+    assert by_setting["rg-ppo-below"] == "s1: PPO/MLP R_g"  # s2's cells: too few runs
+    assert by_setting["rs-no-difference"] == ""
 
 
 @pytest.mark.parametrize(("families", "named"), [

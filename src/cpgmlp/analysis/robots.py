@@ -18,14 +18,14 @@ from collections.abc import Mapping, Sequence
 
 import pandas as pd
 
+from cpgmlp.analysis import untrained
 from cpgmlp.analysis.aggregate import robust_view
-from cpgmlp.analysis.claims import FAILS, HOLDS
+from cpgmlp.analysis.claims import CLAIMS, FAILS, HOLDS, Cells
 from cpgmlp.analysis.columns import PERFORMANCE_COLUMNS
 from cpgmlp.analysis.formats import span
 from cpgmlp.analysis.labels import GROUPS, paper_label
 from cpgmlp.analysis.paper import paper_table2
 from cpgmlp.analysis.reproduction import ABOVE, BELOW, FIT_FIELDS, against_paper
-from cpgmlp.analysis.untrained import FLOOR_COLUMNS, floors
 
 NUMBERS = ("recorded", "robust")
 """The two numbers of a champion: its recorded metric (the paper's protocol) and its robust value
@@ -116,18 +116,19 @@ def setting_outcomes(fits: pd.DataFrame) -> pd.DataFrame:
 
 def setting_floors(runs: pd.DataFrame, baselines: pd.DataFrame) -> pd.DataFrame:
     """Per servo setting of ``runs`` and number, the nine cells against the robot standing still
-    and under random actions on that setting (``baselines``, :func:`~cpgmlp.analysis.untrained.
-    floors`): ``servo, number`` and :data:`~cpgmlp.analysis.untrained.FLOOR_COLUMNS`, the R
-    columns only. A group is compared with its floor before it is compared with another."""
+    and under random actions on that setting (``baselines``,
+    :func:`cpgmlp.analysis.untrained.floors`): ``servo, number`` and
+    :data:`~cpgmlp.analysis.untrained.FLOOR_COLUMNS`, the R columns only. A group is compared
+    with its floor before it is compared with another."""
     r_columns = [column.name for column in PERFORMANCE_COLUMNS]
     frames = []
     for servo in dict.fromkeys(runs["servo"]):
         on = runs[runs["servo"] == servo]
         for number, view in (("recorded", on), ("robust", robust_view(on))):
-            cells = floors(view, baselines)
+            cells = untrained.floors(view, baselines)
             frames.append(cells[cells["column"].isin(r_columns)].assign(servo=servo,
                                                                           number=number))
-    return pd.concat(frames, ignore_index=True)[["servo", "number", *FLOOR_COLUMNS]]
+    return pd.concat(frames, ignore_index=True)[["servo", "number", *untrained.FLOOR_COLUMNS]]
 
 
 SEED_KEYS = ("group", "reward", "arch", "seed")
@@ -197,13 +198,35 @@ def reading_counts(read: pd.Series) -> dict[str, int]:
     return {label: int(labels.get(label, 0)) for label in (SAME, DEPENDS, OPEN)}
 
 
-def claims_by_setting(tables: Mapping[str, pd.DataFrame],
-                      verdicts: Sequence[tuple[str, str]]) -> pd.DataFrame:
+UNLEARNED = "resting on cells that did not learn (robust)"
+"""The column of :func:`claims_by_setting` naming, per setting, the R cells a claim rests on
+that did not learn there."""
+
+
+def unlearned_cells(cells: Cells, floors: pd.DataFrame) -> str:
+    """Of the Table 2 ``cells`` a claim rests on, the R cells that did not learn on each setting
+    of ``floors`` (:func:`setting_floors`, robust): ``legacy: PPO/MLP R_g; early: ...``, ""
+    if none."""
+    wanted = {(name, group) for name, groups in cells for group in groups}
+    unlearned = floors[(floors["number"] == "robust")
+                       & (floors["verdict"] == untrained.NOT_LEARNED)]
+    parts = []
+    for servo, part in unlearned.groupby("servo", sort=False):
+        named = [f"{row.group} {row.column}" for row in part.itertuples()
+                 if (row.column, row.group) in wanted]
+        if named:
+            parts.append(f"{servo}: {', '.join(named)}")
+    return "; ".join(parts)
+
+
+def claims_by_setting(tables: Mapping[str, pd.DataFrame], verdicts: Sequence[tuple[str, str]],
+                      floors: pd.DataFrame | None = None) -> pd.DataFrame:
     """Every claim's verdict on each setting: ``tables`` maps a servo setting to its claims
     table, ``verdicts`` names the verdict columns to read (label, column), e.g. ("recorded",
     "verdict"). One row per claim: ``id, statement``, a column ``<setting> <label>`` per
-    setting and verdict, and ``on every setting (<label>)``, the verdicts read together
-    (:func:`across_settings`), one per label."""
+    setting and verdict, ``on every setting (<label>)``, the verdicts read together
+    (:func:`across_settings`), one per label, and, given each setting's ``floors``
+    (:func:`setting_floors`), :data:`UNLEARNED` (:func:`unlearned_cells`)."""
     settings = list(tables)
     first = tables[settings[0]].set_index("id")
     frame = pd.DataFrame({"id": first.index, "statement": first["statement"].to_numpy()})
@@ -214,4 +237,7 @@ def claims_by_setting(tables: Mapping[str, pd.DataFrame],
         frame[f"on every setting ({label})"] = [
             across_settings({servo: row[columns[servo]] for servo in settings})
             for _, row in frame.iterrows()]
+    if floors is not None:
+        cells = {claim.id: claim.cells for claim in CLAIMS}
+        frame[UNLEARNED] = frame["id"].map(lambda claim: unlearned_cells(cells[claim], floors))
     return frame

@@ -504,10 +504,12 @@ def robots(outcomes: pd.DataFrame, cells: pd.DataFrame, paired: pd.DataFrame,
     claims = _subtable(
         artefacts.title("claims_by_setting"), by_setting,
         "Every claim decided on each setting's runs alone (as the claims section decides it on "
-        "the study's, without the floors' notes and the gait PCA), recorded and robust; the "
-        f"last columns read the verdicts together: {SAME}; {DEPENDS} (the claim holds on one "
-        f"setting and does not hold on another); {OPEN} (a setting's runs decide neither way, "
-        "which neither confirms nor contradicts a setting that decides). Robust verdicts: the "
+        "the study's, without the gait PCA), recorded and robust; the next columns read the "
+        f"verdicts together: {SAME}; {DEPENDS} (the claim holds on one setting and does not "
+        f"hold on another); {OPEN} (a setting's runs decide neither way, which neither "
+        "confirms nor contradicts a setting that decides); the last names, per setting, the R "
+        "cells the claim rests on that did not learn there (robust, the floors above). "
+        "Robust verdicts: the "
         f"same on all {len(settings)} settings {same}, depending on the robot {depends}, not "
         f"decided on every setting {open_}, of {len(by_setting)} claims. A setting with fewer "
         "seeds decides less: its verdicts are more often not decidable.")
