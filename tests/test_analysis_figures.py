@@ -311,3 +311,30 @@ def test_diversity_figure_draws_the_rejected_runs_as_one_counted_plus(runs: pd.D
     assert labels[:2] == ["CMA/CPG", "CMA/MLP"] and "PPO/MLP" not in labels
     assert labels[-1].startswith(f"{int(rejected.sum())} runs with every foot fit rejected")
     assert labels[-1].endswith("\n(every run of PPO/MLP)")
+
+
+def test_the_robot_medians_figure_draws_each_run_beside_its_cell_with_flagged_ones_crossed(
+        tmp_path: Path) -> None:
+    from cpgmlp.analysis.figures import robot_medians_figure
+    from cpgmlp.analysis.robots import cell_fits
+    from test_analysis_robots import nine_cell_runs
+
+    runs = pd.concat([nine_cell_runs("s1", {"CMA/CPG": 1.0, "CMA/MLP": 1.0, "PPO/MLP": 1.0}),
+                      nine_cell_runs("s2", {"CMA/CPG": 0.5, "CMA/MLP": 1.0, "PPO/MLP": 1.0})],
+                     ignore_index=True)
+    tumbling = (runs["servo"] == "s2") & (runs["group"] == "CMA/CPG") & (runs["seed"] <= 2)
+    runs.loc[tumbling, "flags"] = "tilt"
+    fits = cell_fits(runs)
+    assert fits.set_index(["servo", "number", "group", "column"])["flagged"].loc[
+        "s2", "robust", "CMA/CPG"].tolist() == [2, 2, 2]
+    figure = robot_medians_figure(fits, runs, tmp_path / "robot_medians")
+    assert_written(figure, tmp_path / "robot_medians")
+    assert len(figure.axes) == 9
+    first = figure.axes[0]  # CMA/CPG R_s: ten runs a setting beside the medians
+    assert sum(len(c.get_offsets()) for c in first.collections
+               if isinstance(c, PathCollection)) == 20
+    crosses = np.concatenate([c.get_offsets() for c in scatters(first, FLAGGED_MARKER)])
+    assert sorted(crosses[:, 1]) == pytest.approx(
+        sorted(runs.loc[tumbling & (runs["reward"] == "speed"), "robust_speed"]))
+    assert set(crosses[:, 0]) == {1 - 0.32}  # beside s2's medians
+    assert FLAGGED_LABEL in [text.get_text() for text in first.get_legend().get_texts()]

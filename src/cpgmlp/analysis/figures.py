@@ -23,7 +23,7 @@ from matplotlib.lines import Line2D
 from matplotlib.text import Text
 from matplotlib.transforms import Bbox
 
-from cpgmlp.analysis.aggregate import flagged, marked
+from cpgmlp.analysis.aggregate import flagged, marked, robust_view
 from cpgmlp.analysis.champions import champion_runs, champions
 from cpgmlp.analysis.columns import (
     IMPACT_COLUMNS,
@@ -44,6 +44,7 @@ from cpgmlp.analysis.labels import (
     STILL,
     paper_label,
 )
+from cpgmlp.analysis.robots import in_cell, nine_cells
 from cpgmlp.controllers import architecture
 from cpgmlp.simulation.rewards import REWARDS
 from cpgmlp.training.trainers import get as get_trainer
@@ -555,14 +556,18 @@ def learning_curve_figure(bands: pd.DataFrame, path: str | Path) -> Figure:
     return _save(figure, path)
 
 
-def robot_medians_figure(fits: pd.DataFrame, path: str | Path) -> Figure:
+def robot_medians_figure(fits: pd.DataFrame, runs: pd.DataFrame, path: str | Path) -> Figure:
     """The nine champion cells on each servo setting beside the paper's
-    (:func:`cpgmlp.analysis.robots.cell_fits`): one panel per cell (rows: groups, columns:
-    R_s, R_g, R_k), per setting our median (filled: robust, hollow: recorded) with the 95 %
-    interval of its fit to the paper's median, and the paper's median as a dashed line."""
+    (:func:`cpgmlp.analysis.robots.cell_fits` of ``runs``): one panel per cell (rows: groups,
+    columns: R_s, R_g, R_k), per setting our median (filled: robust, hollow: recorded) with the
+    95 % interval of its fit to the paper's median, each run's robust value beside them
+    (:func:`_draw_runs`: flagged runs as crosses, marked runs hollow), and the paper's median as
+    a dashed line."""
     columns = list(dict.fromkeys(fits["column"]))
     groups = [group for group in GROUPS if group in set(fits["group"])]
     settings = list(dict.fromkeys(fits["servo"]))
+    robust = robust_view(runs[runs["servo"].isin(settings)])
+    cells_of = {(cell.group, cell.column): cell for cell in nine_cells().itertuples(index=False)}
     figure = _figure(3.4 * len(columns), 2.4 * len(groups))
     axes = figure.subplots(len(groups), len(columns), squeeze=False)
     for (row, group), (col, column) in itertools.product(enumerate(groups), enumerate(columns)):
@@ -579,9 +584,15 @@ def robot_medians_figure(fits: pd.DataFrame, path: str | Path) -> Figure:
             ax.errorbar(x, mine["median"], yerr=[mine["median"] - low, high - mine["median"]],
                         fmt="o", color=colour, mfc=colour if filled else "white", capsize=2,
                         label=number)
+        cell = cells_of[group, column]
+        mine = robust[in_cell(robust, cell)]
+        position = mine["servo"].map({servo: i - 0.32 for i, servo in enumerate(settings)})
+        _draw_runs(ax, mine, position, mine[cell.metric], size=10)
         ax.axhline(cells["paper"].iloc[0], color="0.3", linestyle="--", linewidth=1,
                    label="paper")
         ax.set_xticks(range(len(settings)), settings, rotation=15, fontsize=7)
         ax.set_title(f"{group} {cells['arch'].iloc[0]}, {_math(column)}", fontsize=9)
-    axes[0][0].legend(fontsize=7, loc="best")
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    status = _status_handles(robust)
+    axes[0][0].legend([*handles, *status.values()], [*labels, *status], fontsize=6, loc="best")
     return _save(figure, path)

@@ -15,11 +15,12 @@ each setting's runs alone, and only the verdicts are set side by side.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from typing import Any
 
 import pandas as pd
 
 from cpgmlp.analysis import untrained
-from cpgmlp.analysis.aggregate import robust_view
+from cpgmlp.analysis.aggregate import flagged, robust_view
 from cpgmlp.analysis.claims import CLAIMS, FAILS, HOLDS, Cells
 from cpgmlp.analysis.columns import PERFORMANCE_COLUMNS
 from cpgmlp.analysis.formats import span
@@ -51,27 +52,33 @@ def nine_cells() -> pd.DataFrame:
                          "paper": cells["value"].astype(float)}).reset_index(drop=True)
 
 
+def in_cell(runs: pd.DataFrame, cell: Any) -> pd.Series:
+    """Which of ``runs`` belong to ``cell`` (a row of :func:`nine_cells`): its group's runs of
+    the paper's champion architecture, trained on the column's reward."""
+    return ((runs["group"] == cell.group) & (runs["reward"] == cell.metric)
+            & (runs["arch"].map(paper_label) == cell.arch))
+
+
 def cell_fits(runs: pd.DataFrame) -> pd.DataFrame:
     """Per servo setting of ``runs``, number (:data:`NUMBERS`) and nine cell, the cell's runs
-    (the paper's champion architecture, trained on the column's reward) against the paper's
-    median: ``servo, number, group, column, arch, n, median, paper`` and the fields of
-    :func:`~cpgmlp.analysis.reproduction.against_paper`."""
-    labels = runs["arch"].map(paper_label)
+    (:func:`in_cell`) against the paper's median: ``servo, number, group, column, arch, n,
+    flagged`` (how many of the n have a champion flagged by the physics checks), ``median,
+    paper`` and the fields of :func:`~cpgmlp.analysis.reproduction.against_paper`."""
     views = {"recorded": runs, "robust": robust_view(runs)}
     rows = []
     for servo in dict.fromkeys(runs["servo"]):
         for number, view in views.items():
             for cell in nine_cells().itertuples(index=False):
-                chosen = view[(view["servo"] == servo) & (view["group"] == cell.group)
-                              & (view["reward"] == cell.metric) & (labels == cell.arch)]
+                chosen = view[(view["servo"] == servo) & in_cell(view, cell)]
                 values = chosen[cell.metric].dropna()
                 fit = against_paper(values.to_numpy(), cell.paper)
                 rows.append({"servo": servo, "number": number, "group": cell.group,
                              "column": cell.column, "arch": cell.arch, "n": len(values),
+                             "flagged": int(flagged(chosen.loc[values.index]).sum()),
                              "median": float(values.median()) if len(values) else float("nan"),
                              "paper": cell.paper, **fit})
     return pd.DataFrame(rows, columns=["servo", "number", "group", "column", "arch", "n",
-                                       "median", "paper", *FIT_FIELDS])
+                                       "flagged", "median", "paper", *FIT_FIELDS])
 
 
 def family_verdict(cells: pd.DataFrame) -> str:

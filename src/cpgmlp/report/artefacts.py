@@ -210,7 +210,9 @@ ARTEFACTS: tuple[Artefact, ...] = (
              "One panel per champion cell of Table 2 (rows: groups, columns: rewards): per "
              "servo setting our median over seeds (filled: robust, hollow: recorded) with the "
              "95 % interval of its fit to the paper's median, which counts the paper's median "
-             "as a 10-seed estimate (docs/methods.md §7.9); dashed: the paper's median. Each "
+             "as a 10-seed estimate (docs/methods.md §7.9), and to their left each run's "
+             "robust value (crosses: flagged by the physics checks; hollow: a robust mark); "
+             "dashed: the paper's median. Each "
              "setting's runs are its own robot: the panels set medians side by side, no test "
              "compares groups across settings.", needs="other_settings"),
     Artefact("robot", "figure", "robot", "fig-robot", "The robot: spider45",

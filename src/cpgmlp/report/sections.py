@@ -527,8 +527,9 @@ def robots(outcomes: pd.DataFrame, cells: pd.DataFrame, paired: pd.DataFrame,
         f"(docs/methods.md §7.8). {FLOOR_LEGEND}.")
     per_cell = _subtable(
         artefacts.title("robot_cells"), cells,
-        "Per setting, number and cell: our runs of the paper's champion architecture, their "
-        "median, the paper's, the estimate with its 95 % interval counting both medians' "
+        "Per setting, number and cell: our runs of the paper's champion architecture (n, of "
+        "which flagged have a champion flagged by the physics checks), their median, the "
+        "paper's, the estimate with its 95 % interval counting both medians' "
         "sampling spread, and the fit (docs/methods.md §7.9). The estimate is our median over "
         "the paper's (scale: ratio, ×1 where they agree) or, where a median or one of its "
         "resamples is not positive, our median minus the paper's (scale: difference, 0 where "
