@@ -138,3 +138,17 @@ def test_every_generated_block_of_the_readme_and_the_docs_is_current():
             assert block[0] == block[1] + module.BLOCKS[name](ROOT) + block[2], (
                 f"{relative}'s {name} block is stale: "
                 "run .venv/bin/python scripts/update-readme.py")
+
+
+def test_the_calibration_command_gives_the_report_s_nine_cells_on_the_same_seeds():
+    import pandas as pd
+
+    printed = subprocess.run(
+        [str(Path(sys.executable).with_name("cpgmlp")), "calibration", "--study",
+         "config/results.yaml"], cwd=ROOT, capture_output=True, text=True, check=True).stdout
+    last = printed.rsplit("without the study's fitted runs:\n", 1)[1].splitlines()
+    rows = [[cell.strip() for cell in line.strip("|").split("|")] for line in last[2:] if line]
+    shown = pd.DataFrame(rows, columns=[cell.strip() for cell in last[0].strip("|").split("|")])
+    report = pd.read_csv(ROOT / "report" / "results" / "tables" / "robot_shared_seeds.csv")
+    assert shown["cells holding ×1"].astype(int).tolist() == report["cells holding ×1"].tolist()
+    assert shown["outcome"].tolist() == report["outcome"].tolist()

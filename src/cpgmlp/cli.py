@@ -245,26 +245,36 @@ def _calibration(args: argparse.Namespace) -> None:
 
 def _nine_cells(config_path: Path) -> None:
     """The nine champion cells of a study config and of its ``other_settings`` against the
-    paper's, per servo setting, with each setting's outcome (docs/methods.md §11.5)."""
+    paper's, per servo setting, with each setting's outcome, and each other setting against
+    the study's on the same seeds (docs/methods.md §11.5)."""
+    import pandas as pd
+
     from cpgmlp import workflow
     from cpgmlp.analysis import collect_runs
     from cpgmlp.analysis.labels import GROUPS
-    from cpgmlp.analysis.robots import cell_fits, setting_outcomes
+    from cpgmlp.analysis.robots import cell_fits, paired_outcomes, setting_outcomes
     from cpgmlp.training.configs import load_config
 
     with _bad_input():
-        folders = []
+        tables = []
         for path in [config_path, *load_config(config_path).get("other_settings", [])]:
             config = load_config(path)
             runs = run_list.finished_runs(workflow.check_config(config), config["data_root"])
-            folders += [run.folder(config["data_root"]) for run in runs]
-        runs = collect_runs(folders)
-    fits = cell_fits(runs[runs["group"].isin(GROUPS)])
+            tables.append(collect_runs([run.folder(config["data_root"]) for run in runs],
+                                       identification_root=config.get("calibration_root")))
+        study_servo = load_config(config_path)["servo"]
+        runs = pd.concat(tables, ignore_index=True)
+    runs = runs[runs["group"].isin(GROUPS)]
+    fits = cell_fits(runs)
     print()
     print("The paper's nine champion cells on each servo setting (docs/methods.md §11.5):")
     print(fits.drop(columns=["scale"]).to_markdown(index=False, floatfmt=".3g"))
     print()
     print(setting_outcomes(fits).to_markdown(index=False))
+    print()
+    print("Each other setting against the study's on the seeds both have run, without the "
+          "study's fitted runs:")
+    print(paired_outcomes(runs, study_servo).to_markdown(index=False))
 
 
 def _train(args: argparse.Namespace) -> None:
@@ -406,7 +416,8 @@ def _parser() -> argparse.ArgumentParser:
     calibrate.add_argument("--study", type=Path, metavar="CONFIG",
                            help="also the paper's nine champion cells of CONFIG's runs and of "
                                 "its other_settings' on each servo setting, with each setting's "
-                                "outcome (e.g. config/results.yaml)")
+                                "outcome, also on the seeds it shares with the study's "
+                                "(e.g. config/results.yaml)")
     calibrate.set_defaults(run=_calibration)
     return parser
 
