@@ -23,7 +23,7 @@ from cpgmlp.analysis.comparable import impact_cells, matches, with_choices
 from cpgmlp.analysis.needed_runs import needing_runs
 from cpgmlp.analysis.needed_runs import tested_here as claims_tested_here
 from cpgmlp.analysis.screen import SCREEN_COLUMNS, brief, screen_table
-from cpgmlp.analysis.untrained import LEARNED, NOT_LEARNED, TOO_FEW
+from cpgmlp.analysis.untrained import LEARNED, NOT_SHOWN_TO_LEARN, TOO_FEW
 
 TRAINER = {"CMA/CPG": "cma", "CMA/MLP": "cma", "PPO/MLP": "ppo"}
 R_OF = {"R_s": "speed", "R_g": "gym", "R_k": "kernels"}
@@ -63,25 +63,27 @@ def test_what_was_run_names_the_champion_cells_seeds_robot_budgets_and_hours() -
 
 def floors(cells: dict[tuple[str, str], tuple[str, float]]) -> pd.DataFrame:
     """A floors table, robust and recorded, every cell learned but ``cells``: (group,
-    column) -> (verdict, median); standing still at 5 with p 0.9 where a cell did not learn."""
+    column) -> (verdict, median); standing still at 5 with p 0.9 where a cell is not shown to
+    learn."""
     rows = []
     for number in ("recorded", "robust"):
         for name in R_OF:
             for group in TRAINER:
                 verdict, median = cells.get((group, name), (LEARNED, 10.0))
                 rows.append({"group": group, "column": name, "median": median, "still": 5.02,
-                             "random": -132.98, "p_still": 0.9 if verdict == NOT_LEARNED else 0.001,
+                             "random": -132.98,
+                             "p_still": 0.9 if verdict == NOT_SHOWN_TO_LEARN else 0.001,
                              "p_random": 0.001, "verdict": verdict, "number": number})
     return pd.DataFrame(rows)
 
 
-def test_the_floors_finding_names_each_cell_that_did_not_learn_with_the_floor_it_misses() -> None:
-    text = floors_text(floors({("PPO/MLP", "R_k"): (NOT_LEARNED, 5.18),
-                               ("PPO/MLP", "R_g"): (NOT_LEARNED, -1.6)}))
-    assert text.startswith("PPO/MLP did not learn here (R_g median -1.60, standing still 5.02; "
-                           "R_k median 5.18, standing still 5.02)")
+def test_the_floors_finding_names_each_cell_not_shown_to_learn_with_the_floor_it_misses() -> None:
+    text = floors_text(floors({("PPO/MLP", "R_k"): (NOT_SHOWN_TO_LEARN, 5.18),
+                               ("PPO/MLP", "R_g"): (NOT_SHOWN_TO_LEARN, -1.6)}))
+    assert text.startswith("PPO/MLP not shown to learn here (R_g median -1.60, standing still "
+                           "5.02; R_k median 5.18, standing still 5.02)")
     assert "random actions" not in text
-    missed = floors({("CMA/CPG", "R_g"): (NOT_LEARNED, 97.2)}).assign(p_random=0.5)
+    missed = floors({("CMA/CPG", "R_g"): (NOT_SHOWN_TO_LEARN, 97.2)}).assign(p_random=0.5)
     assert "(R_g median 97.2, standing still 5.02, random actions -133)" in floors_text(missed)
     assert floors_text(floors({})).startswith("Every group learned on every R cell")
 
@@ -176,9 +178,10 @@ def test_the_answer_has_a_row_per_item_and_the_robot_only_with_the_robots_tables
           "verdict": verdict}
          for number in ("recorded", "robust")
          for servo, group, column, verdict in (
-             ("s1", "PPO/MLP", "R_g", NOT_LEARNED), ("s1", "PPO/MLP", "R_k", NOT_LEARNED),
+             ("s1", "PPO/MLP", "R_g", NOT_SHOWN_TO_LEARN),
+             ("s1", "PPO/MLP", "R_k", NOT_SHOWN_TO_LEARN),
              ("s1", "CMA/CPG", "R_g", LEARNED), ("s2", "CMA/CPG", "R_g", LEARNED),
-             ("s3", "PPO/MLP", "R_k", NOT_LEARNED), ("s3", "PPO/MLP", "R_s", TOO_FEW))])
+             ("s3", "PPO/MLP", "R_k", NOT_SHOWN_TO_LEARN), ("s3", "PPO/MLP", "R_s", TOO_FEW))])
 
     def robot_text(same_seeds: dict[str, tuple[int, int]]) -> str:
         """The answer's robot item with, per other setting, the cells holding ×1 of the
@@ -201,7 +204,7 @@ def test_the_answer_has_a_row_per_item_and_the_robot_only_with_the_robots_tables
         "run, without the study's fitted runs, the study's robot holds ×1 in 6 of 9 cells "
         "against s2's 3 (4–5 runs a cell), and in 5 of 9 cells against s3's 5 (4–5 runs a "
         "cell); no other setting holds ×1 in more of them: the study's setting is kept "
-        "(docs/methods.md §11.5). Cells that did not learn (robust: not above the robot "
+        "(docs/methods.md §11.5). Cells not shown to learn (robust: not shown above the robot "
         "standing still and under random actions on their setting): s1: PPO/MLP R_g, PPO/MLP "
         "R_k; s2: none; s3: PPO/MLP R_k (too few runs: PPO/MLP R_s). Of the 7 claims tested "
         "here, 1 keep their robust verdict on every setting, 1 depend on the robot (holding on "

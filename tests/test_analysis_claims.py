@@ -46,7 +46,7 @@ from cpgmlp.analysis.formats import p_value, percent
 from cpgmlp.analysis.labels import RANDOM, STILL
 from cpgmlp.analysis.paper import paper_table2
 from cpgmlp.analysis.stats import EXACT_IF_NO_TIES
-from cpgmlp.analysis.untrained import FLOOR_COLUMNS, LEARNED, NOT_LEARNED
+from cpgmlp.analysis.untrained import FLOOR_COLUMNS, LEARNED, NOT_SHOWN_TO_LEARN
 from cpgmlp.training.conditions import GRID
 
 NBSP = "\u00a0"
@@ -418,28 +418,29 @@ def floors_of(*cells: tuple[str, str, float, float, float, float, float]) -> pd.
     return pd.DataFrame([{"group": group, "column": column, "arch": "mlp-0-0", "n": SEEDS,
                           "median": median, "still": still, "random": random,
                           "p_still": p_still, "p_random": p_random,
-                          "verdict": LEARNED if max(p_still, p_random) <= 0.05 else NOT_LEARNED}
+                          "verdict": (LEARNED if max(p_still, p_random) <= 0.05
+                                      else NOT_SHOWN_TO_LEARN)}
                          for group, column, median, still, random, p_still, p_random in cells],
                         columns=list(FLOOR_COLUMNS))
 
 
-def test_a_claim_says_which_of_its_cells_did_not_learn_whatever_its_verdict() -> None:
+def test_a_claim_says_which_of_its_cells_are_not_shown_to_learn_whatever_its_verdict() -> None:
     rows = separated("gym", order=("PPO/MLP", "CMA/MLP", "CMA/CPG"))
     floors = floors_of(("PPO/MLP", "R_g", 4.5, 4.0, 5.0, 0.01, 0.98),
                        ("PPO/MLP", "R_k", 5.15, 5.02, 3.0, 0.13, 0.001),
                        ("CMA/CPG", "R_g", 200.0, 4.0, 5.0, 0.001, 0.04))
     table = verdicts(rows, floors=floors)
-    note = "PPO/MLP did not learn here on R_g: median 4.50, random actions 5, p = 0.98"
+    note = "PPO/MLP not shown to learn here on R_g: median 4.50, random actions 5, p = 0.98"
     assert table.loc["rg-ppo-below", "verdict"] == HOLDS  # the verdict stays
     assert table.loc["rg-ppo-below", "reason"] == note
     assert table.loc["ppo-below-cma", "reason"].endswith(
-        f"{note}; PPO/MLP did not learn here on R_k: median 5.15, standing still 5.02, "
+        f"{note}; PPO/MLP not shown to learn here on R_k: median 5.15, standing still 5.02, "
         "p = 0.13")
-    assert "did not learn" not in table.loc["rs-no-difference", "reason"]  # not its cell
-    assert "did not learn" not in table.loc["cpg-bigger-better-gym", "reason"]  # learned
+    assert "not shown to learn" not in table.loc["rs-no-difference", "reason"]  # not its cell
+    assert "not shown to learn" not in table.loc["cpg-bigger-better-gym", "reason"]  # learned
     both = verdicts(rows, floors=floors_of(("PPO/MLP", "R_g", 4.5, 4.6, 5.0, 0.7, 0.98)))
     assert both.loc["rg-ppo-below", "reason"] == (
-        "PPO/MLP did not learn here on R_g: median 4.50, standing still 4.60, p = 0.70 and "
+        "PPO/MLP not shown to learn here on R_g: median 4.50, standing still 4.60, p = 0.70 and "
         "random actions 5, p = 0.98")
     assert verdicts(rows).loc["rg-ppo-below", "reason"] == ""  # no floors table
 
@@ -510,12 +511,12 @@ def test_claim_table_reads_floors_from_the_baselines_for_each_view() -> None:
     table = claim_table(robust(rows), baselines=baselines).set_index("id")
     assert table.loc["rg-ppo-below", "verdict"] == HOLDS
     assert table.loc["rg-ppo-below", "reason"].startswith(
-        "PPO/MLP did not learn here on R_g: median 4.50, standing still 4, p = ")
+        "PPO/MLP not shown to learn here on R_g: median 4.50, standing still 4, p = ")
     assert table.loc["rg-ppo-below", ROBUST_REASON] == table.loc["rg-ppo-below", "reason"]
     lifted = robust(rows, {"PPO/MLP": 50.0, "CMA/MLP": 100.0, "CMA/CPG": 200.0})
     table = claim_table(lifted, baselines=baselines).set_index("id")
-    assert "did not learn" in table.loc["rg-ppo-below", "reason"]
-    assert "did not learn" not in table.loc["rg-ppo-below", ROBUST_REASON]
+    assert "not shown to learn" in table.loc["rg-ppo-below", "reason"]
+    assert "not shown to learn" not in table.loc["rg-ppo-below", ROBUST_REASON]
 
 
 def test_too_few_seeds_names_only_the_pairs_that_cannot_reach_the_level() -> None:

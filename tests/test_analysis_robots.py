@@ -25,7 +25,7 @@ from cpgmlp.analysis.robots import (
     setting_outcomes,
     split_readings,
 )
-from cpgmlp.analysis.untrained import FLOOR_COLUMNS, LEARNED, NOT_LEARNED, TOO_FEW
+from cpgmlp.analysis.untrained import FLOOR_COLUMNS, LEARNED, NOT_SHOWN_TO_LEARN, TOO_FEW
 from test_analysis_tables import runs_of, table
 
 ARCH = {"c6": "cpg-6", "c4": "cpg-4", "m2_8": "mlp-2-8", "m0_0": "mlp-0-0", "m1_16": "mlp-1-16",
@@ -102,7 +102,8 @@ def test_each_setting_s_cells_are_read_against_its_own_untrained_robot():
     s1 = floors[(floors["servo"] == "s1") & (floors["number"] == "robust")].set_index(
         ["group", "column"])["verdict"]
     assert s1["CMA/CPG", "R_g"] == LEARNED
-    assert s1["PPO/MLP", "R_g"] == NOT_LEARNED  # -0.23 does not clear -1 by R_g's margin of 4
+    # -0.23 does not clear -1 by R_g's margin of 4
+    assert s1["PPO/MLP", "R_g"] == NOT_SHOWN_TO_LEARN
     assert set(floors.loc[floors["servo"] == "s2", "verdict"]) == {TOO_FEW}
     claims = pd.DataFrame({"id": ["rg-ppo-below", "rs-no-difference"], "statement": ["", ""],
                            "verdict": ["holds", "holds"]})

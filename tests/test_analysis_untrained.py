@@ -11,7 +11,7 @@ from cpgmlp.analysis.untrained import (
     COLUMNS,
     FLOOR_COLUMNS,
     LEARNED,
-    NOT_LEARNED,
+    NOT_SHOWN_TO_LEARN,
     TOO_FEW,
     against_untrained,
     floors,
@@ -84,7 +84,7 @@ def test_floors_test_each_cell_one_sided_against_both_baselines() -> None:
     assert gym.loc["CMA/CPG", "verdict"] == LEARNED
     # each floor raised by R_g's margin of 4 (20 % of 20): all five below both, p = 1
     assert gym.loc["PPO/MLP", ["p_still", "p_random"]].tolist() == pytest.approx([1.0, 1.0])
-    assert gym.loc["PPO/MLP", "verdict"] == NOT_LEARNED
+    assert gym.loc["PPO/MLP", "verdict"] == NOT_SHOWN_TO_LEARN
 
 
 def test_a_cell_learned_only_above_both_floors() -> None:
@@ -92,7 +92,7 @@ def test_a_cell_learned_only_above_both_floors() -> None:
     gym = floors(runs, baselines(a=(0.0, 20.0))).set_index("column").loc["R_g"]
     assert gym["p_still"] == pytest.approx(1 / 1024)
     assert gym["p_random"] == pytest.approx(1.0)
-    assert gym["verdict"] == NOT_LEARNED
+    assert gym["verdict"] == NOT_SHOWN_TO_LEARN
 
 
 def test_a_cell_just_above_standing_still_has_not_learned_to_walk() -> None:
@@ -102,7 +102,7 @@ def test_a_cell_just_above_standing_still_has_not_learned_to_walk() -> None:
     untrained = baselines(a=(0.0, 0.0)).assign(kernels=[5.02, 4.94])
     table = floors(runs, untrained).set_index("column")
     assert table.loc["R_k", "p_still"] == pytest.approx(1.0)
-    assert table.loc["R_k", "verdict"] == NOT_LEARNED
+    assert table.loc["R_k", "verdict"] == NOT_SHOWN_TO_LEARN
 
 
 def test_floors_cover_the_cross_columns_and_each_run_own_servo_set() -> None:

@@ -27,7 +27,7 @@ from cpgmlp.analysis.labels import GROUPS, REWARD_SUFFIX, paper_label
 from cpgmlp.analysis.needed_runs import TOGETHER, class_hours, tested_here
 from cpgmlp.analysis.reproduction import FIT_VERDICTS
 from cpgmlp.analysis.robots import reading_counts
-from cpgmlp.analysis.untrained import FLOOR_LEVEL, NOT_LEARNED, TOO_FEW
+from cpgmlp.analysis.untrained import FLOOR_LEVEL, NOT_SHOWN_TO_LEARN, TOO_FEW
 from cpgmlp.training import trainers
 
 
@@ -157,11 +157,11 @@ def table2_text(comparison: pd.DataFrame, runs: pd.DataFrame) -> str:
 
 
 def floors_text(floors: pd.DataFrame) -> str:
-    """Which of Table 2's R cells did not learn here on the robust values, with their medians
-    and the floors they do not clear."""
+    """Which of Table 2's R cells are not shown to learn here on the robust values, with their
+    medians and the floors they do not clear."""
     r_names = [column.name for column in PERFORMANCE_COLUMNS]
     robust = floors[(floors["number"] == "robust") & floors["column"].isin(r_names)]
-    unlearned = robust[robust["verdict"] == NOT_LEARNED]
+    unlearned = robust[robust["verdict"] == NOT_SHOWN_TO_LEARN]
     if unlearned.empty:
         return (f"Every group learned on every R cell of Table 2: each champion's runs lie above "
                 f"the robot standing still and under random actions (p ≤ {FLOOR_LEVEL:g}).")
@@ -174,7 +174,7 @@ def floors_text(floors: pd.DataFrame) -> str:
                                           ("random", "random actions"))
                         if getattr(row, f"p_{key}") > FLOOR_LEVEL)
             for row in part.itertuples())
-        parts.append(f"{group} did not learn here ({cells})")
+        parts.append(f"{group} not shown to learn here ({cells})")
     return (f"{'; '.join(parts)}, on the robust values: every claim resting on such a cell says "
             "so in its reason.")
 
@@ -228,7 +228,7 @@ def _unlearned(floors: pd.DataFrame) -> str:
 
     robust = floors[floors["number"] == "robust"]
     return "; ".join(
-        f"{servo}: {named(part[part['verdict'] == NOT_LEARNED])}"
+        f"{servo}: {named(part[part['verdict'] == NOT_SHOWN_TO_LEARN])}"
         + (f" (too few runs: {named(part[part['verdict'] == TOO_FEW])})"
            if (part["verdict"] == TOO_FEW).any() else "")
         for servo, part in robust.groupby("servo", sort=False))
@@ -239,10 +239,10 @@ def robots_text(outcomes: pd.DataFrame, cells: pd.DataFrame, paired: pd.DataFram
                 needing: pd.DataFrame, study_servo: str) -> str:
     """The robust outcome of each servo setting against the paper's nine cells, whether another
     setting holds ×1 in more cells than the study's on the same seeds (``paired``,
-    :func:`~cpgmlp.analysis.robots.paired_outcomes`), which cells did not learn on each setting
-    (``floors``, :func:`~cpgmlp.analysis.robots.setting_floors`), and how the robust verdicts
-    of the claims tested here read across the settings (kept on every setting, decided both
-    ways, or not decided on every setting)."""
+    :func:`~cpgmlp.analysis.robots.paired_outcomes`), which cells are not shown to learn on each
+    setting (``floors``, :func:`~cpgmlp.analysis.robots.setting_floors`), and how the robust
+    verdicts of the claims tested here read across the settings (kept on every setting, decided
+    both ways, or not decided on every setting)."""
     robust = outcomes[outcomes["number"] == "robust"].set_index("servo")
     runs_a_cell = cells[cells["number"] == "robust"].groupby("servo", sort=False)["n"]
     holding = robust["cells holding ×1"].astype(int)
@@ -272,7 +272,7 @@ def robots_text(outcomes: pd.DataFrame, cells: pd.DataFrame, paired: pd.DataFram
     return (f"On the study's robot ({study_servo}) the nine champion cells are "
             f"{study['outcome']} (robust: {holding[study_servo]} of 9 cells hold ×1, "
             f"{span(runs_a_cell.get_group(study_servo))} runs a cell); {settings}.{same_seeds} "
-            "Cells that did not learn (robust: not above the robot standing still and under "
+            "Cells not shown to learn (robust: not shown above the robot standing still and under "
             f"random actions on their setting): {_unlearned(floors)}. "
             f"Of the {len(tested)} claims tested here, {consistent} keep their robust verdict "
             f"on every setting, {depends} depend on the robot (holding on one setting, not on "

@@ -23,11 +23,11 @@ A verdict says no more than its test allows:
 
 The verdicts are decided on the exact Mann–Whitney test where a test's pooled sample has no
 ties and on the asymptotic one otherwise (:data:`~cpgmlp.analysis.stats.EXACT_IF_NO_TIES`).
-Every claim names the Table 2 cells it rests on; its reason says which of them did not learn
-here (:func:`~cpgmlp.analysis.untrained.floors`), whatever the verdict. ``paper_tables`` says
-where the paper's own Table 2 contradicts a claim on champions, or has another champion than
-its statement quotes. :func:`claim_table` decides every claim on the recorded metrics and again
-on the robust values.
+Every claim names the Table 2 cells it rests on; its reason says which of them are not shown
+to learn here (:func:`~cpgmlp.analysis.untrained.floors`), whatever the verdict.
+``paper_tables`` says where the paper's own Table 2 contradicts a claim on champions, or has
+another champion than its statement quotes. :func:`claim_table` decides every claim on the
+recorded metrics and again on the robust values.
 """
 
 from __future__ import annotations
@@ -87,7 +87,7 @@ CLAIM_COLUMNS = ("id", "section", "statement", "evidence", "verdict", "reason", 
 """One row per claim: the paper's ``statement`` and its ``section``, our ``evidence`` (what we
 compute, with the numbers), the ``verdict`` and its ``reason`` (always unless it holds; for
 a count of significant columns or comparisons, also when it holds; and for every verdict the
-cells the claim rests on that did not learn here), and ``paper_tables``: where the paper's own
+cells the claim rests on not shown to learn here), and ``paper_tables``: where the paper's own
 Table 2 contradicts the claim or has another champion than the statement quotes, else ""."""
 ROBUST_VERDICT, ROBUST_REASON, ROBUST_EVIDENCE = "robust verdict", "robust reason", \
     "robust evidence"
@@ -162,23 +162,23 @@ class Evidence:
         return int((self.tests["column"] == name).sum())
 
     def unlearned(self, cells: Cells) -> str:
-        """Each of ``cells`` that did not learn here by the floors table, with its median and
+        """Each of ``cells`` not shown to learn here by the floors table, with its median and
         each floor it does not clear; "" if none (or no floors table)."""
         if self.floors is None:
             return ""
         wanted = [(name, group) for name, groups in cells for group in groups]
         cell = pd.MultiIndex.from_frame(self.floors[["column", "group"]]).isin(wanted)
-        rows = self.floors[cell & (self.floors["verdict"] == untrained.NOT_LEARNED)]
+        rows = self.floors[cell & (self.floors["verdict"] == untrained.NOT_SHOWN_TO_LEARN)]
         return "; ".join(_unlearned_text(row) for _, row in rows.iterrows())
 
 
 def _unlearned_text(row: pd.Series) -> str:
-    """A floors row that did not learn here: ``PPO/MLP did not learn here on R_k: median 5.15,
+    """A floors row not shown to learn here: ``PPO/MLP not shown to learn here on R_k: median 5.15,
     standing still 5.02, p = 0.13``."""
     floors = [f"{label} {number(row[key])}, p = {p_value(row[f'p_{key}'])}"
               for key, label in (("still", "standing still"), ("random", "random actions"))
               if row[f"p_{key}"] > untrained.FLOOR_LEVEL]
-    return (f"{row['group']} did not learn here on {row['column']}: median "
+    return (f"{row['group']} not shown to learn here on {row['column']}: median "
             f"{number(row['median'])}, " + " and ".join(floors))
 
 
@@ -970,7 +970,7 @@ def claims(runs: pd.DataFrame, tests: pd.DataFrame, pca: GaitPCA | None = None,
     :data:`CLAIM_COLUMNS`). ``runs`` needs :func:`add_impact`'s columns, ``tests`` the tests
     (:func:`group_tests`, by ``method``) of Table 2's columns, ``pca`` the gait PCA of the same
     runs, ``floors`` their :func:`~cpgmlp.analysis.untrained.floors` (without it, no reason
-    names a cell that did not learn)."""
+    names a cell not shown to learn)."""
     evidence = Evidence(runs, tests, pca, floors, method)
     champions = paper_champions()
     rows = []

@@ -205,18 +205,18 @@ def reading_counts(read: pd.Series) -> dict[str, int]:
     return {label: int(labels.get(label, 0)) for label in (SAME, DEPENDS, OPEN)}
 
 
-UNLEARNED = "resting on cells that did not learn (robust)"
+UNLEARNED = "resting on cells not shown to learn (robust)"
 """The column of :func:`claims_by_setting` naming, per setting, the R cells a claim rests on
-that did not learn there."""
+not shown to learn there."""
 
 
 def unlearned_cells(cells: Cells, floors: pd.DataFrame) -> str:
-    """Of the Table 2 ``cells`` a claim rests on, the R cells that did not learn on each setting
+    """Of the Table 2 ``cells`` a claim rests on, the R cells not shown to learn on each setting
     of ``floors`` (:func:`setting_floors`, robust): ``legacy: PPO/MLP R_g; early: ...``, ""
     if none."""
     wanted = {(name, group) for name, groups in cells for group in groups}
     unlearned = floors[(floors["number"] == "robust")
-                       & (floors["verdict"] == untrained.NOT_LEARNED)]
+                       & (floors["verdict"] == untrained.NOT_SHOWN_TO_LEARN)]
     parts = []
     for servo, part in unlearned.groupby("servo", sort=False):
         named = [f"{row.group} {row.column}" for row in part.itertuples()

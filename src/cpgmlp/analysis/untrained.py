@@ -30,7 +30,7 @@ FLOOR_COLUMNS = ("group", "column", "arch", "n", "median", "still", "random", "p
 """One row per performance cell (R_s, R_g, R_k and the six cross columns) and group: the
 champion's ``n`` runs and their ``median``, the median over its runs of each run's ``still``
 and ``random`` baseline, the one-sided p that the runs lie above each, and the ``verdict``."""
-LEARNED, NOT_LEARNED, TOO_FEW = "learned", "did not learn here", "too few runs"
+LEARNED, NOT_SHOWN_TO_LEARN, TOO_FEW = "learned", "not shown to learn here", "too few runs"
 """A cell's verdict: above both floors at p ≤ :data:`FLOOR_LEVEL`, or not; or too few runs for
 the test to reach that level (below 5: its smallest p is 1/2ⁿ)."""
 FLOOR_LEVEL = 0.05
@@ -40,7 +40,7 @@ FLOOR_LEGEND = ("n: the champion's runs; median: their median; still, random: th
                 "each run's value lying above its baseline by more than the margin of a "
                 "meaningful difference (20 % of the baseline's size, or of 0.1 m/s, 20 and 1 for "
                 "R_s, R_g and R_k if larger); verdict: learned when both "
-                f"p ≤ {FLOOR_LEVEL:g}, else did not learn here (too few runs: fewer than "
+                f"p ≤ {FLOOR_LEVEL:g}, else not shown to learn here (too few runs: fewer than "
                 "the test needs to reach that level)")
 """What the columns of :data:`FLOOR_COLUMNS` after ``arch`` mean, for every caption."""
 
@@ -104,10 +104,10 @@ def _above(differences: np.ndarray) -> float:
 def _floor_verdict(p: Iterable[float], n: int) -> str:
     """:data:`LEARNED` when every ``p`` is at most :data:`FLOOR_LEVEL`, :data:`TOO_FEW` when
     ``n`` runs cannot reach it (the one-sided signed-rank test's smallest p is 1/2ⁿ), else
-    :data:`NOT_LEARNED`."""
+    :data:`NOT_SHOWN_TO_LEARN`."""
     if max(p) <= FLOOR_LEVEL:
         return LEARNED
-    return TOO_FEW if 0.5 ** n > FLOOR_LEVEL else NOT_LEARNED
+    return TOO_FEW if 0.5 ** n > FLOOR_LEVEL else NOT_SHOWN_TO_LEARN
 
 
 def _raised(floor: pd.Series, metric: str) -> pd.Series:

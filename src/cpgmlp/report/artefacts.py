@@ -108,7 +108,7 @@ ARTEFACTS: tuple[Artefact, ...] = (
              "Did each cell learn? Table 2 against its floors",
              "Per performance cell of Table 2 and number (recorded, robust), the champion's runs "
              "tested one-sided against the robot standing still and under random actions "
-             "(docs/methods.md §7.8): learned, or did not learn here."),
+             "(docs/methods.md §7.8): learned, or not shown to learn here."),
     Artefact("claims", "table", "stats", "claims", "Claims against evidence",
              "Every quantitative claim of the paper with its test and verdict."),
     Artefact("claims_needing_runs", "table", "stats", "claims",

@@ -43,7 +43,7 @@ from cpgmlp.analysis.gait_files import REPORT_MEDIA
 from cpgmlp.analysis.labels import present
 from cpgmlp.analysis.reproduction import ABOVE, BELOW, REPRODUCES
 from cpgmlp.analysis.robots import CONSISTENT, INCOMPLETE, INCONSISTENT
-from cpgmlp.analysis.untrained import LEARNED, NOT_LEARNED
+from cpgmlp.analysis.untrained import LEARNED, NOT_SHOWN_TO_LEARN
 from cpgmlp.report import artefacts
 from cpgmlp.training import trainers
 
@@ -137,7 +137,7 @@ FLAG_MARK = "†"
 
 VERDICT_TONES: dict[str, str] = {
     **dict.fromkeys((HOLDS, REPRODUCES, LEARNED, CONSISTENT), "good"),
-    **dict.fromkeys((FAILS, BELOW, ABOVE, NOT_LEARNED, INCONSISTENT, "rejected", "flagged"),
+    **dict.fromkeys((FAILS, BELOW, ABOVE, NOT_SHOWN_TO_LEARN, INCONSISTENT, "rejected", "flagged"),
                     "bad"),
     **dict.fromkeys((NOT_SHOWN, INCOMPLETE), "open"),
     **dict.fromkeys((UNDECIDABLE, NOT_COMPARABLE, "not run"), "none")}

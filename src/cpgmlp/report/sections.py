@@ -286,10 +286,10 @@ def claims(table: pd.DataFrame, needing: pd.DataFrame, answers: pd.DataFrame,
         "evidence, not evidence of absence); not decidable: no arrangement of the seeds could "
         "reach the claim's level. A stated gain is compared with the paper's counting the "
         "paper's medians as 10-seed estimates. A reason names every cell the claim rests on "
-        "whose group did not beat the robot standing still or under random actions there "
-        "(did not learn here, docs/methods.md §7.8), and paper_tables says where the paper's "
-        "own Table 2 contradicts the claim. Each verdict's level is per claim (Bonferroni over "
-        "its column's 3 pairs, as the paper), not corrected across the claims.")
+        "whose group was not shown to beat the robot standing still or under random actions "
+        "there (not shown to learn here, docs/methods.md §7.8), and paper_tables says where the "
+        "paper's own Table 2 contradicts the claim. Each verdict's level is per claim (Bonferroni "
+        "over its column's 3 pairs, as the paper), not corrected across the claims.")
     untested = (
         "Conditions missing: per group and reward, the architectures of the paper's grid not "
         "run here (for Parameter Impact and the gait PCA, whose scale is the whole grid's, the "
@@ -383,9 +383,9 @@ def beyond_paper(table: pd.DataFrame, expected: Sequence[run_list.Run] = ()) -> 
 def baselines(table: pd.DataFrame, champions: pd.DataFrame, floors: pd.DataFrame) -> Section:
     """The untrained baselines, Table 2's champions against them and whether each cell beats
     them at all (its floors)."""
-    from cpgmlp.analysis.untrained import FLOOR_LEGEND, LEGEND, NOT_LEARNED
+    from cpgmlp.analysis.untrained import FLOOR_LEGEND, LEGEND, NOT_SHOWN_TO_LEARN
 
-    unlearned = floors[floors["verdict"] == NOT_LEARNED]
+    unlearned = floors[floors["verdict"] == NOT_SHOWN_TO_LEARN]
     named = "; ".join(f"{row.group} on {row.column} ({row.number})"
                       for row in unlearned.itertuples()) or "none"
 
@@ -398,8 +398,8 @@ def baselines(table: pd.DataFrame, champions: pd.DataFrame, floors: pd.DataFrame
               f"{report.plain_table(champions)}<p>Per performance cell of Table 2, the "
               f"champion of each group. {LEGEND} (physics checks: docs/methods.md §10).</p>"
               + _subtable(artefacts.title("floors"), floors,
-                          f"{FLOOR_LEGEND}. Cells whose group did not learn here: {named}. A "
-                          "claim resting on such a cell says so in its reason.")))
+                          f"{FLOOR_LEGEND}. Cells whose group is not shown to learn here: "
+                          f"{named}. A claim resting on such a cell says so in its reason.")))
 
 
 def tests(compared: pd.DataFrame) -> Section:
@@ -508,7 +508,7 @@ def robots(outcomes: pd.DataFrame, cells: pd.DataFrame, paired: pd.DataFrame,
         f"verdicts together: {SAME}; {DEPENDS} (the claim holds on one setting and does not "
         f"hold on another); {OPEN} (a setting's runs decide neither way, which neither "
         "confirms nor contradicts a setting that decides); the last names, per setting, the R "
-        "cells the claim rests on that did not learn there (robust, the floors above). "
+        "cells the claim rests on not shown to learn there (robust, the floors above). "
         "Robust verdicts: the "
         f"same on all {len(settings)} settings {same}, depending on the robot {depends}, not "
         f"decided on every setting {open_}, of {len(by_setting)} claims. A setting with fewer "
