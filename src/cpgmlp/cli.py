@@ -256,13 +256,13 @@ def _nine_cells(config_path: Path) -> None:
     from cpgmlp.training.configs import load_config
 
     with _bad_input():
+        study = load_config(config_path)
         tables = []
-        for path in [config_path, *load_config(config_path).get("other_settings", [])]:
-            config = load_config(path)
+        for config in [study, *map(load_config, study.get("other_settings", []))]:
             runs = run_list.finished_runs(workflow.check_config(config), config["data_root"])
             tables.append(collect_runs([run.folder(config["data_root"]) for run in runs],
                                        identification_root=config.get("calibration_root")))
-        study_servo = load_config(config_path)["servo"]
+        study_servo = study["servo"]
         runs = pd.concat(tables, ignore_index=True)
     runs = runs[runs["group"].isin(GROUPS)]
     fits = cell_fits(runs)
