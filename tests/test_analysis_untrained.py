@@ -15,6 +15,7 @@ from cpgmlp.analysis.untrained import (
     TOO_FEW,
     against_untrained,
     floors,
+    not_shown_to_learn,
 )
 
 TRAINER = {"CMA/CPG": "cma", "PPO/MLP": "ppo"}
@@ -128,3 +129,16 @@ def test_a_cell_with_fewer_runs_than_the_test_needs_has_too_few(seeds, verdict) 
     gym = floors(runs, baselines(a=(-1.0, -3.0))).set_index("column").loc["R_g"]
     assert gym["p_still"] == pytest.approx(0.5 ** seeds)
     assert gym["verdict"] == verdict
+
+
+def test_not_shown_to_learn_selects_the_named_cells_of_that_verdict_only() -> None:
+    table = pd.DataFrame({"column": ["R_s", "R_s", "R_k", "R_g"],
+                          "group": ["CMA/CPG", "PPO/MLP", "PPO/MLP", "PPO/MLP"],
+                          "verdict": [NOT_SHOWN_TO_LEARN, NOT_SHOWN_TO_LEARN,
+                                      NOT_SHOWN_TO_LEARN, TOO_FEW]})
+    chosen = not_shown_to_learn(table, [("R_s", "PPO/MLP"), ("R_k", "PPO/MLP"),
+                                        ("R_g", "PPO/MLP"), ("R_k", "CMA/CPG")])
+    # R_s of CMA/CPG is not asked for; R_g has too few runs; R_k of CMA/CPG has no row
+    assert chosen[["column", "group"]].values.tolist() == [["R_s", "PPO/MLP"],
+                                                           ["R_k", "PPO/MLP"]]
+    assert not_shown_to_learn(table, []).empty

@@ -111,6 +111,12 @@ Cells = tuple[tuple[str, tuple[str, ...]], ...]
 """Table 2 cells: (column, groups) pairs."""
 
 
+def cell_pairs(cells: Cells) -> list[tuple[str, str]]:
+    """``cells`` one (column, group) pair a cell: ``(("R_s", (CPG, PPO)),)`` →
+    ``[("R_s", CPG), ("R_s", PPO)]``."""
+    return [(name, group) for name, groups in cells for group in groups]
+
+
 def verdict_counts(verdicts: pd.Series) -> str:
     """How many claims have each verdict, in the order of ``VERDICTS``: ``"holds: 6, does not
     hold: 2, …"``; a verdict no claim has is left out."""
@@ -166,9 +172,7 @@ class Evidence:
         each floor it does not clear; "" if none (or no floors table)."""
         if self.floors is None:
             return ""
-        wanted = [(name, group) for name, groups in cells for group in groups]
-        cell = pd.MultiIndex.from_frame(self.floors[["column", "group"]]).isin(wanted)
-        rows = self.floors[cell & (self.floors["verdict"] == untrained.NOT_SHOWN_TO_LEARN)]
+        rows = untrained.not_shown_to_learn(self.floors, cell_pairs(cells))
         return "; ".join(_unlearned_text(row) for _, row in rows.iterrows())
 
 
@@ -213,7 +217,7 @@ class Claim:
         :attr:`grid`, or every condition of the whole grid."""
         champions = paper_champions()
         wanted = {(BY_NAME[name].trained_on, group, champions[name, group])
-                  for name, groups in self.cells for group in groups}
+                  for name, group in cell_pairs(self.cells)}
         return tuple((reward, condition.name) for reward in REWARDS for condition in GRID
                      if self.whole_grid or (condition.group, reward) in self.grid
                      or (reward, condition.group, condition.arch) in wanted)

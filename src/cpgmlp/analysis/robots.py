@@ -21,7 +21,7 @@ import pandas as pd
 
 from cpgmlp.analysis import untrained
 from cpgmlp.analysis.aggregate import flagged, robust_view
-from cpgmlp.analysis.claims import CLAIMS, FAILS, HOLDS, Cells
+from cpgmlp.analysis.claims import CLAIMS, FAILS, HOLDS, Cells, cell_pairs
 from cpgmlp.analysis.columns import PERFORMANCE_COLUMNS
 from cpgmlp.analysis.formats import span
 from cpgmlp.analysis.labels import GROUPS, paper_label
@@ -214,16 +214,10 @@ def unlearned_cells(cells: Cells, floors: pd.DataFrame) -> str:
     """Of the Table 2 ``cells`` a claim rests on, the R cells not shown to learn on each setting
     of ``floors`` (:func:`setting_floors`, robust): ``legacy: PPO/MLP R_g; early: ...``, ""
     if none."""
-    wanted = {(name, group) for name, groups in cells for group in groups}
-    unlearned = floors[(floors["number"] == "robust")
-                       & (floors["verdict"] == untrained.NOT_SHOWN_TO_LEARN)]
-    parts = []
-    for servo, part in unlearned.groupby("servo", sort=False):
-        named = [f"{row.group} {row.column}" for row in part.itertuples()
-                 if (row.column, row.group) in wanted]
-        if named:
-            parts.append(f"{servo}: {', '.join(named)}")
-    return "; ".join(parts)
+    unlearned = untrained.not_shown_to_learn(floors[floors["number"] == "robust"],
+                                             cell_pairs(cells))
+    return "; ".join(f"{servo}: {', '.join(part['group'] + ' ' + part['column'])}"
+                     for servo, part in unlearned.groupby("servo", sort=False))
 
 
 def claims_by_setting(tables: Mapping[str, pd.DataFrame], verdicts: Sequence[tuple[str, str]],

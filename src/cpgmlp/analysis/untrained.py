@@ -93,6 +93,15 @@ def against_untrained(runs: pd.DataFrame, baselines: pd.DataFrame) -> pd.DataFra
     return pd.DataFrame(rows, columns=list(COLUMNS))
 
 
+def not_shown_to_learn(floors: pd.DataFrame,
+                       cells: Iterable[tuple[str, str]]) -> pd.DataFrame:
+    """The rows of ``floors`` (:func:`floors`' columns, maybe more) whose (column, group) is
+    one of ``cells`` and whose verdict is :data:`NOT_SHOWN_TO_LEARN`, in the table's order."""
+    wanted = pd.MultiIndex.from_tuples(list(cells), names=["column", "group"])
+    cell = pd.MultiIndex.from_frame(floors[["column", "group"]]).isin(wanted)
+    return floors[cell & (floors["verdict"] == NOT_SHOWN_TO_LEARN)]
+
+
 def _above(differences: np.ndarray) -> float:
     """One-sided Wilcoxon signed-rank p that ``differences`` lie above 0 (scipy's method
     "auto": exact up to 50 values without zeros or ties; zeros dropped); 1 if all are 0."""
