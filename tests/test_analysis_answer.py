@@ -207,9 +207,9 @@ def test_the_answer_has_a_row_per_item_and_the_robot_only_with_the_robots_tables
         "(docs/methods.md §11.5). Cells not shown to learn (robust: not shown above the robot "
         "standing still and under random actions on their setting): s1: PPO/MLP R_g, PPO/MLP "
         "R_k; s2: none; s3: PPO/MLP R_k (too few runs: PPO/MLP R_s). Of the 7 claims tested "
-        "here, 1 keep their robust verdict on every setting, 1 depend on the robot (holding on "
-        "one setting, not on another) and 1 are not decided on every setting; a setting with "
-        "fewer seeds decides less.")
+        "here, 1 keep their robust verdict on every setting (rs-no-difference: holds), 1 depend "
+        "on the robot (rg-ppo-below: holding on one setting, not on another) and 1 are not "
+        "decided on every setting; a setting with fewer seeds decides less.")
     assert ("s2 holds ×1 in more of them: a reason to reconsider the study's setting, stated "
             "here rather than switched (docs/methods.md §11.5).") in robot_text(
                 {"s2": (4, 5), "s3": (5, 5)})

@@ -26,7 +26,7 @@ from cpgmlp.analysis.formats import number, ratio, signed, span
 from cpgmlp.analysis.labels import GROUPS, REWARD_SUFFIX, paper_label
 from cpgmlp.analysis.needed_runs import TOGETHER, class_hours, tested_here
 from cpgmlp.analysis.reproduction import FIT_VERDICTS
-from cpgmlp.analysis.robots import reading_counts
+from cpgmlp.analysis.robots import DEPENDS, SAME, reading_counts, split_readings
 from cpgmlp.analysis.untrained import FLOOR_LEVEL, NOT_SHOWN_TO_LEARN, TOO_FEW
 from cpgmlp.training import trainers
 
@@ -269,15 +269,19 @@ def robots_text(outcomes: pd.DataFrame, cells: pd.DataFrame, paired: pd.DataFram
     tested = set(claims.loc[tested_here(claims, needing), "id"])
     read = by_setting.loc[by_setting["id"].isin(tested), "on every setting (robust)"]
     consistent, depends, open_ = reading_counts(read).values()
+    readings = split_readings(read).assign(id=by_setting.loc[read.index, "id"])
+    kept = "; ".join(f"{row.id}: {row.verdicts}"
+                     for row in readings[readings["reading"] == SAME].itertuples())
+    split = ", ".join(readings.loc[readings["reading"] == DEPENDS, "id"])
     return (f"On the study's robot ({study_servo}) the nine champion cells are "
             f"{study['outcome']} (robust: {holding[study_servo]} of 9 cells hold ×1, "
             f"{span(runs_a_cell.get_group(study_servo))} runs a cell); {settings}.{same_seeds} "
             "Cells not shown to learn (robust: not shown above the robot standing still and under "
             f"random actions on their setting): {_unlearned(floors)}. "
             f"Of the {len(tested)} claims tested here, {consistent} keep their robust verdict "
-            f"on every setting, {depends} depend on the robot (holding on one setting, not on "
-            f"another) and {open_} are not decided on every setting; a setting with fewer "
-            "seeds decides less.")
+            f"on every setting{f' ({kept})' if kept else ''}, {depends} depend on the robot "
+            f"({f'{split}: ' if split else ''}holding on one setting, not on another) and "
+            f"{open_} are not decided on every setting; a setting with fewer seeds decides less.")
 
 
 ROBOTS_TABLES = ("robot_outcomes", "robot_cells", "robot_shared_seeds", "robot_floors",
