@@ -270,17 +270,18 @@ def robots_text(outcomes: pd.DataFrame, cells: pd.DataFrame, paired: pd.DataFram
     read = by_setting.loc[by_setting["id"].isin(tested), "on every setting (robust)"]
     consistent, depends, open_ = reading_counts(read).values()
     readings = split_readings(read).assign(id=by_setting.loc[read.index, "id"])
-    kept = "; ".join(f"{row.id}: {row.verdicts}"
-                     for row in readings[readings["reading"] == SAME].itertuples())
-    split = ", ".join(readings.loc[readings["reading"] == DEPENDS, "id"])
+    same = readings[readings["reading"] == SAME]
+    kept = f" ({'; '.join(same['id'] + ': ' + same['verdicts'])})" if len(same) else ""
+    depending = readings.loc[readings["reading"] == DEPENDS, "id"]
+    split = f"{', '.join(depending)}: " if len(depending) else ""
     return (f"On the study's robot ({study_servo}) the nine champion cells are "
             f"{study['outcome']} (robust: {holding[study_servo]} of 9 cells hold ×1, "
             f"{span(runs_a_cell.get_group(study_servo))} runs a cell); {settings}.{same_seeds} "
             "Cells not shown to learn (robust: not shown above the robot standing still and under "
             f"random actions on their setting): {_unlearned(floors)}. "
             f"Of the {len(tested)} claims tested here, {consistent} keep their robust verdict "
-            f"on every setting{f' ({kept})' if kept else ''}, {depends} depend on the robot "
-            f"({f'{split}: ' if split else ''}holding on one setting, not on another) and "
+            f"on every setting{kept}, {depends} depend on the robot ({split}holding on one "
+            "setting, not on another) and "
             f"{open_} are not decided on every setting; a setting with fewer seeds decides less.")
 
 
